@@ -1,0 +1,467 @@
+//! The `fspa` command line: argument definitions, resolution of the scene and machine profiles
+//! into a checked [`Plan`], the stages each command runs, and the files it writes.
+//!
+//! This is the only module that touches the file system ([`files`]). The order is always: read
+//! and check everything (scene, referenced files, profiles, memory), then compute, then write
+//! every output atomically. A failing check therefore writes nothing.
+
+pub mod files;
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+use serde_json::json;
+
+use crate::error::{Error, IoError, Result};
+use crate::export::{pattern_file, png};
+use crate::machine::{self, MachineError, Machines, Profile};
+use crate::pattern::{GridSpec, RunSummary, TextureMetrics};
+use crate::pipeline::{self, FaceOutcome, Limits, Plan, Provenance, Warning};
+use crate::progress::Progress;
+use crate::scene::{self, Scene, SceneError};
+
+/// fspa: from a scene file to the machine files of a fabric soft pneumatic actuator.
+///
+/// A scene (TOML) describes the actuator: the sheet, the materials, the fibre orientation of each
+/// face, the texture pitch and the machine files wanted. fspa grows a Turing-pattern texture that
+/// follows the orientation field, and writes previews, data files and reports into the scene's
+/// output folder. Stages whose inputs did not change since the last run are reused, not rerun.
+#[derive(Debug, Parser)]
+#[command(name = "fspa", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(flatten)]
+    pub global: GlobalArgs,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options every command takes.
+#[derive(Debug, Args, Clone)]
+pub struct GlobalArgs {
+    /// Print nothing but errors (no progress bars, no summary).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// Print details of every stage (grid, time step, steps, cache keys).
+    #[arg(short, long, global = true)]
+    pub verbose: bool,
+    /// Print a machine-readable JSON summary of what was done on standard output.
+    #[arg(long, global = true)]
+    pub json: bool,
+}
+
+/// Options of commands that run stages.
+#[derive(Debug, Args, Clone)]
+pub struct RunArgs {
+    /// The scene file (TOML). See samples/ for examples and docs/scene.md for every key.
+    pub scene: PathBuf,
+    /// Output folder (default: the scene's `output`, else `out/<name>` beside the scene).
+    #[arg(short, long)]
+    pub out: Option<PathBuf>,
+    /// Recompute every stage even when its inputs are unchanged.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run every stage the scene asks for (now: the Turing-pattern texture of both faces).
+    Run(RunArgs),
+    /// Grow the Turing-pattern texture of both faces and write previews and data files.
+    Pattern(RunArgs),
+    /// Check a scene (syntax, values, referenced files, machine profiles, memory) without running it.
+    Check {
+        /// The scene file (TOML).
+        scene: PathBuf,
+    },
+}
+
+/// Progress bars on standard error (hidden when quiet or not a terminal).
+struct Bars {
+    enabled: bool,
+    bar: Mutex<Option<ProgressBar>>,
+}
+
+impl Bars {
+    fn new(enabled: bool) -> Self {
+        Self {
+            enabled: enabled && std::io::stderr().is_terminal(),
+            bar: Mutex::new(None),
+        }
+    }
+}
+
+impl Progress for Bars {
+    fn begin(&self, label: &str, total: u64) {
+        if !self.enabled {
+            return;
+        }
+        let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix:>28} [{bar:30}] {percent:>3}% {msg} ({elapsed})")
+        {
+            pb.set_style(style.progress_chars("=> "));
+        }
+        pb.set_prefix(label.to_string());
+        if let Ok(mut b) = self.bar.lock() {
+            *b = Some(pb);
+        }
+    }
+    fn set(&self, done: u64, message: &str) {
+        if let Ok(b) = self.bar.lock() {
+            if let Some(pb) = b.as_ref() {
+                pb.set_position(done);
+                pb.set_message(message.to_string());
+            }
+        }
+    }
+    fn finish(&self) {
+        if let Ok(mut b) = self.bar.lock() {
+            if let Some(pb) = b.take() {
+                pb.finish_and_clear();
+            }
+        }
+    }
+}
+
+/// What to say, at which verbosity.
+struct Say {
+    quiet: bool,
+    verbose: bool,
+}
+
+impl Say {
+    fn info(&self, s: impl AsRef<str>) {
+        if !self.quiet {
+            eprintln!("{}", s.as_ref());
+        }
+    }
+    fn detail(&self, s: impl AsRef<str>) {
+        if self.verbose {
+            eprintln!("{}", s.as_ref());
+        }
+    }
+}
+
+/// Parses the arguments, runs the command and returns the process exit code.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let say = Say {
+        quiet: cli.global.quiet,
+        verbose: cli.global.verbose,
+    };
+    match run(&cli, &say) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+fn run(cli: &Cli, say: &Say) -> Result<()> {
+    match &cli.command {
+        Command::Check { scene } => {
+            let (plan, _) = load_plan(scene, None)?;
+            say.info(format!("{}: valid scene `{}`", scene.display(), plan.name));
+            for f in &plan.faces {
+                say.info(format!(
+                    "  {:6} {} ({})",
+                    f.face.name(),
+                    f.source.method(),
+                    f.origin
+                ));
+            }
+            for w in &plan.warnings {
+                say.info(format!("warning: {} ({})", w.message, w.remedy));
+            }
+            if cli.global.json {
+                let faces: Vec<_> = plan.faces.iter().map(|f| json!({"face": f.face, "method": f.source.method(), "origin": f.origin, "key": f.key})).collect();
+                println!(
+                    "{}",
+                    json!({"scene": plan.name, "valid": true, "faces": faces, "warnings": plan.warnings})
+                );
+            }
+            Ok(())
+        }
+        Command::Run(args) => run_stages(args, &cli.global, say, "run"),
+        Command::Pattern(args) => run_stages(args, &cli.global, say, "pattern"),
+    }
+}
+
+/// Resolves a profile name or path of the wanted kind.
+fn load_profile(
+    name: &str,
+    field: &str,
+    scene_dir: &Path,
+) -> Result<(Profile, String), MachineError> {
+    if machine::is_path(name) {
+        let path = scene_dir.join(name);
+        let text = files::read_text(&path).map_err(|e| MachineError::Syntax {
+            origin: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Ok((
+            machine::parse(&text, &path.display().to_string())?,
+            path.display().to_string(),
+        ))
+    } else {
+        let text = machine::builtin(name).ok_or_else(|| MachineError::Unknown {
+            name: name.into(),
+            field: field.into(),
+            known: machine::builtin_names(),
+        })?;
+        Ok((machine::parse(text, name)?, name.to_string()))
+    }
+}
+
+fn load_machines(scene: &Scene, scene_dir: &Path) -> Result<Machines> {
+    let f = &scene.fabrication;
+    macro_rules! get {
+        ($name:expr, $field:expr, $variant:ident, $wanted:expr) => {{
+            let (p, origin) = load_profile($name, $field, scene_dir)?;
+            machine::expect_kind(p, &origin, $field, $wanted, |p| match p {
+                Profile::$variant(x) => Ok(x),
+                other => Err(other),
+            })?
+        }};
+    }
+    Ok(Machines {
+        laser: get!(&f.laser, "fabrication.laser", Laser, "laser"),
+        heat_press: get!(
+            &f.heat_press,
+            "fabrication.heat_press",
+            HeatPress,
+            "heat-press"
+        ),
+        sealer: get!(&f.sealer, "fabrication.sealer", Sealer, "sealer"),
+        embroidery: get!(
+            &f.embroidery_machine,
+            "fabrication.embroidery_machine",
+            EmbroideryMachine,
+            "embroidery-machine"
+        ),
+        thread: get!(&f.thread, "fabrication.thread", Thread, "thread"),
+    })
+}
+
+/// Reads and checks the scene and everything it refers to; returns the plan and the output folder.
+fn load_plan(scene_path: &Path, out: Option<&Path>) -> Result<(Plan, PathBuf)> {
+    let text = files::read_text(scene_path).map_err(|source| SceneError::Read {
+        path: scene_path.into(),
+        source,
+    })?;
+    let scene = scene::parse(&text, scene_path)?;
+    let dir = scene_path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let mut texts = BTreeMap::new();
+    // Values are validated before referenced files are read, so a bad path in a bad scene is
+    // reported with the scene's other problems.
+    let problems = scene.validate();
+    if !problems.is_empty() {
+        return Err(Error::Scene(SceneError::Invalid {
+            path: scene_path.into(),
+            problems,
+        }));
+    }
+    for p in pipeline::referenced_files(&scene, &dir) {
+        let t = files::read_text(&p).map_err(|source| crate::field::FieldError::Read {
+            path: p.clone(),
+            source,
+        })?;
+        texts.insert(p, t);
+    }
+    let machines = load_machines(&scene, &dir)?;
+    let out_dir = match (out, &scene.output) {
+        (Some(o), _) => o.to_path_buf(),
+        (None, Some(o)) => dir.join(o),
+        (None, None) => dir.join("out").join(scene.display_name(scene_path)),
+    };
+    let plan = pipeline::plan(
+        scene,
+        scene_path,
+        &texts,
+        machines,
+        Limits {
+            memory_bytes: files::available_memory(),
+        },
+    )?;
+    Ok((plan, out_dir))
+}
+
+/// Deterministic description of one face's pattern (pattern/pattern.json).
+#[derive(Serialize)]
+struct FaceSummary<'a> {
+    face: &'static str,
+    method: &'a str,
+    origin: &'a str,
+    key: &'a str,
+    grid: &'a GridSpec,
+    threshold: f32,
+    metrics: &'a TextureMetrics,
+    run: &'a Option<RunSummary>,
+}
+
+/// The run report (report.json and `--json`): what was done, reused, written, and how long it took.
+#[derive(Serialize)]
+struct RunReport<'a> {
+    fspa_version: &'static str,
+    command: &'a str,
+    scene: &'a str,
+    scene_file: String,
+    output: String,
+    stages: serde_json::Value,
+    warnings: Vec<Warning>,
+    files_written: Vec<String>,
+    files_unchanged: Vec<String>,
+    wall_seconds: f64,
+}
+
+struct Writer {
+    out: PathBuf,
+    written: Vec<String>,
+    unchanged: Vec<String>,
+}
+
+impl Writer {
+    fn put(&mut self, rel: &str, bytes: &[u8]) -> Result<(), IoError> {
+        let path = self.out.join(rel);
+        if files::write_atomic(&path, bytes)? {
+            self.written.push(rel.to_string());
+        } else {
+            self.unchanged.push(rel.to_string());
+        }
+        Ok(())
+    }
+}
+
+fn describe(o: &FaceOutcome) -> String {
+    match o.provenance {
+        Provenance::Computed { seconds } => format!("computed in {seconds:.2} s"),
+        Provenance::Cached => "reused (inputs unchanged)".into(),
+        Provenance::SharedWith { face } => format!("same as the {} face", face.name()),
+    }
+}
+
+fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> Result<()> {
+    let t0 = Instant::now();
+    let (plan, out) = load_plan(&args.scene, args.out.as_deref())?;
+    say.info(format!(
+        "fspa {command}: scene `{}` -> {}",
+        plan.name,
+        out.display()
+    ));
+    for w in &plan.warnings {
+        say.info(format!("warning: {} ({})", w.message, w.remedy));
+    }
+    let bars = Bars::new(!global.quiet);
+    let cache = files::DirCache { out: out.clone() };
+    let outcomes = if args.force {
+        pipeline::run_patterns(&plan, &pipeline::NoCache, &bars)?
+    } else {
+        pipeline::run_patterns(&plan, &cache, &bars)?
+    };
+    let mut warnings = plan.warnings.clone();
+    let late = pipeline::pattern_warnings(&outcomes);
+    for w in &late {
+        say.info(format!("warning: {} ({})", w.message, w.remedy));
+    }
+    warnings.extend(late);
+
+    let mut wr = Writer {
+        out: out.clone(),
+        written: Vec::new(),
+        unchanged: Vec::new(),
+    };
+    let mut summaries = Vec::new();
+    let mut stage_faces = Vec::new();
+    for o in &outcomes {
+        let p = &o.pattern;
+        let face = p.face.name();
+        wr.put(&format!("pattern/{face}.fspat"), &pattern_file::encode(p))?;
+        wr.put(&format!("pattern/{face}.png"), &png::texture_png(p))?;
+        wr.put(
+            &format!("pattern/{face}-orientation.png"),
+            &png::orientation_png(p, plan.scene.pattern.pitch_mm),
+        )?;
+        let m = &p.metrics;
+        let fmt_opt =
+            |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or_else(|| "-".into());
+        say.info(format!(
+            "pattern  {face:6} {:8} {:28} stiff {:.3}, period {} ({}), orientation error {}",
+            p.method,
+            describe(o),
+            m.stiff_fraction,
+            fmt_opt(m.period_mm, &|v| format!("{v:.2} mm")),
+            fmt_opt(m.period_error, &|v| format!("{:+.1} %", 100.0 * v)),
+            fmt_opt(m.orientation_error_deg, &|v| format!("{v:.1} deg")),
+        ));
+        say.detail(format!(
+            "         grid {} x {} cells of {:.3} x {:.3} mm at ({:.1}, {:.1}); key {}",
+            p.grid.nx, p.grid.ny, p.grid.hx, p.grid.hy, p.grid.x0, p.grid.y0, p.key
+        ));
+        if let Some(r) = &p.run {
+            say.detail(format!(
+                "         w = {:.4} mm, dt = {:.4} (limit {:.4}), {} steps to t = {:.0}, {}",
+                r.w_mm,
+                r.dt,
+                r.stability_limit,
+                r.steps,
+                r.simulated_time,
+                if r.settled {
+                    "settled"
+                } else {
+                    "NOT settled (time cap)"
+                }
+            ));
+        }
+        summaries.push(FaceSummary {
+            face,
+            method: &p.method,
+            origin: &o.origin,
+            key: &p.key,
+            grid: &p.grid,
+            threshold: p.threshold,
+            metrics: &p.metrics,
+            run: &p.run,
+        });
+        stage_faces.push(json!({"face": face, "provenance": o.provenance, "key": p.key, "metrics": p.metrics, "run": p.run}));
+    }
+    let pattern_json =
+        serde_json::to_string_pretty(&json!({"scene": plan.name, "faces": summaries}))
+            .expect("serialises");
+    wr.put("pattern/pattern.json", pattern_json.as_bytes())?;
+
+    let report = RunReport {
+        fspa_version: env!("CARGO_PKG_VERSION"),
+        command,
+        scene: &plan.name,
+        scene_file: args.scene.display().to_string(),
+        output: out.display().to_string(),
+        stages: json!({"pattern": {"faces": stage_faces}}),
+        warnings,
+        files_written: wr.written.clone(),
+        files_unchanged: wr.unchanged.clone(),
+        wall_seconds: t0.elapsed().as_secs_f64(),
+    };
+    let text = serde_json::to_string_pretty(&report).expect("serialises");
+    files::write_atomic(&out.join("report.json"), text.as_bytes())?;
+    say.info(format!(
+        "wrote {} file(s), {} unchanged, in {:.2} s; report: {}",
+        wr.written.len(),
+        wr.unchanged.len(),
+        t0.elapsed().as_secs_f64(),
+        out.join("report.json").display()
+    ));
+    if global.json {
+        println!("{text}");
+    }
+    Ok(())
+}

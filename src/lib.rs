@@ -1,0 +1,33 @@
+//! fspa: a fabrication toolchain for fabric soft pneumatic actuators whose motion is programmed
+//! by a Turing-pattern texture.
+//!
+//! The pipeline runs stages as functions between typed artifacts:
+//!
+//! ```text
+//! Scene ──plan──> Plan ──pattern──> FacePattern (per face) ──> previews, data files, reports
+//! ```
+//!
+//! * [`scene`] — the versioned, strictly checked scene schema;
+//! * [`machine`] — machine and thread profiles (`machines/*.toml`);
+//! * [`field`] — orientation tensor fields and their file formats;
+//! * [`pattern`] — anisotropic reaction-diffusion, binarisation and texture metrics;
+//! * [`pipeline`] — planning, cache keys, stage order (no I/O);
+//! * [`export`] — file formats as pure functions to bytes;
+//! * [`cli`] — the `fspa` command, the only module that touches files.
+//!
+//! Units: millimetres, radians inside (degrees at file boundaries), kPa and MPa; x along the
+//! actuator, y across it, y up, seen from the top face ([`units`]).
+
+pub mod cli;
+pub mod error;
+pub mod export;
+pub mod field;
+pub mod machine;
+pub mod numerics;
+pub mod pattern;
+pub mod pipeline;
+pub mod progress;
+pub mod scene;
+pub mod units;
+
+pub use error::{Error, Result};

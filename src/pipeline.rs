@@ -1,0 +1,464 @@
+//! The pipeline: the stages in order, what each depends on, and the cache keys that let a rerun
+//! skip every stage whose inputs did not change. No file I/O here: the CLI reads the files a plan
+//! needs ([`referenced_files`]), passes their text in, and provides the cache ([`PatternCache`]).
+//!
+//! Planning does every check that needs more than the scene (referenced files, machine profiles,
+//! memory) before anything is computed, so a bad input never leaves half-written outputs.
+//!
+//! Cache keys are SHA-256 digests of a canonical JSON description of exactly the inputs a stage
+//! depends on, plus the stage's algorithm version. Two faces with the same key share one result
+//! (the C- and S-bend faces are identical, so their texture is computed once).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use serde_json::json;
+use sha2::{Digest, Sha256};
+
+use crate::error::{Error, Problems, Result};
+use crate::field::{self, Face, FaceField, Tensor2};
+use crate::machine::Machines;
+use crate::pattern::{self, FaceJob, FacePattern, PATTERN_ALGORITHM, TextureSource};
+use crate::progress::Progress;
+use crate::scene::{FaceSource, RectMm, Scene, SceneError, Target};
+
+/// A warning that does not stop the run, with what to do about it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Warning {
+    pub message: String,
+    pub remedy: String,
+}
+
+/// Limits of the machine fspa runs on.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Limits {
+    /// Memory available to the run, bytes (None: unknown, not checked).
+    pub memory_bytes: Option<u64>,
+}
+
+/// What the plan knows about one face.
+#[derive(Debug, Clone)]
+pub struct FacePlan {
+    pub face: Face,
+    pub source: TextureSource,
+    pub key: String,
+    /// Where the source came from, for reports ("uniform 45 deg", "file samples/x.csv", ...).
+    pub origin: String,
+}
+
+/// A checked, ready-to-run job.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub scene: Scene,
+    pub name: String,
+    pub zone: RectMm,
+    pub valve: Option<RectMm>,
+    pub faces: Vec<FacePlan>,
+    pub machines: Machines,
+    pub warnings: Vec<Warning>,
+}
+
+/// Files a scene refers to (orientation files), resolved against the scene's folder.
+pub fn referenced_files(scene: &Scene, scene_dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for src in [&scene.orientation.top, &scene.orientation.bottom] {
+        if let FaceSource::File { path, .. } = src {
+            let p = scene_dir.join(path);
+            if !out.contains(&p) {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    let d = Sha256::digest(bytes);
+    d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The cache key of a JSON description.
+pub fn key_of(value: &serde_json::Value) -> String {
+    sha256_hex(
+        serde_json::to_string(value)
+            .expect("json serialises")
+            .as_bytes(),
+    )[..24]
+        .to_string()
+}
+
+fn invalid(path: &Path, problems: Problems) -> Error {
+    Error::Scene(SceneError::Invalid {
+        path: path.into(),
+        problems,
+    })
+}
+
+/// Resolves one face's source into a texture source and its key description.
+fn resolve_face(
+    scene: &Scene,
+    scene_path: &Path,
+    face: Face,
+    files: &BTreeMap<PathBuf, String>,
+    warnings: &mut Vec<Warning>,
+) -> Result<(TextureSource, serde_json::Value, String)> {
+    // A bottom face that is `same-as-top` is resolved exactly as the top face (same records of a
+    // file), so both get the same key and share one result.
+    let (src, face) = match (face, &scene.orientation.bottom) {
+        (Face::Bottom, FaceSource::SameAsTop) | (Face::Top, _) => {
+            (&scene.orientation.top, Face::Top)
+        }
+        (Face::Bottom, b) => (b, Face::Bottom),
+    };
+    let s = &scene.pattern;
+    let zone = scene.sheet.texture_zone();
+    let grid = json!({"zone": zone, "valve": scene.sheet.valve_zone(), "h": s.pitch_mm / s.cells_per_pitch});
+    let turing = |desc: serde_json::Value| {
+        json!({
+            "stage": "pattern", "algorithm": PATTERN_ALGORITHM, "method": "turing", "field": desc, "grid": grid,
+            "pitch_mm": s.pitch_mm, "cfl": s.cfl, "seed": s.seed, "noise": s.noise, "settle": s.settle, "model": s.model,
+        })
+    };
+    Ok(match src {
+        FaceSource::Uniform {
+            angle_deg,
+            strength,
+        } => (
+            TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(
+                angle_deg.to_radians(),
+                *strength,
+            ))),
+            turing(json!({"uniform": [angle_deg, strength]})),
+            format!("uniform fibre angle {angle_deg} deg"),
+        ),
+        FaceSource::Stripes {
+            angle_deg,
+            pitch_mm,
+            duty,
+            phase_mm,
+        } => {
+            let pitch = pitch_mm.unwrap_or(s.pitch_mm);
+            (
+                TextureSource::Stripes {
+                    angle: angle_deg.to_radians(),
+                    pitch_mm: pitch,
+                    duty: *duty,
+                    phase_mm: *phase_mm,
+                },
+                json!({"stage": "pattern", "algorithm": PATTERN_ALGORITHM, "method": "stripes", "grid": grid,
+                       "stripes": [angle_deg, pitch, duty, phase_mm]}),
+                format!("stripes at {angle_deg} deg, {pitch} mm"),
+            )
+        }
+        FaceSource::Bare => (
+            TextureSource::Bare,
+            json!({"stage": "pattern", "algorithm": PATTERN_ALGORITHM, "method": "bare", "grid": grid}),
+            "bare (no texture)".to_string(),
+        ),
+        FaceSource::Optimise => {
+            return Err(Error::Unavailable {
+                what: format!("orientation source `optimise` (orientation.{}.kind)", face.name()),
+                fix: "this build has no orientation optimiser; give `uniform`, `stripes`, `bare` or `file` with an orientation field".into(),
+            });
+        }
+        FaceSource::SameAsTop => unreachable!("validated: the top face has its own source"),
+        FaceSource::File { path, face: which } => {
+            let full = scene_path.parent().unwrap_or(Path::new(".")).join(path);
+            let text = files.get(&full).ok_or_else(|| {
+                invalid(
+                    scene_path,
+                    Problems(vec![crate::error::Problem::new(
+                        format!("orientation.{}.path", face.name()),
+                        format!("the file {} was not read", full.display()),
+                        "check the path (it is relative to the scene file)",
+                    )]),
+                )
+            })?;
+            let ext = full
+                .extension()
+                .and_then(|e| e.to_str())
+                .unwrap_or("")
+                .to_ascii_lowercase();
+            let parsed = match ext.as_str() {
+                "csv" => field::parse_csv(text, &full)?,
+                "json" => field::parse_json(text, &full)?,
+                _ => {
+                    return Err(invalid(
+                        scene_path,
+                        Problems(vec![crate::error::Problem::new(
+                            format!("orientation.{}.path", face.name()),
+                            format!("`{}` is neither .csv nor .json", full.display()),
+                            "give an orientation file in the CSV or JSON format of docs/formats.md",
+                        )]),
+                    ));
+                }
+            };
+            let wanted = which.clone().unwrap_or_else(|| face.name().to_string());
+            let selected = if parsed.contains_key(&wanted) {
+                wanted.clone()
+            } else {
+                String::new()
+            };
+            let points = parsed.get(&selected).cloned().ok_or_else(|| {
+                Error::Field(field::FieldError::Format {
+                    path: full.clone(),
+                    line: None,
+                    message: format!("no records for face `{wanted}` (faces present: {:?})", parsed.keys().collect::<Vec<_>>()),
+                    fix: "add a `face` column with this face's name, or set `face` in the scene's orientation source".into(),
+                })
+            })?;
+            let ff = points.into_field();
+            if let Some((x0, y0, x1, y1)) = ff.extent() {
+                let tol = 0.5 * s.pitch_mm;
+                if x0 > zone.x0 + tol
+                    || y0 > zone.y0 + tol
+                    || x1 < zone.x1 - tol
+                    || y1 < zone.y1 - tol
+                {
+                    warnings.push(Warning {
+                        message: format!(
+                            "the orientation file {} covers x {x0:.1}..{x1:.1}, y {y0:.1}..{y1:.1} mm but the {} face's texture zone is \
+                             x {:.1}..{:.1}, y {:.1}..{:.1} mm; values are extended from the nearest data",
+                            full.display(),
+                            face.name(),
+                            zone.x0,
+                            zone.x1,
+                            zone.y0,
+                            zone.y1
+                        ),
+                        remedy: "give the field over the whole sheet (coordinates in mm from the sheet corner)".into(),
+                    });
+                }
+            }
+            (
+                TextureSource::Turing(ff),
+                turing(json!({"file_sha256": sha256_hex(text.as_bytes()), "records": selected})),
+                format!("file {} ({wanted})", path.display()),
+            )
+        }
+    })
+}
+
+/// Checks the texture against what the fabrication targets can make.
+fn check_process(scene: &Scene, machines: &Machines, faces: &[FacePlan], problems: &mut Problems) {
+    for fp in faces {
+        let (narrowest, field) = match &fp.source {
+            TextureSource::Turing(_) => {
+                (0.5 * scene.pattern.pitch_mm, "pattern.pitch_mm".to_string())
+            }
+            TextureSource::Stripes { pitch_mm, duty, .. } => (
+                pitch_mm * duty.min(1.0 - duty),
+                format!("orientation.{}.pitch_mm", fp.face.name()),
+            ),
+            TextureSource::Bare => continue,
+        };
+        for t in &scene.fabrication.targets {
+            let (need, what) = match t {
+                Target::Laser | Target::Heatpress => (
+                    machines.laser.min_feature_mm,
+                    format!(
+                        "the laser profile's smallest feature ({} mm)",
+                        machines.laser.min_feature_mm
+                    ),
+                ),
+                Target::Embroidery => (
+                    2.0 * machines.thread.row_spacing_mm,
+                    format!(
+                        "two tatami rows of the thread profile ({} mm)",
+                        2.0 * machines.thread.row_spacing_mm
+                    ),
+                ),
+            };
+            if narrowest < need && !problems.0.iter().any(|p| p.field == field) {
+                problems.push(
+                    field.clone(),
+                    format!(
+                        "makes stiff features about {narrowest:.2} mm wide on the {} face, narrower than {what} needed by the `{}` target",
+                        fp.face.name(),
+                        t.name()
+                    ),
+                    format!("use a pitch of at least {:.1} mm, or a machine profile that makes finer features", need * 2.0),
+                );
+            }
+        }
+    }
+}
+
+/// Checks everything and builds the plan. `files` holds the text of [`referenced_files`].
+pub fn plan(
+    scene: Scene,
+    scene_path: &Path,
+    files: &BTreeMap<PathBuf, String>,
+    machines: Machines,
+    limits: Limits,
+) -> Result<Plan> {
+    let problems = scene.validate();
+    if !problems.is_empty() {
+        return Err(invalid(scene_path, problems));
+    }
+    let mut warnings = Vec::new();
+    let mut faces = Vec::new();
+    for face in Face::BOTH {
+        let (source, desc, origin) = resolve_face(&scene, scene_path, face, files, &mut warnings)?;
+        faces.push(FacePlan {
+            face,
+            source,
+            key: key_of(&desc),
+            origin,
+        });
+    }
+    let mut problems = Problems::default();
+    check_process(&scene, &machines, &faces, &mut problems);
+    if !problems.is_empty() {
+        return Err(invalid(scene_path, problems));
+    }
+    let zone = scene.sheet.texture_zone();
+    let valve = scene.sheet.valve_zone();
+    if let Some(avail) = limits.memory_bytes {
+        for fp in &faces {
+            let job = FaceJob {
+                face: fp.face,
+                source: &fp.source,
+                zone,
+                valve,
+                settings: &scene.pattern,
+            };
+            let need = job.memory_estimate();
+            if need > avail {
+                let g = job.grid();
+                return Err(Error::Pattern(pattern::PatternError::TooLarge {
+                    face: fp.face.name(),
+                    nx: g.nx,
+                    ny: g.ny,
+                    need_mib: need >> 20,
+                    have_mib: avail >> 20,
+                }));
+            }
+        }
+    }
+    let name = scene.display_name(scene_path);
+    Ok(Plan {
+        scene,
+        name,
+        zone,
+        valve,
+        faces,
+        machines,
+        warnings,
+    })
+}
+
+/// Where a stage result came from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Provenance {
+    /// Computed in this run, taking this many seconds.
+    Computed { seconds: f64 },
+    /// Reused from the output folder: its inputs did not change.
+    Cached,
+    /// Identical inputs to another face's pattern in this run.
+    SharedWith { face: Face },
+}
+
+/// One face's pattern and where it came from.
+#[derive(Debug, Clone)]
+pub struct FaceOutcome {
+    pub pattern: FacePattern,
+    pub provenance: Provenance,
+    pub origin: String,
+}
+
+/// Earlier results the run may reuse.
+pub trait PatternCache {
+    /// The stored pattern of `face` if its key is `key`.
+    fn lookup(&self, face: Face, key: &str) -> Option<FacePattern>;
+}
+
+/// A cache that holds nothing (`--force`).
+pub struct NoCache;
+
+impl PatternCache for NoCache {
+    fn lookup(&self, _: Face, _: &str) -> Option<FacePattern> {
+        None
+    }
+}
+
+/// Runs the pattern stage for both faces, reusing cached and shared results.
+pub fn run_patterns(
+    plan: &Plan,
+    cache: &dyn PatternCache,
+    progress: &dyn Progress,
+) -> Result<Vec<FaceOutcome>> {
+    let mut out: Vec<FaceOutcome> = Vec::new();
+    for fp in &plan.faces {
+        if let Some(prev) = out.iter().find(|o| o.pattern.key == fp.key) {
+            let mut pattern = prev.pattern.clone();
+            pattern.face = fp.face;
+            out.push(FaceOutcome {
+                pattern,
+                provenance: Provenance::SharedWith {
+                    face: prev.pattern.face,
+                },
+                origin: fp.origin.clone(),
+            });
+            continue;
+        }
+        if let Some(p) = cache.lookup(fp.face, &fp.key) {
+            out.push(FaceOutcome {
+                pattern: p,
+                provenance: Provenance::Cached,
+                origin: fp.origin.clone(),
+            });
+            continue;
+        }
+        let job = FaceJob {
+            face: fp.face,
+            source: &fp.source,
+            zone: plan.zone,
+            valve: plan.valve,
+            settings: &plan.scene.pattern,
+        };
+        let (pattern, seconds) = pattern::generate(&job, &fp.key, progress)?;
+        out.push(FaceOutcome {
+            pattern,
+            provenance: Provenance::Computed { seconds },
+            origin: fp.origin.clone(),
+        });
+    }
+    Ok(out)
+}
+
+/// Warnings about finished patterns (not settled, period or fraction off target).
+pub fn pattern_warnings(outcomes: &[FaceOutcome]) -> Vec<Warning> {
+    let mut w = Vec::new();
+    for o in outcomes {
+        let p = &o.pattern;
+        if let Some(run) = &p.run {
+            if !run.settled {
+                w.push(Warning {
+                    message: format!(
+                        "the {} face's texture did not settle by t = {:.0} (last flip rate {:.3} % per 100 t)",
+                        p.face.name(),
+                        run.simulated_time,
+                        100.0 * run.flip_history.last().map(|x| x.1).unwrap_or(0.0)
+                    ),
+                    remedy: "raise `pattern.settle.max_time` or `pattern.settle.flip_tolerance`".into(),
+                });
+            }
+        }
+        if let Some(e) = p.metrics.period_error {
+            if e.abs() > 0.15 {
+                w.push(Warning {
+                    message: format!(
+                        "the {} face's texture period is {:+.0} % off the requested pitch",
+                        p.face.name(),
+                        100.0 * e
+                    ),
+                    remedy: "the sheet may be too small for the pitch; check the preview".into(),
+                });
+            }
+        }
+    }
+    w
+}

@@ -1,0 +1,999 @@
+//! The scene file: one TOML document that says what actuator to make and which files to produce.
+//!
+//! The schema is versioned (`version = 1`) and strict: unknown keys are errors, so a misspelt
+//! field never silently falls back to a default. Every field has a unit in its name (`_mm`,
+//! `_deg`, `_mpa`, `_kpa`) and a documented default; `docs/scene.md` is the reference and the
+//! samples in `samples/` are working examples.
+//!
+//! Loading is two steps, both pure functions of text:
+//! 1. [`parse`] checks the syntax, the version and the types (serde, `deny_unknown_fields`);
+//! 2. [`Scene::validate`] checks the values (finite, in range, consistent with each other) and
+//!    returns every problem at once, each naming the field and the fix.
+//!
+//! Checks that need more than the scene (machine profiles, available memory, referenced files)
+//! are made by the pipeline's planning step before anything is computed or written.
+//!
+//! Upgrade path: when a version 2 appears, `parse` reads the version first and converts older
+//! documents with an explicit `upgrade_v1` step; version 1 files keep loading.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Problems;
+use crate::pattern::KondoParams;
+
+/// The only scene version this build reads.
+pub const SCENE_VERSION: i64 = 1;
+
+/// A scene could not be read or is not valid.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read the scene file {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(
+        "{}: not a valid scene file.\n{message}\nFix: correct the line shown; every key is listed in docs/scene.md.",
+        path.display()
+    )]
+    Syntax { path: PathBuf, message: String },
+    #[error("{}: `version` {found}. Fix: put `version = 1` on the first line; this fspa reads scene version 1.", path.display())]
+    Version { path: PathBuf, found: String },
+    #[error("{}: {} problem(s) in the scene:\n{problems}", path.display(), problems.len())]
+    Invalid { path: PathBuf, problems: Problems },
+}
+
+/// The whole scene, as written by the user (defaults filled in).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Schema version; must be 1.
+    pub version: i64,
+    /// Name used in reports and in machine-file headers. Default: the scene file's stem.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Output folder, relative to the scene file. Default: `out/<name>` next to the scene file.
+    #[serde(default)]
+    pub output: Option<PathBuf>,
+    /// The flat sheet of one face of the actuator.
+    pub sheet: Sheet,
+    /// The stiff and soft materials.
+    #[serde(default)]
+    pub materials: Materials,
+    /// Where the fibre orientation field of each face comes from.
+    pub orientation: Orientation,
+    /// Settings of the Turing-pattern stage.
+    #[serde(default)]
+    pub pattern: PatternSettings,
+    /// Which machine files to produce, and with which machine profiles.
+    #[serde(default)]
+    pub fabrication: Fabrication,
+}
+
+/// The flat actuator: a rectangle, sealed along its edges, with a valve at one end.
+///
+/// Coordinates: x along the length (0 at the valve end when `valve.end = "start"`), y across the
+/// width, both in mm, seen from the top face.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sheet {
+    /// Length along the actuator axis, mm.
+    pub length_mm: f64,
+    /// Flat width across the actuator, mm.
+    pub width_mm: f64,
+    /// Width of the bare seal band along every edge, mm. Default 6.
+    #[serde(default = "default_seal_band")]
+    pub seal_band_mm: f64,
+    /// The valve (inlet) zone, kept free of texture.
+    #[serde(default)]
+    pub valve: Valve,
+}
+
+fn default_seal_band() -> f64 {
+    6.0
+}
+
+/// Which end of the sheet carries the valve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ValveEnd {
+    /// At x = 0.
+    Start,
+    /// At x = length.
+    End,
+    /// No valve zone (the inlet is elsewhere, e.g. through a face).
+    None,
+}
+
+/// A rectangle at one end of the sheet, inside the seal band, centred across the width.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Valve {
+    /// Which end. Default `start`.
+    pub end: ValveEnd,
+    /// Extent along the length, measured from the seal band inwards, mm. Default 15.
+    pub length_mm: f64,
+    /// Extent across the width, centred, mm. Default 12.
+    pub width_mm: f64,
+}
+
+impl Default for Valve {
+    fn default() -> Self {
+        Self {
+            end: ValveEnd::Start,
+            length_mm: 15.0,
+            width_mm: 12.0,
+        }
+    }
+}
+
+/// Named material pairs from the seed paper's Tables 1 and 2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MaterialPreset {
+    /// Heat-bonding method: Dyneema patches (8 GPa, 0.25 mm) on TPU film (10 MPa, 0.3 mm).
+    DyneemaTpu,
+    /// Embroidery method: Kevlar thread K-tech 75 Tex (70 GPa, 0.012 mm) on spandex (10 MPa, 0.2 mm).
+    KevlarSpandex,
+}
+
+/// One isotropic constituent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Display name.
+    pub name: String,
+    /// Young's modulus, MPa.
+    pub youngs_modulus_mpa: f64,
+    /// Poisson's ratio. Default 0.49 (the paper's value for both materials).
+    #[serde(default = "default_poisson")]
+    pub poisson_ratio: f64,
+    /// Thickness, mm.
+    pub thickness_mm: f64,
+}
+
+fn default_poisson() -> f64 {
+    0.49
+}
+
+/// Homogenisation law for the stiff/soft composite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Micromechanics {
+    /// Voigt along the fibre, Reuss across it.
+    #[default]
+    RuleOfMixtures,
+    /// Halpin-Tsai with xi = 2 for E2 and xi = 1 for G12.
+    HalpinTsai,
+}
+
+/// The stiff and soft materials: a preset, or explicit values (which override the preset's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Materials {
+    /// A named pair. Default `dyneema-tpu` when neither `stiff` nor `soft` is given.
+    pub preset: Option<MaterialPreset>,
+    /// The stiff reinforcement (overrides the preset's).
+    pub stiff: Option<Material>,
+    /// The soft matrix (overrides the preset's).
+    pub soft: Option<Material>,
+    /// Volume fraction of the stiff material in the texture. Default 0.5.
+    pub stiff_fraction: f64,
+    /// Homogenisation law. Default `rule-of-mixtures`.
+    pub micromechanics: Micromechanics,
+}
+
+impl Default for Materials {
+    fn default() -> Self {
+        Self {
+            preset: None,
+            stiff: None,
+            soft: None,
+            stiff_fraction: 0.5,
+            micromechanics: Micromechanics::default(),
+        }
+    }
+}
+
+/// The resolved material pair.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MaterialPair {
+    pub stiff: Material,
+    pub soft: Material,
+    pub stiff_fraction: f64,
+    pub micromechanics: Micromechanics,
+}
+
+impl MaterialPreset {
+    /// The preset's (stiff, soft) materials.
+    pub fn materials(self) -> (Material, Material) {
+        match self {
+            MaterialPreset::DyneemaTpu => (
+                Material {
+                    name: "Dyneema".into(),
+                    youngs_modulus_mpa: 8000.0,
+                    poisson_ratio: 0.49,
+                    thickness_mm: 0.25,
+                },
+                Material {
+                    name: "TPU".into(),
+                    youngs_modulus_mpa: 10.0,
+                    poisson_ratio: 0.49,
+                    thickness_mm: 0.3,
+                },
+            ),
+            MaterialPreset::KevlarSpandex => (
+                Material {
+                    name: "Kevlar K-tech 75 Tex".into(),
+                    youngs_modulus_mpa: 70000.0,
+                    poisson_ratio: 0.49,
+                    thickness_mm: 0.012,
+                },
+                Material {
+                    name: "Spandex".into(),
+                    youngs_modulus_mpa: 10.0,
+                    poisson_ratio: 0.49,
+                    thickness_mm: 0.2,
+                },
+            ),
+        }
+    }
+}
+
+impl Materials {
+    /// The pair after applying the preset and the overrides.
+    pub fn resolve(&self) -> MaterialPair {
+        let (ps, pm) = self
+            .preset
+            .unwrap_or(MaterialPreset::DyneemaTpu)
+            .materials();
+        MaterialPair {
+            stiff: self.stiff.clone().unwrap_or(ps),
+            soft: self.soft.clone().unwrap_or(pm),
+            stiff_fraction: self.stiff_fraction,
+            micromechanics: self.micromechanics,
+        }
+    }
+}
+
+/// The orientation source of each face. `bottom` defaults to `same-as-top`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Orientation {
+    pub top: FaceSource,
+    #[serde(default = "same_as_top")]
+    pub bottom: FaceSource,
+}
+
+fn same_as_top() -> FaceSource {
+    FaceSource::SameAsTop
+}
+
+/// Where one face's texture comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum FaceSource {
+    /// One fibre angle everywhere; a Turing texture grows along it.
+    Uniform {
+        /// Fibre angle from the x axis (the actuator axis), counter-clockwise seen from the top, degrees.
+        angle_deg: f64,
+        /// Degree of alignment, the trace of the orientation tensor, 0 (isotropic) to 1. Default 1.
+        #[serde(default = "one")]
+        strength: f64,
+    },
+    /// The paper's classical design: straight stiff stripes, drawn directly (no reaction-diffusion).
+    Stripes {
+        /// Direction the stripes run in, from the x axis, degrees (90 = transverse).
+        angle_deg: f64,
+        /// Stripe period, mm. Default: `pattern.pitch_mm`.
+        #[serde(default)]
+        pitch_mm: Option<f64>,
+        /// Stiff share of each period. Default 0.5.
+        #[serde(default = "half")]
+        duty: f64,
+        /// Offset of the first stripe's centre from the origin along the stripe normal, mm. Default 0.
+        #[serde(default)]
+        phase_mm: f64,
+    },
+    /// A nodal or gridded field in fspa's orientation file format (CSV or JSON, docs/formats.md).
+    File {
+        /// Path to the file, relative to the scene file.
+        path: PathBuf,
+        /// Which face's records to read from a file that holds several. Default: this face's name.
+        #[serde(default)]
+        face: Option<String>,
+    },
+    /// The orientation optimiser's result.
+    #[serde(alias = "optimize")]
+    Optimise,
+    /// The same source as the top face (the C- and S-bend designs are symmetric).
+    SameAsTop,
+    /// No texture on this face: soft material only.
+    Bare,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn half() -> f64 {
+    0.5
+}
+
+impl FaceSource {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            FaceSource::Uniform { .. } => "uniform",
+            FaceSource::Stripes { .. } => "stripes",
+            FaceSource::File { .. } => "file",
+            FaceSource::Optimise => "optimise",
+            FaceSource::SameAsTop => "same-as-top",
+            FaceSource::Bare => "bare",
+        }
+    }
+}
+
+/// When the reaction-diffusion run counts as settled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Settle {
+    /// Settled when fewer than this fraction of the texture's cells change phase per 100 time
+    /// units (model time). Default 0.01 (orientation has locked in; slow defect glide goes on).
+    pub flip_tolerance: f64,
+    /// How often the binarised texture is compared, model time units. Default 50.
+    pub check_every: f64,
+    /// Never stop before this time. Default 500.
+    pub min_time: f64,
+    /// Stop here even if not settled (reported). Default 3000.
+    pub max_time: f64,
+}
+
+impl Default for Settle {
+    fn default() -> Self {
+        Self {
+            flip_tolerance: 0.01,
+            check_every: 50.0,
+            min_time: 500.0,
+            max_time: 3000.0,
+        }
+    }
+}
+
+/// Settings of the Turing-pattern stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PatternSettings {
+    /// Texture period (centre-to-centre distance of stiff stripes), mm. Default 10.
+    pub pitch_mm: f64,
+    /// Grid resolution: cells per pitch. Default 10.
+    pub cells_per_pitch: f64,
+    /// Time step as a fraction of the explicit stability limit, in (0, 1). Default 0.5.
+    pub cfl: f64,
+    /// Seed of the initial noise. Same seed, same inputs: byte-identical texture. Default 1.
+    pub seed: u64,
+    /// Relative amplitude of the initial noise on U. Default 0.05.
+    pub noise: f64,
+    /// Settling criterion and time cap.
+    pub settle: Settle,
+    /// The reaction-diffusion model (the corrected Kondo parameters by default).
+    pub model: KondoParams,
+}
+
+impl Default for PatternSettings {
+    fn default() -> Self {
+        Self {
+            pitch_mm: 10.0,
+            cells_per_pitch: 10.0,
+            cfl: 0.5,
+            seed: 1,
+            noise: 0.05,
+            settle: Settle::default(),
+            model: KondoParams::default(),
+        }
+    }
+}
+
+/// A machine file the scene asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "kebab-case")]
+pub enum Target {
+    /// Laser-cutter DXF of the Dyneema patches.
+    Laser,
+    /// Heat-press and seal layout.
+    Heatpress,
+    /// Tatami-fill stitch files (DST, EXP).
+    Embroidery,
+}
+
+impl Target {
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::Laser => "laser",
+            Target::Heatpress => "heatpress",
+            Target::Embroidery => "embroidery",
+        }
+    }
+}
+
+/// Fabrication targets and the machine profiles they use (names from `machines/`, or paths).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Fabrication {
+    /// Which machine files `fspa run` produces. Default: none.
+    pub targets: Vec<Target>,
+    /// Laser cutter profile. Default `generic-co2-laser`.
+    pub laser: String,
+    /// Heat press profile. Default `generic-heat-press`.
+    pub heat_press: String,
+    /// Impulse sealer profile. Default `impulse-sealer`.
+    pub sealer: String,
+    /// Embroidery machine profile. Default `zsk-sprint`.
+    pub embroidery_machine: String,
+    /// Thread profile. Default `kevlar-75tex`.
+    pub thread: String,
+}
+
+impl Default for Fabrication {
+    fn default() -> Self {
+        Self {
+            targets: Vec::new(),
+            laser: "generic-co2-laser".into(),
+            heat_press: "generic-heat-press".into(),
+            sealer: "impulse-sealer".into(),
+            embroidery_machine: "zsk-sprint".into(),
+            thread: "kevlar-75tex".into(),
+        }
+    }
+}
+
+/// Parses a scene document: syntax, version and types. `path` is used in messages only.
+pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| SceneError::Syntax {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+    match table.get("version") {
+        None => {
+            return Err(SceneError::Version {
+                path: path.into(),
+                found: "is missing".into(),
+            });
+        }
+        Some(toml::Value::Integer(SCENE_VERSION)) => {}
+        Some(v) => {
+            return Err(SceneError::Version {
+                path: path.into(),
+                found: format!("is {v}"),
+            });
+        }
+    }
+    toml::from_str(text).map_err(|e| SceneError::Syntax {
+        path: path.into(),
+        message: e.to_string(),
+    })
+}
+
+/// A rectangle in mm: `[x0, x1] x [y0, y1]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RectMm {
+    pub x0: f64,
+    pub y0: f64,
+    pub x1: f64,
+    pub y1: f64,
+}
+
+impl RectMm {
+    pub fn width(&self) -> f64 {
+        self.x1 - self.x0
+    }
+    pub fn height(&self) -> f64 {
+        self.y1 - self.y0
+    }
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+}
+
+impl Sheet {
+    /// The texture zone: the sheet inside the seal band (the valve zone is cut out of it, see
+    /// [`Sheet::valve_zone`]).
+    pub fn texture_zone(&self) -> RectMm {
+        let s = self.seal_band_mm;
+        RectMm {
+            x0: s,
+            y0: s,
+            x1: self.length_mm - s,
+            y1: self.width_mm - s,
+        }
+    }
+
+    /// The valve zone inside the texture zone, if any.
+    pub fn valve_zone(&self) -> Option<RectMm> {
+        let t = self.texture_zone();
+        let v = &self.valve;
+        if v.end == ValveEnd::None || v.length_mm <= 0.0 || v.width_mm <= 0.0 {
+            return None;
+        }
+        let yc = 0.5 * self.width_mm;
+        let half = 0.5 * v.width_mm.min(t.height());
+        let (x0, x1) = match v.end {
+            ValveEnd::Start => (t.x0, t.x0 + v.length_mm),
+            ValveEnd::End => (t.x1 - v.length_mm, t.x1),
+            ValveEnd::None => unreachable!("handled above"),
+        };
+        Some(RectMm {
+            x0,
+            y0: yc - half,
+            x1,
+            y1: yc + half,
+        })
+    }
+}
+
+/// Pushes a problem unless `value` is finite and in `[min, max]`.
+fn check_range(
+    p: &mut Problems,
+    field: &str,
+    value: f64,
+    min: f64,
+    max: f64,
+    unit: &str,
+    fix: &str,
+) -> bool {
+    if !value.is_finite() {
+        p.push(field, format!("is {value}, not a finite number"), fix);
+        false
+    } else if value < min || value > max {
+        p.push(
+            field,
+            format!("is {value}{unit}, outside the accepted range {min}..{max}{unit}"),
+            fix,
+        );
+        false
+    } else {
+        true
+    }
+}
+
+impl Scene {
+    /// The scene's name: `name`, or the file stem of `path`.
+    pub fn display_name(&self, path: &Path) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scene".into())
+        })
+    }
+
+    /// Checks every value; returns all problems found (empty when the scene is valid).
+    pub fn validate(&self) -> Problems {
+        let mut p = Problems::default();
+        if let Some(n) = &self.name {
+            if n.trim().is_empty() {
+                p.push(
+                    "name",
+                    "is empty",
+                    "give a short name such as \"c-bend\", or leave `name` out",
+                );
+            }
+        }
+        self.validate_sheet(&mut p);
+        self.validate_materials(&mut p);
+        self.validate_orientation(&mut p);
+        self.validate_pattern(&mut p);
+        p
+    }
+
+    fn validate_sheet(&self, p: &mut Problems) {
+        let s = &self.sheet;
+        let ok_l = check_range(
+            p,
+            "sheet.length_mm",
+            s.length_mm,
+            20.0,
+            5000.0,
+            " mm",
+            "give the length in millimetres (300 for a 0.3 m actuator)",
+        );
+        let ok_w = check_range(
+            p,
+            "sheet.width_mm",
+            s.width_mm,
+            5.0,
+            2000.0,
+            " mm",
+            "give the flat width in millimetres (40 for a 4 cm actuator)",
+        );
+        let ok_s = check_range(
+            p,
+            "sheet.seal_band_mm",
+            s.seal_band_mm,
+            0.0,
+            100.0,
+            " mm",
+            "give the seal band width in mm, typically 5-10",
+        );
+        check_range(
+            p,
+            "sheet.valve.length_mm",
+            s.valve.length_mm,
+            0.0,
+            1000.0,
+            " mm",
+            "give the valve zone length in mm, e.g. 15",
+        );
+        check_range(
+            p,
+            "sheet.valve.width_mm",
+            s.valve.width_mm,
+            0.0,
+            1000.0,
+            " mm",
+            "give the valve zone width in mm, e.g. 12",
+        );
+        if ok_l && ok_w && ok_s {
+            let t = s.texture_zone();
+            let valve_len = match s.valve.end {
+                ValveEnd::None => 0.0,
+                _ => s.valve.length_mm,
+            };
+            if t.width() - valve_len < self.pattern.pitch_mm.max(1.0)
+                || t.height() < self.pattern.pitch_mm.max(1.0)
+            {
+                p.push(
+                    "sheet.seal_band_mm",
+                    format!(
+                        "leaves a texture zone of {:.1} x {:.1} mm (valve zone {:.1} mm), smaller than one texture pitch",
+                        t.width(),
+                        t.height(),
+                        valve_len
+                    ),
+                    "use a larger sheet, a narrower seal band, a shorter valve zone or a smaller `pattern.pitch_mm`",
+                );
+            }
+        }
+    }
+
+    fn validate_materials(&self, p: &mut Problems) {
+        let m = &self.materials;
+        check_range(
+            p,
+            "materials.stiff_fraction",
+            m.stiff_fraction,
+            0.01,
+            0.99,
+            "",
+            "give the stiff volume fraction as a number between 0 and 1 (the paper uses 0.5)",
+        );
+        let pair = m.resolve();
+        for (which, mat) in [("stiff", &pair.stiff), ("soft", &pair.soft)] {
+            check_range(
+                p,
+                &format!("materials.{which}.youngs_modulus_mpa"),
+                mat.youngs_modulus_mpa,
+                1e-3,
+                1e7,
+                " MPa",
+                "give Young's modulus in MPa (8 GPa = 8000)",
+            );
+            check_range(
+                p,
+                &format!("materials.{which}.poisson_ratio"),
+                mat.poisson_ratio,
+                0.0,
+                0.4999,
+                "",
+                "give a Poisson's ratio in [0, 0.5); the paper uses 0.49",
+            );
+            check_range(
+                p,
+                &format!("materials.{which}.thickness_mm"),
+                mat.thickness_mm,
+                1e-4,
+                20.0,
+                " mm",
+                "give the thickness in millimetres (0.25 for a 250 um film)",
+            );
+        }
+        if pair.stiff.youngs_modulus_mpa.is_finite()
+            && pair.soft.youngs_modulus_mpa.is_finite()
+            && pair.stiff.youngs_modulus_mpa <= pair.soft.youngs_modulus_mpa
+        {
+            p.push(
+                "materials.stiff.youngs_modulus_mpa",
+                format!(
+                    "({} MPa) is not larger than the soft material's ({} MPa)",
+                    pair.stiff.youngs_modulus_mpa, pair.soft.youngs_modulus_mpa
+                ),
+                "swap `stiff` and `soft`, or correct the moduli",
+            );
+        }
+    }
+
+    fn validate_orientation(&self, p: &mut Problems) {
+        if self.orientation.top == FaceSource::SameAsTop {
+            p.push(
+                "orientation.top.kind",
+                "is `same-as-top`",
+                "give the top face its own source (uniform, stripes, file, optimise or bare)",
+            );
+        }
+        for (face, src) in [
+            ("top", &self.orientation.top),
+            ("bottom", &self.orientation.bottom),
+        ] {
+            let f = |k: &str| format!("orientation.{face}.{k}");
+            match src {
+                FaceSource::Uniform {
+                    angle_deg,
+                    strength,
+                } => {
+                    check_range(
+                        p,
+                        &f("angle_deg"),
+                        *angle_deg,
+                        -360.0,
+                        360.0,
+                        " deg",
+                        "give the fibre angle in degrees from the actuator axis",
+                    );
+                    check_range(
+                        p,
+                        &f("strength"),
+                        *strength,
+                        0.0,
+                        1.0,
+                        "",
+                        "give the alignment between 0 (isotropic) and 1 (fully aligned)",
+                    );
+                }
+                FaceSource::Stripes {
+                    angle_deg,
+                    pitch_mm,
+                    duty,
+                    phase_mm,
+                } => {
+                    check_range(
+                        p,
+                        &f("angle_deg"),
+                        *angle_deg,
+                        -360.0,
+                        360.0,
+                        " deg",
+                        "give the stripe direction in degrees (90 = transverse)",
+                    );
+                    if let Some(pm) = pitch_mm {
+                        check_range(
+                            p,
+                            &f("pitch_mm"),
+                            *pm,
+                            0.5,
+                            1000.0,
+                            " mm",
+                            "give the stripe period in mm, e.g. 10",
+                        );
+                    }
+                    check_range(
+                        p,
+                        &f("duty"),
+                        *duty,
+                        0.05,
+                        0.95,
+                        "",
+                        "give the stiff share of each period, e.g. 0.5",
+                    );
+                    check_range(
+                        p,
+                        &f("phase_mm"),
+                        *phase_mm,
+                        -1e4,
+                        1e4,
+                        " mm",
+                        "give the stripe offset in mm, or leave it out",
+                    );
+                }
+                FaceSource::File { path, .. } => {
+                    if path.as_os_str().is_empty() {
+                        p.push(f("path"), "is empty", "give the path of an orientation file (CSV or JSON), relative to the scene");
+                    }
+                }
+                FaceSource::Optimise | FaceSource::SameAsTop | FaceSource::Bare => {}
+            }
+        }
+    }
+
+    fn validate_pattern(&self, p: &mut Problems) {
+        let s = &self.pattern;
+        check_range(
+            p,
+            "pattern.pitch_mm",
+            s.pitch_mm,
+            0.5,
+            200.0,
+            " mm",
+            "give the texture period in millimetres, typically 6-12",
+        );
+        check_range(
+            p,
+            "pattern.cells_per_pitch",
+            s.cells_per_pitch,
+            4.0,
+            64.0,
+            "",
+            "use 6-16 cells per pitch (10 is the default; below 4 the texture is not resolved)",
+        );
+        if s.cfl.is_finite() && s.cfl >= 1.0 {
+            p.push(
+                "pattern.cfl",
+                format!("is {}, at or past the explicit stability limit (1.0): the reaction-diffusion run would blow up", s.cfl),
+                "use a value in (0, 1), e.g. 0.5",
+            );
+        } else {
+            check_range(
+                p,
+                "pattern.cfl",
+                s.cfl,
+                1e-3,
+                0.999,
+                "",
+                "use a value in (0, 1), e.g. 0.5",
+            );
+        }
+        check_range(
+            p,
+            "pattern.noise",
+            s.noise,
+            1e-4,
+            0.5,
+            "",
+            "use a relative noise amplitude such as 0.05",
+        );
+        let st = &s.settle;
+        check_range(
+            p,
+            "pattern.settle.flip_tolerance",
+            st.flip_tolerance,
+            1e-6,
+            0.5,
+            "",
+            "use e.g. 0.002 (0.2 % of cells per 100 time units)",
+        );
+        check_range(
+            p,
+            "pattern.settle.check_every",
+            st.check_every,
+            1.0,
+            1e4,
+            "",
+            "use e.g. 50 time units",
+        );
+        let a = check_range(
+            p,
+            "pattern.settle.min_time",
+            st.min_time,
+            0.0,
+            1e6,
+            "",
+            "use e.g. 300 time units",
+        );
+        let b = check_range(
+            p,
+            "pattern.settle.max_time",
+            st.max_time,
+            10.0,
+            1e6,
+            "",
+            "use e.g. 3000 time units",
+        );
+        if a && b && st.min_time > st.max_time {
+            p.push(
+                "pattern.settle.min_time",
+                format!("({}) exceeds `max_time` ({})", st.min_time, st.max_time),
+                "make `min_time` <= `max_time`",
+            );
+        }
+        s.model.validate("pattern.model", p);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+version = 1
+[sheet]
+length_mm = 300
+width_mm = 80
+[orientation.top]
+kind = "uniform"
+angle_deg = 45
+"#;
+
+    #[test]
+    fn minimal_scene_loads_with_defaults() {
+        let s = parse(MINIMAL, Path::new("m.toml")).unwrap();
+        assert!(s.validate().is_empty(), "{}", s.validate());
+        assert_eq!(s.orientation.bottom, FaceSource::SameAsTop);
+        assert_eq!(s.pattern.pitch_mm, 10.0);
+        assert_eq!(s.sheet.seal_band_mm, 6.0);
+        assert_eq!(s.materials.resolve().stiff.youngs_modulus_mpa, 8000.0);
+        assert_eq!(s.display_name(Path::new("dir/m.toml")), "m");
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_everywhere() {
+        for (bad, key) in [
+            (
+                MINIMAL.replace("width_mm = 80", "width_mm = 80\nwidht_mm = 3"),
+                "widht_mm",
+            ),
+            (
+                MINIMAL.replace("angle_deg = 45", "angle_deg = 45\nangel = 1"),
+                "angel",
+            ),
+            (format!("{MINIMAL}\n[pattern]\npitch = 3\n"), "pitch"),
+            (format!("{MINIMAL}\n[pattern.settle]\nmax = 3\n"), "max"),
+            (
+                format!("{MINIMAL}\n[fabrication]\nlazer = \"x\"\n"),
+                "lazer",
+            ),
+        ] {
+            let e = parse(&bad, Path::new("s.toml")).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains("s.toml"), "{e}");
+        }
+    }
+
+    #[test]
+    fn version_is_required_and_checked() {
+        let e = parse(&MINIMAL.replace("version = 1", ""), Path::new("s.toml")).unwrap_err();
+        assert!(matches!(e, SceneError::Version { .. }), "{e}");
+        let e = parse(
+            &MINIMAL.replace("version = 1", "version = 2"),
+            Path::new("s.toml"),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("is 2"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_name_the_field_and_the_fix() {
+        let cases = [
+            ("length_mm = 300", "length_mm = -300", "sheet.length_mm"),
+            ("length_mm = 300", "length_mm = 0.3", "sheet.length_mm"),
+            ("length_mm = 300", "length_mm = nan", "sheet.length_mm"),
+            (
+                "angle_deg = 45",
+                "angle_deg = inf",
+                "orientation.top.angle_deg",
+            ),
+        ];
+        for (from, to, field) in cases {
+            let s = parse(&MINIMAL.replace(from, to), Path::new("s.toml")).unwrap();
+            let p = s.validate();
+            assert!(
+                p.0.iter().any(|q| q.field == field && !q.fix.is_empty()),
+                "{to}: {p}"
+            );
+        }
+        let s = parse(
+            &format!("{MINIMAL}\n[pattern]\ncfl = 1.5\n"),
+            Path::new("s.toml"),
+        )
+        .unwrap();
+        assert!(s.validate().to_string().contains("stability limit"));
+    }
+
+    #[test]
+    fn texture_zone_and_valve() {
+        let s = parse(MINIMAL, Path::new("m.toml")).unwrap();
+        let t = s.sheet.texture_zone();
+        assert_eq!((t.x0, t.y0, t.x1, t.y1), (6.0, 6.0, 294.0, 74.0));
+        let v = s.sheet.valve_zone().unwrap();
+        assert_eq!((v.x0, v.x1, v.y0, v.y1), (6.0, 21.0, 34.0, 46.0));
+    }
+}
