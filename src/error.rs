@@ -32,16 +32,8 @@ pub struct Problem {
 }
 
 impl Problem {
-    pub fn new(
-        field: impl Into<String>,
-        problem: impl Into<String>,
-        fix: impl Into<String>,
-    ) -> Self {
-        Self {
-            field: field.into(),
-            problem: problem.into(),
-            fix: fix.into(),
-        }
+    pub fn new(field: impl Into<String>, problem: impl Into<String>, fix: impl Into<String>) -> Self {
+        Self { field: field.into(), problem: problem.into(), fix: fix.into() }
     }
 }
 
@@ -56,12 +48,7 @@ impl fmt::Display for Problem {
 pub struct Problems(pub Vec<Problem>);
 
 impl Problems {
-    pub fn push(
-        &mut self,
-        field: impl Into<String>,
-        problem: impl Into<String>,
-        fix: impl Into<String>,
-    ) {
+    pub fn push(&mut self, field: impl Into<String>, problem: impl Into<String>, fix: impl Into<String>) {
         self.0.push(Problem::new(field, problem, fix));
     }
     pub fn is_empty(&self) -> bool {
@@ -96,11 +83,7 @@ pub struct IoError {
 
 impl IoError {
     pub fn new(action: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self {
-            action,
-            path: path.into(),
-            source,
-        }
+        Self { action, path: path.into(), source }
     }
 }
 

@@ -80,19 +80,11 @@ fn sha256_hex(bytes: &[u8]) -> String {
 
 /// The cache key of a JSON description.
 pub fn key_of(value: &serde_json::Value) -> String {
-    sha256_hex(
-        serde_json::to_string(value)
-            .expect("json serialises")
-            .as_bytes(),
-    )[..24]
-        .to_string()
+    sha256_hex(serde_json::to_string(value).expect("json serialises").as_bytes())[..24].to_string()
 }
 
 fn invalid(path: &Path, problems: Problems) -> Error {
-    Error::Scene(SceneError::Invalid {
-        path: path.into(),
-        problems,
-    })
+    Error::Scene(SceneError::Invalid { path: path.into(), problems })
 }
 
 /// Resolves one face's source into a texture source and its key description.
@@ -106,9 +98,7 @@ fn resolve_face(
     // A bottom face that is `same-as-top` is resolved exactly as the top face (same records of a
     // file), so both get the same key and share one result.
     let (src, face) = match (face, &scene.orientation.bottom) {
-        (Face::Bottom, FaceSource::SameAsTop) | (Face::Top, _) => {
-            (&scene.orientation.top, Face::Top)
-        }
+        (Face::Bottom, FaceSource::SameAsTop) | (Face::Top, _) => (&scene.orientation.top, Face::Top),
         (Face::Bottom, b) => (b, Face::Bottom),
     };
     let s = &scene.pattern;
@@ -121,23 +111,12 @@ fn resolve_face(
         })
     };
     Ok(match src {
-        FaceSource::Uniform {
-            angle_deg,
-            strength,
-        } => (
-            TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(
-                angle_deg.to_radians(),
-                *strength,
-            ))),
+        FaceSource::Uniform { angle_deg, strength } => (
+            TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(angle_deg.to_radians(), *strength))),
             turing(json!({"uniform": [angle_deg, strength]})),
             format!("uniform fibre angle {angle_deg} deg"),
         ),
-        FaceSource::Stripes {
-            angle_deg,
-            pitch_mm,
-            duty,
-            phase_mm,
-        } => {
+        FaceSource::Stripes { angle_deg, pitch_mm, duty, phase_mm } => {
             let pitch = pitch_mm.unwrap_or(s.pitch_mm);
             (
                 TextureSource::Stripes {
@@ -158,7 +137,7 @@ fn resolve_face(
         ),
         FaceSource::Optimise => {
             return Err(Error::Unavailable {
-                what: format!("orientation source `optimise` (orientation.{}.kind)", face.name()),
+                what: format!("{}: orientation source `optimise` (orientation.{}.kind)", scene_path.display(), face.name()),
                 fix: "this build has no orientation optimiser; give `uniform`, `stripes`, `bare` or `file` with an orientation field".into(),
             });
         }
@@ -175,11 +154,7 @@ fn resolve_face(
                     )]),
                 )
             })?;
-            let ext = full
-                .extension()
-                .and_then(|e| e.to_str())
-                .unwrap_or("")
-                .to_ascii_lowercase();
+            let ext = full.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
             let parsed = match ext.as_str() {
                 "csv" => field::parse_csv(text, &full)?,
                 "json" => field::parse_json(text, &full)?,
@@ -195,27 +170,23 @@ fn resolve_face(
                 }
             };
             let wanted = which.clone().unwrap_or_else(|| face.name().to_string());
-            let selected = if parsed.contains_key(&wanted) {
-                wanted.clone()
-            } else {
-                String::new()
-            };
+            let selected = if parsed.contains_key(&wanted) { wanted.clone() } else { String::new() };
             let points = parsed.get(&selected).cloned().ok_or_else(|| {
                 Error::Field(field::FieldError::Format {
                     path: full.clone(),
                     line: None,
-                    message: format!("no records for face `{wanted}` (faces present: {:?})", parsed.keys().collect::<Vec<_>>()),
-                    fix: "add a `face` column with this face's name, or set `face` in the scene's orientation source".into(),
+                    message: format!(
+                        "no records for face `{wanted}` (faces present: {:?})",
+                        parsed.keys().collect::<Vec<_>>()
+                    ),
+                    fix: "add a `face` column with this face's name, or set `face` in the scene's orientation source"
+                        .into(),
                 })
             })?;
             let ff = points.into_field();
             if let Some((x0, y0, x1, y1)) = ff.extent() {
                 let tol = 0.5 * s.pitch_mm;
-                if x0 > zone.x0 + tol
-                    || y0 > zone.y0 + tol
-                    || x1 < zone.x1 - tol
-                    || y1 < zone.y1 - tol
-                {
+                if x0 > zone.x0 + tol || y0 > zone.y0 + tol || x1 < zone.x1 - tol || y1 < zone.y1 - tol {
                     warnings.push(Warning {
                         message: format!(
                             "the orientation file {} covers x {x0:.1}..{x1:.1}, y {y0:.1}..{y1:.1} mm but the {} face's texture zone is \
@@ -244,30 +215,21 @@ fn resolve_face(
 fn check_process(scene: &Scene, machines: &Machines, faces: &[FacePlan], problems: &mut Problems) {
     for fp in faces {
         let (narrowest, field) = match &fp.source {
-            TextureSource::Turing(_) => {
-                (0.5 * scene.pattern.pitch_mm, "pattern.pitch_mm".to_string())
+            TextureSource::Turing(_) => (0.5 * scene.pattern.pitch_mm, "pattern.pitch_mm".to_string()),
+            TextureSource::Stripes { pitch_mm, duty, .. } => {
+                (pitch_mm * duty.min(1.0 - duty), format!("orientation.{}.pitch_mm", fp.face.name()))
             }
-            TextureSource::Stripes { pitch_mm, duty, .. } => (
-                pitch_mm * duty.min(1.0 - duty),
-                format!("orientation.{}.pitch_mm", fp.face.name()),
-            ),
             TextureSource::Bare => continue,
         };
         for t in &scene.fabrication.targets {
             let (need, what) = match t {
                 Target::Laser | Target::Heatpress => (
                     machines.laser.min_feature_mm,
-                    format!(
-                        "the laser profile's smallest feature ({} mm)",
-                        machines.laser.min_feature_mm
-                    ),
+                    format!("the laser profile's smallest feature ({} mm)", machines.laser.min_feature_mm),
                 ),
                 Target::Embroidery => (
                     2.0 * machines.thread.row_spacing_mm,
-                    format!(
-                        "two tatami rows of the thread profile ({} mm)",
-                        2.0 * machines.thread.row_spacing_mm
-                    ),
+                    format!("two tatami rows of the thread profile ({} mm)", 2.0 * machines.thread.row_spacing_mm),
                 ),
             };
             if narrowest < need && !problems.0.iter().any(|p| p.field == field) {
@@ -301,12 +263,7 @@ pub fn plan(
     let mut faces = Vec::new();
     for face in Face::BOTH {
         let (source, desc, origin) = resolve_face(&scene, scene_path, face, files, &mut warnings)?;
-        faces.push(FacePlan {
-            face,
-            source,
-            key: key_of(&desc),
-            origin,
-        });
+        faces.push(FacePlan { face, source, key: key_of(&desc), origin });
     }
     let mut problems = Problems::default();
     check_process(&scene, &machines, &faces, &mut problems);
@@ -317,36 +274,28 @@ pub fn plan(
     let valve = scene.sheet.valve_zone();
     if let Some(avail) = limits.memory_bytes {
         for fp in &faces {
-            let job = FaceJob {
-                face: fp.face,
-                source: &fp.source,
-                zone,
-                valve,
-                settings: &scene.pattern,
-            };
+            let job = FaceJob { face: fp.face, source: &fp.source, zone, valve, settings: &scene.pattern };
             let need = job.memory_estimate();
             if need > avail {
                 let g = job.grid();
-                return Err(Error::Pattern(pattern::PatternError::TooLarge {
-                    face: fp.face.name(),
-                    nx: g.nx,
-                    ny: g.ny,
-                    need_mib: need >> 20,
-                    have_mib: avail >> 20,
-                }));
+                problems.push(
+                    "pattern.cells_per_pitch",
+                    format!(
+                        "gives the {} face a grid of {} x {} cells, which needs about {} MiB; this machine has {} MiB available",
+                        fp.face.name(),
+                        g.nx,
+                        g.ny,
+                        need >> 20,
+                        avail >> 20
+                    ),
+                    "lower `pattern.cells_per_pitch` or raise `pattern.pitch_mm`",
+                );
+                return Err(invalid(scene_path, problems));
             }
         }
     }
     let name = scene.display_name(scene_path);
-    Ok(Plan {
-        scene,
-        name,
-        zone,
-        valve,
-        faces,
-        machines,
-        warnings,
-    })
+    Ok(Plan { scene, name, zone, valve, faces, machines, warnings })
 }
 
 /// Where a stage result came from.
@@ -385,11 +334,7 @@ impl PatternCache for NoCache {
 }
 
 /// Runs the pattern stage for both faces, reusing cached and shared results.
-pub fn run_patterns(
-    plan: &Plan,
-    cache: &dyn PatternCache,
-    progress: &dyn Progress,
-) -> Result<Vec<FaceOutcome>> {
+pub fn run_patterns(plan: &Plan, cache: &dyn PatternCache, progress: &dyn Progress) -> Result<Vec<FaceOutcome>> {
     let mut out: Vec<FaceOutcome> = Vec::new();
     for fp in &plan.faces {
         if let Some(prev) = out.iter().find(|o| o.pattern.key == fp.key) {
@@ -397,19 +342,13 @@ pub fn run_patterns(
             pattern.face = fp.face;
             out.push(FaceOutcome {
                 pattern,
-                provenance: Provenance::SharedWith {
-                    face: prev.pattern.face,
-                },
+                provenance: Provenance::SharedWith { face: prev.pattern.face },
                 origin: fp.origin.clone(),
             });
             continue;
         }
         if let Some(p) = cache.lookup(fp.face, &fp.key) {
-            out.push(FaceOutcome {
-                pattern: p,
-                provenance: Provenance::Cached,
-                origin: fp.origin.clone(),
-            });
+            out.push(FaceOutcome { pattern: p, provenance: Provenance::Cached, origin: fp.origin.clone() });
             continue;
         }
         let job = FaceJob {
@@ -420,11 +359,7 @@ pub fn run_patterns(
             settings: &plan.scene.pattern,
         };
         let (pattern, seconds) = pattern::generate(&job, &fp.key, progress)?;
-        out.push(FaceOutcome {
-            pattern,
-            provenance: Provenance::Computed { seconds },
-            origin: fp.origin.clone(),
-        });
+        out.push(FaceOutcome { pattern, provenance: Provenance::Computed { seconds }, origin: fp.origin.clone() });
     }
     Ok(out)
 }

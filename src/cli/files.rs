@@ -27,10 +27,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<bool, IoError> {
     }
     let dir = path.parent().unwrap_or(Path::new("."));
     fs::create_dir_all(dir).map_err(|e| IoError::new("create the folder", dir, e))?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
         let mut f = fs::File::create(&tmp)?;
@@ -65,11 +62,7 @@ pub struct DirCache {
 
 impl PatternCache for DirCache {
     fn lookup(&self, face: Face, key: &str) -> Option<FacePattern> {
-        let order = if face == Face::Top {
-            [Face::Top, Face::Bottom]
-        } else {
-            [Face::Bottom, Face::Top]
-        };
+        let order = if face == Face::Top { [Face::Top, Face::Bottom] } else { [Face::Bottom, Face::Top] };
         for f in order {
             let bytes = fs::read(pattern_path(&self.out, f)).ok()?;
             if pattern_file::peek_key(&bytes).as_deref() == Some(key) {

@@ -89,10 +89,7 @@ struct Bars {
 
 impl Bars {
     fn new(enabled: bool) -> Self {
-        Self {
-            enabled: enabled && std::io::stderr().is_terminal(),
-            bar: Mutex::new(None),
-        }
+        Self { enabled: enabled && std::io::stderr().is_terminal(), bar: Mutex::new(None) }
     }
 }
 
@@ -102,9 +99,7 @@ impl Progress for Bars {
             return;
         }
         let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-        if let Ok(style) =
-            ProgressStyle::with_template("{prefix:>28} [{bar:30}] {percent:>3}% {msg} ({elapsed})")
-        {
+        if let Ok(style) = ProgressStyle::with_template("{prefix:>28} [{bar:30}] {percent:>3}% {msg} ({elapsed})") {
             pb.set_style(style.progress_chars("=> "));
         }
         pb.set_prefix(label.to_string());
@@ -151,10 +146,7 @@ impl Say {
 /// Parses the arguments, runs the command and returns the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
-    let say = Say {
-        quiet: cli.global.quiet,
-        verbose: cli.global.verbose,
-    };
+    let say = Say { quiet: cli.global.quiet, verbose: cli.global.verbose };
     match run(&cli, &say) {
         Ok(()) => 0,
         Err(e) => {
@@ -170,22 +162,18 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             let (plan, _) = load_plan(scene, None)?;
             say.info(format!("{}: valid scene `{}`", scene.display(), plan.name));
             for f in &plan.faces {
-                say.info(format!(
-                    "  {:6} {} ({})",
-                    f.face.name(),
-                    f.source.method(),
-                    f.origin
-                ));
+                say.info(format!("  {:6} {} ({})", f.face.name(), f.source.method(), f.origin));
             }
             for w in &plan.warnings {
                 say.info(format!("warning: {} ({})", w.message, w.remedy));
             }
             if cli.global.json {
-                let faces: Vec<_> = plan.faces.iter().map(|f| json!({"face": f.face, "method": f.source.method(), "origin": f.origin, "key": f.key})).collect();
-                println!(
-                    "{}",
-                    json!({"scene": plan.name, "valid": true, "faces": faces, "warnings": plan.warnings})
-                );
+                let faces: Vec<_> = plan
+                    .faces
+                    .iter()
+                    .map(|f| json!({"face": f.face, "method": f.source.method(), "origin": f.origin, "key": f.key}))
+                    .collect();
+                println!("{}", json!({"scene": plan.name, "valid": true, "faces": faces, "warnings": plan.warnings}));
             }
             Ok(())
         }
@@ -195,23 +183,16 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
 }
 
 /// Resolves a profile name or path of the wanted kind.
-fn load_profile(
-    name: &str,
-    field: &str,
-    scene_dir: &Path,
-) -> Result<(Profile, String), MachineError> {
+fn load_profile(name: &str, field: &str, scene_path: &Path) -> Result<(Profile, String), MachineError> {
+    let scene_dir = scene_path.parent().unwrap_or(Path::new(""));
     if machine::is_path(name) {
         let path = scene_dir.join(name);
-        let text = files::read_text(&path).map_err(|e| MachineError::Syntax {
-            origin: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Ok((
-            machine::parse(&text, &path.display().to_string())?,
-            path.display().to_string(),
-        ))
+        let text = files::read_text(&path)
+            .map_err(|e| MachineError::Syntax { origin: path.display().to_string(), message: e.to_string() })?;
+        Ok((machine::parse(&text, &path.display().to_string())?, path.display().to_string()))
     } else {
         let text = machine::builtin(name).ok_or_else(|| MachineError::Unknown {
+            scene: scene_path.display().to_string(),
             name: name.into(),
             field: field.into(),
             known: machine::builtin_names(),
@@ -220,11 +201,11 @@ fn load_profile(
     }
 }
 
-fn load_machines(scene: &Scene, scene_dir: &Path) -> Result<Machines> {
+fn load_machines(scene: &Scene, scene_path: &Path) -> Result<Machines> {
     let f = &scene.fabrication;
     macro_rules! get {
         ($name:expr, $field:expr, $variant:ident, $wanted:expr) => {{
-            let (p, origin) = load_profile($name, $field, scene_dir)?;
+            let (p, origin) = load_profile($name, $field, scene_path)?;
             machine::expect_kind(p, &origin, $field, $wanted, |p| match p {
                 Profile::$variant(x) => Ok(x),
                 other => Err(other),
@@ -233,12 +214,7 @@ fn load_machines(scene: &Scene, scene_dir: &Path) -> Result<Machines> {
     }
     Ok(Machines {
         laser: get!(&f.laser, "fabrication.laser", Laser, "laser"),
-        heat_press: get!(
-            &f.heat_press,
-            "fabrication.heat_press",
-            HeatPress,
-            "heat-press"
-        ),
+        heat_press: get!(&f.heat_press, "fabrication.heat_press", HeatPress, "heat-press"),
         sealer: get!(&f.sealer, "fabrication.sealer", Sealer, "sealer"),
         embroidery: get!(
             &f.embroidery_machine,
@@ -252,47 +228,27 @@ fn load_machines(scene: &Scene, scene_dir: &Path) -> Result<Machines> {
 
 /// Reads and checks the scene and everything it refers to; returns the plan and the output folder.
 fn load_plan(scene_path: &Path, out: Option<&Path>) -> Result<(Plan, PathBuf)> {
-    let text = files::read_text(scene_path).map_err(|source| SceneError::Read {
-        path: scene_path.into(),
-        source,
-    })?;
+    let text = files::read_text(scene_path).map_err(|source| SceneError::Read { path: scene_path.into(), source })?;
     let scene = scene::parse(&text, scene_path)?;
-    let dir = scene_path
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_default();
+    let dir = scene_path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut texts = BTreeMap::new();
     // Values are validated before referenced files are read, so a bad path in a bad scene is
     // reported with the scene's other problems.
     let problems = scene.validate();
     if !problems.is_empty() {
-        return Err(Error::Scene(SceneError::Invalid {
-            path: scene_path.into(),
-            problems,
-        }));
+        return Err(Error::Scene(SceneError::Invalid { path: scene_path.into(), problems }));
     }
     for p in pipeline::referenced_files(&scene, &dir) {
-        let t = files::read_text(&p).map_err(|source| crate::field::FieldError::Read {
-            path: p.clone(),
-            source,
-        })?;
+        let t = files::read_text(&p).map_err(|source| crate::field::FieldError::Read { path: p.clone(), source })?;
         texts.insert(p, t);
     }
-    let machines = load_machines(&scene, &dir)?;
+    let machines = load_machines(&scene, scene_path)?;
     let out_dir = match (out, &scene.output) {
         (Some(o), _) => o.to_path_buf(),
         (None, Some(o)) => dir.join(o),
         (None, None) => dir.join("out").join(scene.display_name(scene_path)),
     };
-    let plan = pipeline::plan(
-        scene,
-        scene_path,
-        &texts,
-        machines,
-        Limits {
-            memory_bytes: files::available_memory(),
-        },
-    )?;
+    let plan = pipeline::plan(scene, scene_path, &texts, machines, Limits { memory_bytes: files::available_memory() })?;
     Ok((plan, out_dir))
 }
 
@@ -353,11 +309,7 @@ fn describe(o: &FaceOutcome) -> String {
 fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> Result<()> {
     let t0 = Instant::now();
     let (plan, out) = load_plan(&args.scene, args.out.as_deref())?;
-    say.info(format!(
-        "fspa {command}: scene `{}` -> {}",
-        plan.name,
-        out.display()
-    ));
+    say.info(format!("fspa {command}: scene `{}` -> {}", plan.name, out.display()));
     for w in &plan.warnings {
         say.info(format!("warning: {} ({})", w.message, w.remedy));
     }
@@ -375,11 +327,7 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> 
     }
     warnings.extend(late);
 
-    let mut wr = Writer {
-        out: out.clone(),
-        written: Vec::new(),
-        unchanged: Vec::new(),
-    };
+    let mut wr = Writer { out: out.clone(), written: Vec::new(), unchanged: Vec::new() };
     let mut summaries = Vec::new();
     let mut stage_faces = Vec::new();
     for o in &outcomes {
@@ -387,13 +335,9 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> 
         let face = p.face.name();
         wr.put(&format!("pattern/{face}.fspat"), &pattern_file::encode(p))?;
         wr.put(&format!("pattern/{face}.png"), &png::texture_png(p))?;
-        wr.put(
-            &format!("pattern/{face}-orientation.png"),
-            &png::orientation_png(p, plan.scene.pattern.pitch_mm),
-        )?;
+        wr.put(&format!("pattern/{face}-orientation.png"), &png::orientation_png(p, plan.scene.pattern.pitch_mm))?;
         let m = &p.metrics;
-        let fmt_opt =
-            |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or_else(|| "-".into());
+        let fmt_opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or_else(|| "-".into());
         say.info(format!(
             "pattern  {face:6} {:8} {:28} stiff {:.3}, period {} ({}), orientation error {}",
             p.method,
@@ -415,11 +359,7 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> 
                 r.stability_limit,
                 r.steps,
                 r.simulated_time,
-                if r.settled {
-                    "settled"
-                } else {
-                    "NOT settled (time cap)"
-                }
+                if r.settled { "settled" } else { "NOT settled (time cap)" }
             ));
         }
         summaries.push(FaceSummary {
@@ -432,11 +372,11 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> 
             metrics: &p.metrics,
             run: &p.run,
         });
-        stage_faces.push(json!({"face": face, "provenance": o.provenance, "key": p.key, "metrics": p.metrics, "run": p.run}));
+        stage_faces
+            .push(json!({"face": face, "provenance": o.provenance, "key": p.key, "metrics": p.metrics, "run": p.run}));
     }
     let pattern_json =
-        serde_json::to_string_pretty(&json!({"scene": plan.name, "faces": summaries}))
-            .expect("serialises");
+        serde_json::to_string_pretty(&json!({"scene": plan.name, "faces": summaries})).expect("serialises");
     wr.put("pattern/pattern.json", pattern_json.as_bytes())?;
 
     let report = RunReport {

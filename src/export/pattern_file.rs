@@ -58,13 +58,7 @@ pub fn encode(p: &FacePattern) -> Vec<u8> {
         ("a12", "<f8", 8),
         ("a22", "<f8", 8),
     ] {
-        arrays.push(ArrayEntry {
-            name: name.into(),
-            dtype: dtype.into(),
-            shape,
-            offset,
-            bytes: n * size,
-        });
+        arrays.push(ArrayEntry { name: name.into(), dtype: dtype.into(), shape, offset, bytes: n * size });
         offset += n * size;
     }
     let header = Header {
@@ -81,22 +75,14 @@ pub fn encode(p: &FacePattern) -> Vec<u8> {
     };
     let mut out = Vec::with_capacity(offset + 4096);
     out.extend_from_slice(MAGIC.as_bytes());
-    out.extend_from_slice(
-        serde_json::to_string(&header)
-            .expect("header serialises")
-            .as_bytes(),
-    );
+    out.extend_from_slice(serde_json::to_string(&header).expect("header serialises").as_bytes());
     out.push(b'\n');
     for v in &p.u {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.extend_from_slice(&p.stiff);
     out.extend_from_slice(&p.active);
-    for get in [
-        |t: &Tensor2| t.a11,
-        |t: &Tensor2| t.a12,
-        |t: &Tensor2| t.a22,
-    ] {
+    for get in [|t: &Tensor2| t.a11, |t: &Tensor2| t.a12, |t: &Tensor2| t.a22] {
         for t in &p.orientation {
             out.extend_from_slice(&get(t).to_le_bytes());
         }
@@ -109,53 +95,29 @@ pub fn decode(bytes: &[u8]) -> Result<FacePattern, String> {
     let rest = bytes
         .strip_prefix(MAGIC.as_bytes())
         .ok_or("not an fspa pattern file (the first line is not `FSPA-PATTERN 1`)")?;
-    let nl = rest
-        .iter()
-        .position(|&b| b == b'\n')
-        .ok_or("the header line is not terminated")?;
-    let header: Header =
-        serde_json::from_slice(&rest[..nl]).map_err(|e| format!("the header is not valid: {e}"))?;
+    let nl = rest.iter().position(|&b| b == b'\n').ok_or("the header line is not terminated")?;
+    let header: Header = serde_json::from_slice(&rest[..nl]).map_err(|e| format!("the header is not valid: {e}"))?;
     let data = &rest[nl + 1..];
-    let n = header
-        .grid
-        .nx
-        .checked_mul(header.grid.ny)
-        .ok_or("the grid size overflows")?;
+    let n = header.grid.nx.checked_mul(header.grid.ny).ok_or("the grid size overflows")?;
     if n == 0 {
         return Err("the grid is empty".into());
     }
     let arr = |name: &str, size: usize| -> Result<&[u8], String> {
-        let e = header
-            .arrays
-            .iter()
-            .find(|a| a.name == name)
-            .ok_or(format!("array `{name}` is missing"))?;
-        if e.bytes != n * size
-            || e.offset
-                .checked_add(e.bytes)
-                .is_none_or(|end| end > data.len())
-        {
+        let e = header.arrays.iter().find(|a| a.name == name).ok_or(format!("array `{name}` is missing"))?;
+        if e.bytes != n * size || e.offset.checked_add(e.bytes).is_none_or(|end| end > data.len()) {
             return Err(format!("array `{name}` does not fit the file"));
         }
         Ok(&data[e.offset..e.offset + e.bytes])
     };
     let f64s = |b: &[u8]| -> Vec<f64> {
-        b.chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect()
+        b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect()
     };
-    let u: Vec<f32> = arr("u", 4)?
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
-        .collect();
+    let u: Vec<f32> =
+        arr("u", 4)?.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect();
     if u.iter().any(|v| !v.is_finite()) {
         return Err("array `u` holds non-finite values".into());
     }
-    let (a11, a12, a22) = (
-        f64s(arr("a11", 8)?),
-        f64s(arr("a12", 8)?),
-        f64s(arr("a22", 8)?),
-    );
+    let (a11, a12, a22) = (f64s(arr("a11", 8)?), f64s(arr("a12", 8)?), f64s(arr("a22", 8)?));
     Ok(FacePattern {
         face: header.face,
         key: header.key,
@@ -165,13 +127,7 @@ pub fn decode(bytes: &[u8]) -> Result<FacePattern, String> {
         threshold: header.threshold,
         stiff: arr("stiff", 1)?.to_vec(),
         active: arr("active", 1)?.to_vec(),
-        orientation: (0..n)
-            .map(|k| Tensor2 {
-                a11: a11[k],
-                a12: a12[k],
-                a22: a22[k],
-            })
-            .collect(),
+        orientation: (0..n).map(|k| Tensor2 { a11: a11[k], a12: a12[k], a22: a22[k] }).collect(),
         metrics: header.metrics,
         run: header.run,
     })
@@ -198,23 +154,13 @@ mod tests {
 
     #[test]
     fn roundtrip_is_lossless() {
-        let settings = PatternSettings {
-            settle: Settle {
-                max_time: 100.0,
-                ..Default::default()
-            },
-            ..Default::default()
-        };
+        let settings =
+            PatternSettings { settle: Settle { max_time: 100.0, ..Default::default() }, ..Default::default() };
         let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(0.2, 0.9)));
         let job = FaceJob {
             face: Face::Bottom,
             source: &src,
-            zone: RectMm {
-                x0: 0.0,
-                y0: 0.0,
-                x1: 60.0,
-                y1: 40.0,
-            },
+            zone: RectMm { x0: 0.0, y0: 0.0, x1: 60.0, y1: 40.0 },
             valve: None,
             settings: &settings,
         };

@@ -14,11 +14,7 @@ const MAX_PX_PER_MM: f64 = 4.0;
 fn scale(p: &FacePattern) -> (f64, u32, u32) {
     let (wmm, hmm) = (p.grid.nx as f64 * p.grid.hx, p.grid.ny as f64 * p.grid.hy);
     let s = MAX_PX_PER_MM.min(MAX_SIDE / wmm.max(hmm));
-    (
-        s,
-        (wmm * s).ceil().max(1.0) as u32,
-        (hmm * s).ceil().max(1.0) as u32,
-    )
+    (s, (wmm * s).ceil().max(1.0) as u32, (hmm * s).ceil().max(1.0) as u32)
 }
 
 fn cell_at(p: &FacePattern, s: f64, px: u32, py: u32, h: u32) -> usize {
@@ -30,8 +26,7 @@ fn cell_at(p: &FacePattern, s: f64, px: u32, py: u32, h: u32) -> usize {
 }
 
 fn encode(pm: &Pixmap) -> Vec<u8> {
-    pm.encode_png()
-        .expect("encoding an in-memory pixmap cannot fail")
+    pm.encode_png().expect("encoding an in-memory pixmap cannot fail")
 }
 
 /// Black = stiff, white = soft, grey = valve zone.
@@ -49,8 +44,7 @@ pub fn texture_png(p: &FacePattern) -> Vec<u8> {
             } else {
                 255
             };
-            px[(py * w + qx) as usize] =
-                PremultipliedColorU8::from_rgba(v, v, v, 255).expect("opaque");
+            px[(py * w + qx) as usize] = PremultipliedColorU8::from_rgba(v, v, v, 255).expect("opaque");
         }
     }
     encode(&pm)
@@ -87,24 +81,16 @@ pub fn orientation_png(p: &FacePattern, pitch_mm: f64) -> Vec<u8> {
                 let (r, g, b) = if p.active[k] == 0 {
                     (200, 200, 200)
                 } else {
-                    hsv(
-                        2.0 * t.angle().to_degrees(),
-                        t.anisotropy().clamp(0.0, 1.0),
-                        0.95,
-                    )
+                    hsv(2.0 * t.angle().to_degrees(), t.anisotropy().clamp(0.0, 1.0), 0.95)
                 };
-                px[(py * w + qx) as usize] =
-                    PremultipliedColorU8::from_rgba(r, g, b, 255).expect("opaque");
+                px[(py * w + qx) as usize] = PremultipliedColorU8::from_rgba(r, g, b, 255).expect("opaque");
             }
         }
     }
     let mut paint = Paint::default();
     paint.set_color_rgba8(0, 0, 0, 255);
     paint.anti_alias = true;
-    let stroke = Stroke {
-        width: (0.12 * pitch_mm * s).clamp(1.0, 4.0) as f32,
-        ..Stroke::default()
-    };
+    let stroke = Stroke { width: (0.12 * pitch_mm * s).clamp(1.0, 4.0) as f32, ..Stroke::default() };
     let (wmm, hmm) = (p.grid.nx as f64 * p.grid.hx, p.grid.ny as f64 * p.grid.hy);
     let mut pb = PathBuilder::new();
     let mut y = 0.5 * pitch_mm;

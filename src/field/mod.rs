@@ -47,12 +47,7 @@ pub enum FieldError {
         source: std::io::Error,
     },
     #[error("{}{}: {message}. Fix: {fix}", path.display(), line.map(|l| format!(", line {l}")).unwrap_or_default())]
-    Format {
-        path: PathBuf,
-        line: Option<usize>,
-        message: String,
-        fix: String,
-    },
+    Format { path: PathBuf, line: Option<usize>, message: String, fix: String },
 }
 
 /// A symmetric 2x2 orientation tensor `[[a11, a12], [a12, a22]]`.
@@ -64,20 +59,12 @@ pub struct Tensor2 {
 }
 
 impl Tensor2 {
-    pub const ZERO: Tensor2 = Tensor2 {
-        a11: 0.0,
-        a12: 0.0,
-        a22: 0.0,
-    };
+    pub const ZERO: Tensor2 = Tensor2 { a11: 0.0, a12: 0.0, a22: 0.0 };
 
     /// `s p p^T` for the unit direction at angle `theta` (radians) from the x axis.
     pub fn from_angle(theta: f64, strength: f64) -> Self {
         let (s, c) = theta.sin_cos();
-        Self {
-            a11: strength * c * c,
-            a12: strength * c * s,
-            a22: strength * s * s,
-        }
+        Self { a11: strength * c * c, a12: strength * c * s, a22: strength * s * s }
     }
 
     pub fn trace(&self) -> f64 {
@@ -107,19 +94,11 @@ impl Tensor2 {
     }
 
     pub fn scale(&self, s: f64) -> Self {
-        Self {
-            a11: s * self.a11,
-            a12: s * self.a12,
-            a22: s * self.a22,
-        }
+        Self { a11: s * self.a11, a12: s * self.a12, a22: s * self.a22 }
     }
 
     pub fn add(&self, o: &Tensor2) -> Self {
-        Self {
-            a11: self.a11 + o.a11,
-            a12: self.a12 + o.a12,
-            a22: self.a22 + o.a22,
-        }
+        Self { a11: self.a11 + o.a11, a12: self.a12 + o.a12, a22: self.a22 + o.a22 }
     }
 
     /// Checks positive semi-definiteness and trace <= 1 within `tol`; returns what is wrong.
@@ -130,15 +109,10 @@ impl Tensor2 {
         }
         let (_, l2) = self.eigenvalues();
         if l2 < -tol {
-            return Err(format!(
-                "the tensor is not positive semi-definite (smallest eigenvalue {l2:.4})"
-            ));
+            return Err(format!("the tensor is not positive semi-definite (smallest eigenvalue {l2:.4})"));
         }
         if self.trace() > 1.0 + tol {
-            return Err(format!(
-                "the trace a11 + a22 = {:.6} exceeds 1",
-                self.trace()
-            ));
+            return Err(format!("the trace a11 + a22 = {:.6} exceeds 1", self.trace()));
         }
         Ok(())
     }
@@ -159,16 +133,8 @@ pub struct GridField {
 
 impl GridField {
     pub fn at(&self, x: f64, y: f64) -> Tensor2 {
-        let fx = if self.nx > 1 {
-            ((x - self.x0) / self.dx).clamp(0.0, (self.nx - 1) as f64)
-        } else {
-            0.0
-        };
-        let fy = if self.ny > 1 {
-            ((y - self.y0) / self.dy).clamp(0.0, (self.ny - 1) as f64)
-        } else {
-            0.0
-        };
+        let fx = if self.nx > 1 { ((x - self.x0) / self.dx).clamp(0.0, (self.nx - 1) as f64) } else { 0.0 };
+        let fy = if self.ny > 1 { ((y - self.y0) / self.dy).clamp(0.0, (self.ny - 1) as f64) } else { 0.0 };
         let i = (fx.floor() as usize).min(self.nx.saturating_sub(2));
         let j = (fy.floor() as usize).min(self.ny.saturating_sub(2));
         let (tx, ty) = (fx - i as f64, fy - j as f64);
@@ -210,24 +176,14 @@ impl ScatteredField {
         let bucket = (2.0 * (area / points.len().max(1) as f64).sqrt()).max(1e-6);
         let bnx = (((x1 - x0) / bucket).floor() as usize + 1).min(4096);
         let bny = (((y1 - y0) / bucket).floor() as usize + 1).min(4096);
-        let bucket = bucket
-            .max((x1 - x0) / bnx as f64)
-            .max((y1 - y0) / bny as f64);
+        let bucket = bucket.max((x1 - x0) / bnx as f64).max((y1 - y0) / bny as f64);
         let mut buckets = vec![Vec::new(); bnx * bny];
         for (k, (x, y, _)) in points.iter().enumerate() {
             let i = (((x - x0) / bucket) as usize).min(bnx - 1);
             let j = (((y - y0) / bucket) as usize).min(bny - 1);
             buckets[j * bnx + i].push(k as u32);
         }
-        Self {
-            points,
-            bucket,
-            bx0: x0,
-            by0: y0,
-            bnx,
-            bny,
-            buckets,
-        }
+        Self { points, bucket, bx0: x0, by0: y0, bnx, bny, buckets }
     }
 
     pub fn at(&self, x: f64, y: f64) -> Tensor2 {
@@ -274,11 +230,7 @@ impl ScatteredField {
             acc = acc.add(&self.points[k as usize].2.scale(w));
             wsum += w;
         }
-        if wsum > 0.0 {
-            acc.scale(1.0 / wsum)
-        } else {
-            Tensor2::ZERO
-        }
+        if wsum > 0.0 { acc.scale(1.0 / wsum) } else { Tensor2::ZERO }
     }
 }
 
@@ -303,12 +255,9 @@ impl FaceField {
     pub fn extent(&self) -> Option<(f64, f64, f64, f64)> {
         match self {
             FaceField::Uniform(_) => None,
-            FaceField::Grid(g) => Some((
-                g.x0,
-                g.y0,
-                g.x0 + (g.nx.max(1) - 1) as f64 * g.dx,
-                g.y0 + (g.ny.max(1) - 1) as f64 * g.dy,
-            )),
+            FaceField::Grid(g) => {
+                Some((g.x0, g.y0, g.x0 + (g.nx.max(1) - 1) as f64 * g.dx, g.y0 + (g.ny.max(1) - 1) as f64 * g.dy))
+            }
             FaceField::Scattered(s) => {
                 let mut b = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
                 for (x, y, _) in &s.points {
@@ -341,27 +290,17 @@ impl FacePoints {
         let regular_spacing = |v: &[f64]| {
             v.len() < 3 || {
                 let d = v[1] - v[0];
-                v.windows(2)
-                    .all(|w| ((w[1] - w[0]) - d).abs() <= 1e-6 * d.abs().max(1.0))
+                v.windows(2).all(|w| ((w[1] - w[0]) - d).abs() <= 1e-6 * d.abs().max(1.0))
             }
         };
-        if xs.len() * ys.len() == self.points.len() && regular_spacing(&xs) && regular_spacing(&ys)
-        {
+        if xs.len() * ys.len() == self.points.len() && regular_spacing(&xs) && regular_spacing(&ys) {
             let (nx, ny) = (xs.len(), ys.len());
             let dx = if nx > 1 { xs[1] - xs[0] } else { 1.0 };
             let dy = if ny > 1 { ys[1] - ys[0] } else { 1.0 };
             let mut values = vec![None; nx * ny];
             for (x, y, t) in &self.points {
-                let i = if nx > 1 {
-                    ((x - xs[0]) / dx).round() as usize
-                } else {
-                    0
-                };
-                let j = if ny > 1 {
-                    ((y - ys[0]) / dy).round() as usize
-                } else {
-                    0
-                };
+                let i = if nx > 1 { ((x - xs[0]) / dx).round() as usize } else { 0 };
+                let j = if ny > 1 { ((y - ys[0]) / dy).round() as usize } else { 0 };
                 if i < nx && j < ny {
                     values[j * nx + i] = Some(*t);
                 }
@@ -394,12 +333,7 @@ fn format_err(
     message: impl Into<String>,
     fix: impl Into<String>,
 ) -> FieldError {
-    FieldError::Format {
-        path: path.into(),
-        line,
-        message: message.into(),
-        fix: fix.into(),
-    }
+    FieldError::Format { path: path.into(), line, message: message.into(), fix: fix.into() }
 }
 
 /// Parses fspa's CSV orientation format (docs/formats.md).
@@ -408,10 +342,7 @@ fn format_err(
 /// `a11`, `a12`, `a22` or `angle_deg` (with an optional `strength`, default 1); an optional `face`
 /// column (`top`, `bottom`) lets one file hold both faces.
 pub fn parse_csv(text: &str, path: &std::path::Path) -> Result<FieldFile, FieldError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (hline, header) = lines.next().ok_or_else(|| {
         format_err(
             path,
@@ -420,10 +351,7 @@ pub fn parse_csv(text: &str, path: &std::path::Path) -> Result<FieldFile, FieldE
             "write a header line such as `x_mm,y_mm,a11,a12,a22` and one line per point",
         )
     })?;
-    let cols: Vec<String> = header
-        .split(',')
-        .map(|c| c.trim().to_ascii_lowercase())
-        .collect();
+    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
     let find = |name: &str| cols.iter().position(|c| c == name);
     let (ix, iy) = match (find("x_mm"), find("y_mm")) {
         (Some(a), Some(b)) => (a, b),
@@ -460,11 +388,7 @@ pub fn parse_csv(text: &str, path: &std::path::Path) -> Result<FieldFile, FieldE
             return Err(format_err(
                 path,
                 Some(ln + 1),
-                format!(
-                    "{} values where the header has {} columns",
-                    f.len(),
-                    cols.len()
-                ),
+                format!("{} values where the header has {} columns", f.len(), cols.len()),
                 "give one value per header column on every line",
             ));
         }
@@ -489,11 +413,7 @@ pub fn parse_csv(text: &str, path: &std::path::Path) -> Result<FieldFile, FieldE
         };
         let (x, y) = (num(ix)?, num(iy)?);
         let t = match kind {
-            Kind::Tensor(a, b, c) => Tensor2 {
-                a11: num(a)?,
-                a12: num(b)?,
-                a22: num(c)?,
-            },
+            Kind::Tensor(a, b, c) => Tensor2 { a11: num(a)?, a12: num(b)?, a22: num(c)? },
             Kind::Angle(a, s) => {
                 let st = match s {
                     Some(s) => num(s)?,
@@ -530,12 +450,7 @@ pub fn parse_csv(text: &str, path: &std::path::Path) -> Result<FieldFile, FieldE
         out.entry(face).or_default().points.push((x, y, t));
     }
     if out.is_empty() {
-        return Err(format_err(
-            path,
-            None,
-            "the file has a header but no points",
-            "add one line per point",
-        ));
+        return Err(format_err(path, None, "the file has a header but no points", "add one line per point"));
     }
     Ok(out)
 }
@@ -578,12 +493,7 @@ pub struct JsonGrid {
 /// Parses the JSON orientation format (docs/formats.md).
 pub fn parse_json(text: &str, path: &std::path::Path) -> Result<FieldFile, FieldError> {
     let doc: JsonFieldFile = serde_json::from_str(text).map_err(|e| {
-        format_err(
-            path,
-            Some(e.line()),
-            e.to_string(),
-            "follow the JSON orientation format in docs/formats.md",
-        )
+        format_err(path, Some(e.line()), e.to_string(), "follow the JSON orientation format in docs/formats.md")
     })?;
     if doc.format != "fspa-orientation" || doc.version != 1 {
         return Err(format_err(
@@ -622,12 +532,7 @@ pub fn parse_json(text: &str, path: &std::path::Path) -> Result<FieldFile, Field
             }
             (None, Some(g)) => {
                 let n = g.nx * g.ny;
-                if g.nx == 0
-                    || g.ny == 0
-                    || g.a11.len() != n
-                    || g.a12.len() != n
-                    || g.a22.len() != n
-                {
+                if g.nx == 0 || g.ny == 0 || g.a11.len() != n || g.a12.len() != n || g.a22.len() != n {
                     return Err(format_err(
                         path,
                         None,
@@ -653,11 +558,7 @@ pub fn parse_json(text: &str, path: &std::path::Path) -> Result<FieldFile, Field
                 for j in 0..g.ny {
                     for i in 0..g.nx {
                         let k = j * g.nx + i;
-                        let t = Tensor2 {
-                            a11: g.a11[k],
-                            a12: g.a12[k],
-                            a22: g.a22[k],
-                        };
+                        let t = Tensor2 { a11: g.a11[k], a12: g.a12[k], a22: g.a22[k] };
                         t.check(TENSOR_TOL).map_err(|m| {
                             format_err(
                                 path,
@@ -666,11 +567,7 @@ pub fn parse_json(text: &str, path: &std::path::Path) -> Result<FieldFile, Field
                                 "give a tensor s p p^T, 0 <= s <= 1",
                             )
                         })?;
-                        pts.push((
-                            g.x0_mm + i as f64 * g.dx_mm,
-                            g.y0_mm + j as f64 * g.dy_mm,
-                            t,
-                        ));
+                        pts.push((g.x0_mm + i as f64 * g.dx_mm, g.y0_mm + j as f64 * g.dy_mm, t));
                     }
                 }
             }
@@ -684,22 +581,12 @@ pub fn parse_json(text: &str, path: &std::path::Path) -> Result<FieldFile, Field
             }
         }
         if pts.is_empty() {
-            return Err(format_err(
-                path,
-                None,
-                format!("face {name} has no points"),
-                "add points",
-            ));
+            return Err(format_err(path, None, format!("face {name} has no points"), "add points"));
         }
         out.insert(fname, FacePoints { points: pts });
     }
     if out.is_empty() {
-        return Err(format_err(
-            path,
-            None,
-            "no faces",
-            "add a `top` (and optionally `bottom`) face",
-        ));
+        return Err(format_err(path, None, "no faces", "add a `top` (and optionally `bottom`) face"));
     }
     Ok(out)
 }
@@ -726,11 +613,7 @@ pub fn grid_to_json(faces: &[(Face, &GridField)]) -> String {
             },
         );
     }
-    let doc = JsonFieldFile {
-        format: "fspa-orientation".into(),
-        version: 1,
-        faces: map,
-    };
+    let doc = JsonFieldFile { format: "fspa-orientation".into(), version: 1, faces: map };
     serde_json::to_string_pretty(&doc).unwrap_or_default()
 }
 
@@ -755,11 +638,7 @@ mod tests {
         let a = Tensor2::from_angle(f64::to_radians(89.0), 1.0);
         let b = Tensor2::from_angle(f64::to_radians(-89.0), 1.0);
         let m = a.add(&b).scale(0.5);
-        assert!(
-            (m.angle().to_degrees().abs() - 90.0).abs() < 1e-9,
-            "{}",
-            m.angle().to_degrees()
-        );
+        assert!((m.angle().to_degrees().abs() - 90.0).abs() < 1e-9, "{}", m.angle().to_degrees());
     }
 
     #[test]
@@ -767,19 +646,12 @@ mod tests {
         let mut s = String::from("# test\nx_mm,y_mm,angle_deg\n");
         for j in 0..3 {
             for i in 0..4 {
-                s += &format!(
-                    "{},{},{}\n",
-                    i as f64 * 10.0,
-                    j as f64 * 5.0,
-                    i as f64 * 10.0
-                );
+                s += &format!("{},{},{}\n", i as f64 * 10.0, j as f64 * 5.0, i as f64 * 10.0);
             }
         }
         let f = parse_csv(&s, Path::new("f.csv")).unwrap();
         let field = f[""].clone().into_field();
-        let FaceField::Grid(g) = &field else {
-            panic!("not detected as a grid")
-        };
+        let FaceField::Grid(g) = &field else { panic!("not detected as a grid") };
         assert_eq!((g.nx, g.ny), (4, 3));
         assert!((field.at(10.0, 5.0).angle().to_degrees() - 10.0).abs() < 1e-9);
         // halfway between 0 and 10 degrees the averaged tensor points at 5 degrees
@@ -789,9 +661,7 @@ mod tests {
     #[test]
     fn scattered_idw_reproduces_nodes_and_uniform_fields() {
         let t = Tensor2::from_angle(0.4, 0.8);
-        let pts: Vec<_> = (0..50)
-            .map(|k| ((k * 37 % 50) as f64, (k * 11 % 23) as f64 * 1.3, t))
-            .collect();
+        let pts: Vec<_> = (0..50).map(|k| ((k * 37 % 50) as f64, (k * 11 % 23) as f64 * 1.3, t)).collect();
         let s = ScatteredField::new(pts.clone());
         for (x, y, tt) in &pts[..5] {
             assert_eq!(s.at(*x, *y), *tt);
@@ -802,27 +672,13 @@ mod tests {
 
     #[test]
     fn csv_errors_name_the_line_and_fix() {
-        let e = parse_csv(
-            "x_mm,y_mm,a11,a12,a22\n0,0,1,0,0\n1,0,2,0,0\n",
-            Path::new("f.csv"),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = parse_csv("x_mm,y_mm,a11,a12,a22\n0,0,1,0,0\n1,0,2,0,0\n", Path::new("f.csv")).unwrap_err().to_string();
         assert!(e.contains("line 3") && e.contains("trace"), "{e}");
-        let e = parse_csv("x_mm,y_mm,a11,a12,a22\n0,0,nan,0,0\n", Path::new("f.csv"))
-            .unwrap_err()
-            .to_string();
+        let e = parse_csv("x_mm,y_mm,a11,a12,a22\n0,0,nan,0,0\n", Path::new("f.csv")).unwrap_err().to_string();
         assert!(e.contains("line 2"), "{e}");
-        let e = parse_csv("x,y,a\n", Path::new("f.csv"))
-            .unwrap_err()
-            .to_string();
+        let e = parse_csv("x,y,a\n", Path::new("f.csv")).unwrap_err().to_string();
         assert!(e.contains("x_mm"), "{e}");
-        let e = parse_csv(
-            "x_mm,y_mm,a11,a12,a22\n0,0,0.5,0.6,0.5\n",
-            Path::new("f.csv"),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = parse_csv("x_mm,y_mm,a11,a12,a22\n0,0,0.5,0.6,0.5\n", Path::new("f.csv")).unwrap_err().to_string();
         assert!(e.contains("semi-definite"), "{e}");
     }
 
@@ -835,15 +691,11 @@ mod tests {
             y0: 0.0,
             dx: 1.0,
             dy: 2.0,
-            values: (0..6)
-                .map(|k| Tensor2::from_angle(k as f64 * 0.2, 1.0))
-                .collect(),
+            values: (0..6).map(|k| Tensor2::from_angle(k as f64 * 0.2, 1.0)).collect(),
         };
         let text = grid_to_json(&[(Face::Top, &g)]);
         let f = parse_json(&text, Path::new("f.json")).unwrap();
-        let FaceField::Grid(back) = f["top"].clone().into_field() else {
-            panic!()
-        };
+        let FaceField::Grid(back) = f["top"].clone().into_field() else { panic!() };
         assert_eq!((back.nx, back.ny, back.dy), (3, 2, 2.0));
         for (a, b) in back.values.iter().zip(&g.values) {
             assert!((a.a12 - b.a12).abs() < 1e-12);

@@ -11,31 +11,17 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, thiserror::Error)]
 pub enum MachineError {
     #[error(
-        "no machine profile named `{name}` (asked for by `{field}`). Fix: use one of {known}, or give a path to a profile .toml"
+        "{scene}: `{field}` names no machine profile `{name}`. Fix: use one of {known}, or give a path to a profile .toml"
     )]
-    Unknown {
-        name: String,
-        field: String,
-        known: String,
-    },
+    Unknown { scene: String, name: String, field: String, known: String },
     #[error("machine profile {origin}: {message}\nFix: compare it with the profiles in machines/")]
     Syntax { origin: String, message: String },
     #[error(
         "machine profile {origin} is a `{found}` profile, but `{field}` needs a `{wanted}` profile. Fix: name a {wanted} profile"
     )]
-    WrongKind {
-        origin: String,
-        field: String,
-        found: &'static str,
-        wanted: &'static str,
-    },
+    WrongKind { origin: String, field: String, found: &'static str, wanted: &'static str },
     #[error("machine profile {origin}: `{key}` is {value}. Fix: {fix}")]
-    Invalid {
-        origin: String,
-        key: &'static str,
-        value: f64,
-        fix: &'static str,
-    },
+    Invalid { origin: String, key: &'static str, value: f64, fix: &'static str },
 }
 
 /// A laser cutter.
@@ -121,117 +107,40 @@ impl Profile {
     fn validate(&self, origin: &str) -> Result<(), MachineError> {
         let checks: Vec<(&'static str, f64, &'static str)> = match self {
             Profile::Laser(p) => vec![
-                (
-                    "bed_length_mm",
-                    p.bed_length_mm,
-                    "give the bed length in mm",
-                ),
+                ("bed_length_mm", p.bed_length_mm, "give the bed length in mm"),
                 ("bed_width_mm", p.bed_width_mm, "give the bed width in mm"),
-                (
-                    "kerf_mm",
-                    p.kerf_mm,
-                    "give the measured kerf in mm (e.g. 0.2)",
-                ),
-                (
-                    "min_feature_mm",
-                    p.min_feature_mm,
-                    "give the narrowest feature in mm (e.g. 1.5)",
-                ),
+                ("kerf_mm", p.kerf_mm, "give the measured kerf in mm (e.g. 0.2)"),
+                ("min_feature_mm", p.min_feature_mm, "give the narrowest feature in mm (e.g. 1.5)"),
             ],
             Profile::HeatPress(p) => vec![
-                (
-                    "platen_length_mm",
-                    p.platen_length_mm,
-                    "give the platen length in mm",
-                ),
-                (
-                    "platen_width_mm",
-                    p.platen_width_mm,
-                    "give the platen width in mm",
-                ),
-                (
-                    "temperature_c",
-                    p.temperature_c,
-                    "give the press temperature in deg C",
-                ),
-                (
-                    "pressure_kpa",
-                    p.pressure_kpa,
-                    "give the press pressure in kPa",
-                ),
+                ("platen_length_mm", p.platen_length_mm, "give the platen length in mm"),
+                ("platen_width_mm", p.platen_width_mm, "give the platen width in mm"),
+                ("temperature_c", p.temperature_c, "give the press temperature in deg C"),
+                ("pressure_kpa", p.pressure_kpa, "give the press pressure in kPa"),
                 ("time_s", p.time_s, "give the press time in seconds"),
             ],
             Profile::Sealer(p) => vec![
-                (
-                    "bar_length_mm",
-                    p.bar_length_mm,
-                    "give the sealing bar length in mm",
-                ),
-                (
-                    "seal_width_mm",
-                    p.seal_width_mm,
-                    "give the weld width in mm",
-                ),
-                (
-                    "temperature_c",
-                    p.temperature_c,
-                    "give the seal temperature in deg C",
-                ),
+                ("bar_length_mm", p.bar_length_mm, "give the sealing bar length in mm"),
+                ("seal_width_mm", p.seal_width_mm, "give the weld width in mm"),
+                ("temperature_c", p.temperature_c, "give the seal temperature in deg C"),
                 ("time_s", p.time_s, "give the seal time in seconds"),
             ],
             Profile::EmbroideryMachine(p) => vec![
-                (
-                    "field_length_mm",
-                    p.field_length_mm,
-                    "give the embroidery field length in mm",
-                ),
-                (
-                    "field_width_mm",
-                    p.field_width_mm,
-                    "give the embroidery field width in mm",
-                ),
-                (
-                    "max_stitch_mm",
-                    p.max_stitch_mm,
-                    "give the longest stitch in mm (<= 12.1 for DST)",
-                ),
-                (
-                    "max_jump_mm",
-                    p.max_jump_mm,
-                    "give the longest jump record in mm (<= 12.1 for DST)",
-                ),
-                (
-                    "speed_spm",
-                    p.speed_spm,
-                    "give the speed in stitches per minute",
-                ),
+                ("field_length_mm", p.field_length_mm, "give the embroidery field length in mm"),
+                ("field_width_mm", p.field_width_mm, "give the embroidery field width in mm"),
+                ("max_stitch_mm", p.max_stitch_mm, "give the longest stitch in mm (<= 12.1 for DST)"),
+                ("max_jump_mm", p.max_jump_mm, "give the longest jump record in mm (<= 12.1 for DST)"),
+                ("speed_spm", p.speed_spm, "give the speed in stitches per minute"),
             ],
             Profile::Thread(p) => vec![
-                (
-                    "thickness_mm",
-                    p.thickness_mm,
-                    "give the thread thickness in mm",
-                ),
-                (
-                    "row_spacing_mm",
-                    p.row_spacing_mm,
-                    "give the tatami row spacing in mm",
-                ),
-                (
-                    "stitch_length_mm",
-                    p.stitch_length_mm,
-                    "give the stitch length in mm",
-                ),
+                ("thickness_mm", p.thickness_mm, "give the thread thickness in mm"),
+                ("row_spacing_mm", p.row_spacing_mm, "give the tatami row spacing in mm"),
+                ("stitch_length_mm", p.stitch_length_mm, "give the stitch length in mm"),
             ],
         };
         for (key, value, fix) in checks {
             if !(value.is_finite() && value > 0.0) {
-                return Err(MachineError::Invalid {
-                    origin: origin.into(),
-                    key,
-                    value,
-                    fix,
-                });
+                return Err(MachineError::Invalid { origin: origin.into(), key, value, fix });
             }
         }
         Ok(())
@@ -240,23 +149,11 @@ impl Profile {
 
 /// The profiles shipped in `machines/`, embedded at build time.
 pub const BUILTIN: &[(&str, &str)] = &[
-    (
-        "generic-co2-laser",
-        include_str!("../../machines/generic-co2-laser.toml"),
-    ),
-    (
-        "generic-heat-press",
-        include_str!("../../machines/generic-heat-press.toml"),
-    ),
-    (
-        "impulse-sealer",
-        include_str!("../../machines/impulse-sealer.toml"),
-    ),
+    ("generic-co2-laser", include_str!("../../machines/generic-co2-laser.toml")),
+    ("generic-heat-press", include_str!("../../machines/generic-heat-press.toml")),
+    ("impulse-sealer", include_str!("../../machines/impulse-sealer.toml")),
     ("zsk-sprint", include_str!("../../machines/zsk-sprint.toml")),
-    (
-        "kevlar-75tex",
-        include_str!("../../machines/kevlar-75tex.toml"),
-    ),
+    ("kevlar-75tex", include_str!("../../machines/kevlar-75tex.toml")),
 ];
 
 /// True when `name` should be read as a file path rather than a built-in name.
@@ -271,19 +168,13 @@ pub fn builtin(name: &str) -> Option<&'static str> {
 
 /// Names of the built-in profiles, for messages.
 pub fn builtin_names() -> String {
-    BUILTIN
-        .iter()
-        .map(|(n, _)| format!("`{n}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    BUILTIN.iter().map(|(n, _)| format!("`{n}`")).collect::<Vec<_>>().join(", ")
 }
 
 /// Parses and validates a profile. `origin` names it in messages.
 pub fn parse(text: &str, origin: &str) -> Result<Profile, MachineError> {
-    let p: Profile = toml::from_str(text).map_err(|e| MachineError::Syntax {
-        origin: origin.into(),
-        message: e.to_string(),
-    })?;
+    let p: Profile =
+        toml::from_str(text).map_err(|e| MachineError::Syntax { origin: origin.into(), message: e.to_string() })?;
     p.validate(origin)?;
     Ok(p)
 }
@@ -327,13 +218,9 @@ mod tests {
 
     #[test]
     fn bad_profiles_are_refused() {
-        let t = builtin("generic-co2-laser")
-            .unwrap()
-            .replace("kerf_mm = 0.2", "kerf_mm = -0.2");
+        let t = builtin("generic-co2-laser").unwrap().replace("kerf_mm = 0.2", "kerf_mm = -0.2");
         assert!(parse(&t, "x").unwrap_err().to_string().contains("kerf_mm"));
-        let t = builtin("generic-co2-laser")
-            .unwrap()
-            .replace("kerf_mm = 0.2", "kerf = 0.2");
+        let t = builtin("generic-co2-laser").unwrap().replace("kerf_mm = 0.2", "kerf = 0.2");
         assert!(parse(&t, "x").is_err());
     }
 }

@@ -71,10 +71,7 @@ mod tests {
             .map(|k| {
                 x.iter().enumerate().fold((0.0, 0.0), |acc, (t, &(r, i))| {
                     let a = -2.0 * PI * (k * t) as f64 / n as f64;
-                    (
-                        acc.0 + r * a.cos() - i * a.sin(),
-                        acc.1 + r * a.sin() + i * a.cos(),
-                    )
+                    (acc.0 + r * a.cos() - i * a.sin(), acc.1 + r * a.sin() + i * a.cos())
                 })
             })
             .collect()
@@ -82,9 +79,7 @@ mod tests {
 
     #[test]
     fn matches_direct_dft_and_inverts() {
-        let x: Vec<C64> = (0..64)
-            .map(|k| (((k * 13) % 7) as f64 - 3.0, ((k * 5) % 3) as f64))
-            .collect();
+        let x: Vec<C64> = (0..64).map(|k| (((k * 13) % 7) as f64 - 3.0, ((k * 5) % 3) as f64)).collect();
         let mut y = x.clone();
         fft_in_place(&mut y, -1.0);
         for (a, b) in y.iter().zip(dft(&x)) {
@@ -100,14 +95,7 @@ mod tests {
     fn plane_wave_lands_in_one_bin() {
         let (nx, ny) = (32, 16);
         let mut d: Vec<C64> = (0..nx * ny)
-            .map(|k| {
-                (
-                    (2.0 * PI
-                        * (3.0 * (k % nx) as f64 / nx as f64 + 2.0 * (k / nx) as f64 / ny as f64))
-                        .cos(),
-                    0.0,
-                )
-            })
+            .map(|k| ((2.0 * PI * (3.0 * (k % nx) as f64 / nx as f64 + 2.0 * (k / nx) as f64 / ny as f64)).cos(), 0.0))
             .collect();
         fft2(&mut d, nx, ny);
         let p = |i: usize, j: usize| d[j * nx + i].0.hypot(d[j * nx + i].1);

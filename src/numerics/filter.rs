@@ -3,19 +3,10 @@
 
 /// Smooths `values` (row-major `nx` x `ny`) with a Gaussian of standard deviation `sigma_x`,
 /// `sigma_y` cells, using only cells where `mask` is true. Cells outside the mask get 0.
-pub fn gaussian_masked(
-    values: &[f64],
-    mask: &[bool],
-    nx: usize,
-    ny: usize,
-    sigma_x: f64,
-    sigma_y: f64,
-) -> Vec<f64> {
+pub fn gaussian_masked(values: &[f64], mask: &[bool], nx: usize, ny: usize, sigma_x: f64, sigma_y: f64) -> Vec<f64> {
     let kernel = |sigma: f64| -> Vec<f64> {
         let r = (3.0 * sigma).ceil().max(1.0) as usize;
-        (0..=2 * r)
-            .map(|k| (-((k as f64 - r as f64).powi(2)) / (2.0 * sigma * sigma)).exp())
-            .collect()
+        (0..=2 * r).map(|k| (-((k as f64 - r as f64).powi(2)) / (2.0 * sigma * sigma)).exp()).collect()
     };
     let (kx, ky) = (kernel(sigma_x.max(1e-3)), kernel(sigma_y.max(1e-3)));
     let w: Vec<f64> = mask.iter().map(|&m| if m { 1.0 } else { 0.0 }).collect();
@@ -50,11 +41,7 @@ pub fn gaussian_masked(
         out
     };
     let (n, d) = (conv(&num), conv(&w));
-    n.iter()
-        .zip(&d)
-        .zip(mask)
-        .map(|((n, d), &m)| if m && *d > 1e-12 { n / d } else { 0.0 })
-        .collect()
+    n.iter().zip(&d).zip(mask).map(|((n, d), &m)| if m && *d > 1e-12 { n / d } else { 0.0 }).collect()
 }
 
 #[cfg(test)]

@@ -92,9 +92,7 @@ pub fn dominant_period(b: &BinaryView, pitch_mm: f64) -> Option<f64> {
     let mean = sum / wsum;
     let n = (2 * mx.max(my)).next_power_of_two().max(16);
     let mut data: Vec<C64> = vec![(0.0, 0.0); n * n];
-    let hann = |k: usize, m: usize| {
-        0.5 - 0.5 * (2.0 * std::f64::consts::PI * (k as f64 + 0.5) / m as f64).cos()
-    };
+    let hann = |k: usize, m: usize| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * (k as f64 + 0.5) / m as f64).cos();
     let mut energy = 0.0;
     for j in 0..my {
         for i in 0..mx {
@@ -116,17 +114,9 @@ pub fn dominant_period(b: &BinaryView, pitch_mm: f64) -> Option<f64> {
     let mut shell = vec![0.0f64; nbins];
     let mut shell_k = vec![0.0f64; nbins];
     for j in 0..n {
-        let ky = (if j <= n / 2 {
-            j as f64
-        } else {
-            j as f64 - n as f64
-        }) / (n as f64 * hy);
+        let ky = (if j <= n / 2 { j as f64 } else { j as f64 - n as f64 }) / (n as f64 * hy);
         for i in 0..n {
-            let kx = (if i <= n / 2 {
-                i as f64
-            } else {
-                i as f64 - n as f64
-            }) / (n as f64 * hx);
+            let kx = (if i <= n / 2 { i as f64 } else { i as f64 - n as f64 }) / (n as f64 * hx);
             let k = kx.hypot(ky);
             let bin = (k / dk).round() as usize;
             if bin == 0 || bin >= nbins {
@@ -158,9 +148,7 @@ pub fn dominant_period(b: &BinaryView, pitch_mm: f64) -> Option<f64> {
     while hi + 1 < nbins && shell[hi + 1] > 0.5 * peak {
         hi += 1;
     }
-    let (p, pk): (f64, f64) = (lo..=hi)
-        .map(|b| (shell[b], shell_k[b]))
-        .fold((0.0, 0.0), |a, x| (a.0 + x.0, a.1 + x.1));
+    let (p, pk): (f64, f64) = (lo..=hi).map(|b| (shell[b], shell_k[b])).fold((0.0, 0.0), |a, x| (a.0 + x.0, a.1 + x.1));
     (pk > 0.0).then(|| p / pk)
 }
 
@@ -225,22 +213,14 @@ pub fn stripe_directions(b: &BinaryView, sigma_mm: f64) -> Vec<(f64, f64)> {
             }
             let gradient_angle = 0.5 * (2.0 * c).atan2(a - d);
             let coherence = ((a - d).powi(2) + 4.0 * c * c).sqrt() / tr;
-            (
-                wrap_axial(gradient_angle + std::f64::consts::FRAC_PI_2),
-                coherence,
-            )
+            (wrap_axial(gradient_angle + std::f64::consts::FRAC_PI_2), coherence)
         })
         .collect()
 }
 
 /// Anisotropy-weighted mean absolute angle (degrees) between the stripes and the expected
 /// direction (`offset` = 0 for parallel, pi/2 for perpendicular) of the field `a` (per cell).
-pub fn orientation_error(
-    b: &BinaryView,
-    field: &[Tensor2],
-    sigma_mm: f64,
-    offset: f64,
-) -> Option<f64> {
+pub fn orientation_error(b: &BinaryView, field: &[Tensor2], sigma_mm: f64, offset: f64) -> Option<f64> {
     let dirs = stripe_directions(b, sigma_mm);
     let (mut num, mut den) = (0.0, 0.0);
     for (k, (theta, coh)) in dirs.iter().enumerate() {
@@ -278,28 +258,12 @@ mod tests {
     #[test]
     fn period_and_direction_of_synthetic_stripes() {
         let (h, nx, ny) = (1.0, 288, 68);
-        for (p, deg) in [
-            (10.0, 0.0),
-            (10.0, 90.0),
-            (8.0, 45.0),
-            (12.0, -30.0),
-            (10.0, 10.0),
-        ] {
+        for (p, deg) in [(10.0, 0.0), (10.0, 90.0), (8.0, 45.0), (12.0, -30.0), (10.0, 10.0)] {
             let (stiff, active) = stripes(nx, ny, h, p, deg);
-            let b = BinaryView {
-                nx,
-                ny,
-                hx: h,
-                hy: h,
-                stiff: &stiff,
-                active: &active,
-            };
+            let b = BinaryView { nx, ny, hx: h, hy: h, stiff: &stiff, active: &active };
             assert!((stiff_fraction(&b) - 0.5).abs() < 0.02);
             let per = dominant_period(&b, p).unwrap();
-            assert!(
-                (per / p - 1.0).abs() < 0.03,
-                "period {per} for {p} at {deg}"
-            );
+            assert!((per / p - 1.0).abs() < 0.03, "period {per} for {p} at {deg}");
             let field = vec![Tensor2::from_angle(deg.to_radians(), 1.0); nx * ny];
             let e = orientation_error(&b, &field, p / 2.0, 0.0).unwrap();
             assert!(e < 1.5, "orientation error {e} deg for stripes at {deg}");
@@ -314,14 +278,7 @@ mod tests {
         let (nx, ny) = (50, 40);
         let stiff = vec![1u8; nx * ny];
         let active = vec![1u8; nx * ny];
-        let b = BinaryView {
-            nx,
-            ny,
-            hx: 1.0,
-            hy: 1.0,
-            stiff: &stiff,
-            active: &active,
-        };
+        let b = BinaryView { nx, ny, hx: 1.0, hy: 1.0, stiff: &stiff, active: &active };
         assert_eq!(dominant_period(&b, 10.0), None);
         assert_eq!(stiff_fraction(&b), 1.0);
     }

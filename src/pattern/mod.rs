@@ -44,17 +44,6 @@ pub const PATTERN_ALGORITHM: u32 = 1;
 #[derive(Debug, thiserror::Error)]
 pub enum PatternError {
     #[error(
-        "the {face} face's texture grid ({nx} x {ny} cells) needs about {need_mib} MiB but this machine has {have_mib} MiB available. \
-         Fix: lower `pattern.cells_per_pitch` or raise `pattern.pitch_mm`"
-    )]
-    TooLarge {
-        face: &'static str,
-        nx: usize,
-        ny: usize,
-        need_mib: u64,
-        have_mib: u64,
-    },
-    #[error(
         "the {face} face's reaction-diffusion model is invalid: {why}. Fix: leave `pattern.model` out to use the corrected defaults"
     )]
     Model { face: &'static str, why: String },
@@ -62,12 +51,7 @@ pub enum PatternError {
         "the {face} face's reaction-diffusion run produced a non-finite value at t = {time:.1} (dt = {dt:.4}, stability limit {limit:.4}). \
          Fix: lower `pattern.cfl`"
     )]
-    NonFinite {
-        face: &'static str,
-        time: f64,
-        dt: f64,
-        limit: f64,
-    },
+    NonFinite { face: &'static str, time: f64, dt: f64, limit: f64 },
     #[error(
         "the {face} face's texture zone has no cells outside the valve zone. Fix: shorten `sheet.valve.length_mm` or enlarge the sheet"
     )]
@@ -98,14 +82,7 @@ impl GridSpec {
     pub fn covering(zone: &RectMm, h: f64) -> Self {
         let nx = ((zone.width() / h).round() as usize).max(4);
         let ny = ((zone.height() / h).round() as usize).max(4);
-        Self {
-            nx,
-            ny,
-            hx: zone.width() / nx as f64,
-            hy: zone.height() / ny as f64,
-            x0: zone.x0,
-            y0: zone.y0,
-        }
+        Self { nx, ny, hx: zone.width() / nx as f64, hy: zone.height() / ny as f64, x0: zone.x0, y0: zone.y0 }
     }
 
     pub fn cells(&self) -> usize {
@@ -113,10 +90,7 @@ impl GridSpec {
     }
 
     pub fn centre(&self, i: usize, j: usize) -> (f64, f64) {
-        (
-            self.x0 + (i as f64 + 0.5) * self.hx,
-            self.y0 + (j as f64 + 0.5) * self.hy,
-        )
+        (self.x0 + (i as f64 + 0.5) * self.hx, self.y0 + (j as f64 + 0.5) * self.hy)
     }
 
     pub fn corner(&self, i: usize, j: usize) -> (f64, f64) {
@@ -130,12 +104,7 @@ pub enum TextureSource {
     /// Reaction-diffusion driven by the orientation field.
     Turing(FaceField),
     /// Straight stripes along `angle` (radians), period `pitch_mm`, stiff share `duty`.
-    Stripes {
-        angle: f64,
-        pitch_mm: f64,
-        duty: f64,
-        phase_mm: f64,
-    },
+    Stripes { angle: f64, pitch_mm: f64, duty: f64, phase_mm: f64 },
     /// No texture.
     Bare,
 }
@@ -164,10 +133,7 @@ pub struct FaceJob<'a> {
 
 impl FaceJob<'_> {
     pub fn grid(&self) -> GridSpec {
-        GridSpec::covering(
-            &self.zone,
-            self.settings.pitch_mm / self.settings.cells_per_pitch,
-        )
+        GridSpec::covering(&self.zone, self.settings.pitch_mm / self.settings.cells_per_pitch)
     }
 
     /// Memory the stage needs for this face, bytes (state, tensors, outputs, metric buffers and
@@ -175,9 +141,7 @@ impl FaceJob<'_> {
     pub fn memory_estimate(&self) -> u64 {
         let g = self.grid();
         let cells = ((g.nx + 2) * (g.ny + 2)) as u64;
-        let fft_n = (2
-            * ((g.nx.max(g.ny) as f64 / (self.settings.cells_per_pitch / 6.0).max(1.0)) as u64
-                + 2))
+        let fft_n = (2 * ((g.nx.max(g.ny) as f64 / (self.settings.cells_per_pitch / 6.0).max(1.0)) as u64 + 2))
             .next_power_of_two()
             .max(16);
         cells * 200 + fft_n * fft_n * 16
@@ -269,24 +233,11 @@ fn measure(
     pitch: f64,
     align: Option<(f64, &'static str)>,
 ) -> TextureMetrics {
-    let b = BinaryView {
-        nx: grid.nx,
-        ny: grid.ny,
-        hx: grid.hx,
-        hy: grid.hy,
-        stiff,
-        active,
-    };
+    let b = BinaryView { nx: grid.nx, ny: grid.ny, hx: grid.hx, hy: grid.hy, stiff, active };
     let frac = metrics::stiff_fraction(&b);
-    let period = if frac > 0.0 && frac < 1.0 {
-        metrics::dominant_period(&b, pitch)
-    } else {
-        None
-    };
+    let period = if frac > 0.0 && frac < 1.0 { metrics::dominant_period(&b, pitch) } else { None };
     let orient = match align {
-        Some((offset, _)) if period.is_some() => {
-            metrics::orientation_error(&b, orientation, pitch / 2.0, offset)
-        }
+        Some((offset, _)) if period.is_some() => metrics::orientation_error(&b, orientation, pitch / 2.0, offset),
         _ => None,
     };
     TextureMetrics {
@@ -300,11 +251,7 @@ fn measure(
 }
 
 /// Makes the texture of one face. `key` is stored in the result (see the pipeline's cache).
-pub fn generate(
-    job: &FaceJob,
-    key: &str,
-    progress: &dyn Progress,
-) -> Result<(FacePattern, f64), PatternError> {
+pub fn generate(job: &FaceJob, key: &str, progress: &dyn Progress) -> Result<(FacePattern, f64), PatternError> {
     let t0 = Instant::now();
     let grid = job.grid();
     let active = active_mask(&grid, job.valve);
@@ -333,45 +280,25 @@ pub fn generate(
                 run: None,
             }
         }
-        TextureSource::Stripes {
-            angle,
-            pitch_mm,
-            duty,
-            phase_mm,
-        } => {
+        TextureSource::Stripes { angle, pitch_mm, duty, phase_mm } => {
             let (sn, cs) = angle.sin_cos();
-            let (mut u, mut stiff) = (
-                Vec::with_capacity(grid.cells()),
-                Vec::with_capacity(grid.cells()),
-            );
+            let (mut u, mut stiff) = (Vec::with_capacity(grid.cells()), Vec::with_capacity(grid.cells()));
             for j in 0..grid.ny {
                 for i in 0..grid.nx {
                     let (x, y) = grid.centre(i, j);
                     // Signed offset from the nearest stripe centre, in [-pitch/2, pitch/2).
-                    let off = (-sn * x + cs * y - phase_mm + 0.5 * pitch_mm).rem_euclid(*pitch_mm)
-                        - 0.5 * pitch_mm;
+                    let off = (-sn * x + cs * y - phase_mm + 0.5 * pitch_mm).rem_euclid(*pitch_mm) - 0.5 * pitch_mm;
                     let half = 0.5 * duty * pitch_mm;
                     let val = (half - off.abs()) as f32;
                     // Half-open rule [-half, half): a cell centre exactly on an edge counts on one
                     // side only, so the raster's stiff share is exact when edges meet cell centres.
                     let on = active[j * grid.nx + i] != 0 && off >= -half && off < half;
-                    u.push(if active[j * grid.nx + i] != 0 {
-                        val
-                    } else {
-                        -(*pitch_mm as f32)
-                    });
+                    u.push(if active[j * grid.nx + i] != 0 { val } else { -(*pitch_mm as f32) });
                     stiff.push(on as u8);
                 }
             }
             let orientation = vec![Tensor2::from_angle(*angle, 1.0); grid.cells()];
-            let metrics = measure(
-                &grid,
-                &stiff,
-                &active,
-                &orientation,
-                *pitch_mm,
-                Some((0.0, "parallel")),
-            );
+            let metrics = measure(&grid, &stiff, &active, &orientation, *pitch_mm, Some((0.0, "parallel")));
             FacePattern {
                 face: job.face,
                 key: key.into(),
@@ -402,17 +329,11 @@ fn turing(
     let s = job.settings;
     let face = job.face.name();
     let p = s.model;
-    let la = p
-        .linear_analysis()
-        .map_err(|why| PatternError::Model { face, why })?;
-    let w = p
-        .w_for_pitch(s.pitch_mm)
-        .map_err(|why| PatternError::Model { face, why })?;
+    let la = p.linear_analysis().map_err(|why| PatternError::Model { face, why })?;
+    let w = p.w_for_pitch(s.pitch_mm).map_err(|why| PatternError::Model { face, why })?;
     let (nx, ny) = (grid.nx, grid.ny);
-    let orientation: Vec<Tensor2> = (0..grid.cells())
-        .map(|k| grid.centre(k % nx, k / nx))
-        .map(|(x, y)| field.at(x, y))
-        .collect();
+    let orientation: Vec<Tensor2> =
+        (0..grid.cells()).map(|k| grid.centre(k % nx, k / nx)).map(|(x, y)| field.at(x, y)).collect();
     let mut st = Stepper::new(
         nx,
         ny,
@@ -427,38 +348,19 @@ fn turing(
         p,
     );
     let limit = st.stability_limit();
-    st.set_dt(s.cfl * limit)
-        .map_err(|lim| PatternError::NonFinite {
-            face,
-            time: 0.0,
-            dt: s.cfl * lim,
-            limit: lim,
-        })?;
+    st.set_dt(s.cfl * limit).map_err(|lim| PatternError::NonFinite { face, time: 0.0, dt: s.cfl * lim, limit: lim })?;
     let dt = st.dt();
     let mut rng = SplitMix64::new(s.seed);
-    let noise: Vec<f32> = (0..grid.cells())
-        .map(|_| rng.next_signed() as f32)
-        .collect();
+    let noise: Vec<f32> = (0..grid.cells()).map(|_| rng.next_signed() as f32).collect();
     let (u0, v0) = (la.u0 as f32, la.v0 as f32);
     let amp = s.noise as f32;
     st.set_state(|i, j| (u0 * (1.0 + amp * noise[j * nx + i]), v0));
 
     let n_active = active.iter().filter(|&&a| a != 0).count();
     let binarise = |u: &[f32]| -> (Vec<u8>, f32) {
-        let mut vals: Vec<f32> = u
-            .iter()
-            .zip(&active)
-            .filter(|(_, a)| **a != 0)
-            .map(|(v, _)| *v)
-            .collect();
+        let mut vals: Vec<f32> = u.iter().zip(&active).filter(|(_, a)| **a != 0).map(|(v, _)| *v).collect();
         let thr = median_split(&mut vals).unwrap_or(0.0);
-        (
-            u.iter()
-                .zip(&active)
-                .map(|(v, a)| (*a != 0 && *v > thr) as u8)
-                .collect(),
-            thr,
-        )
+        (u.iter().zip(&active).map(|(v, a)| (*a != 0 && *v > thr) as u8).collect(), thr)
     };
     let check_steps = ((s.settle.check_every / dt).round() as u64).max(1);
     let max_steps = (s.settle.max_time / dt).ceil() as u64;
@@ -474,22 +376,14 @@ fn turing(
         let t = steps as f64 * dt;
         if !st.is_finite() {
             progress.finish();
-            return Err(PatternError::NonFinite {
-                face,
-                time: t,
-                dt,
-                limit,
-            });
+            return Err(PatternError::NonFinite { face, time: t, dt, limit });
         }
         let (cur, _) = binarise(&st.u_active());
         let flips = cur.iter().zip(&prev).filter(|(a, b)| a != b).count();
         let rate = flips as f64 / n_active as f64 * (100.0 / (n as f64 * dt));
         history.push((t, rate));
         prev = cur;
-        progress.set(
-            steps,
-            &format!("t = {t:.0}, {:.3} % flips / 100 t", 100.0 * rate),
-        );
+        progress.set(steps, &format!("t = {t:.0}, {:.3} % flips / 100 t", 100.0 * rate));
         if t >= s.settle.min_time && rate < s.settle.flip_tolerance {
             settled = true;
             break;
@@ -498,14 +392,7 @@ fn turing(
     progress.finish();
     let u = st.u_active();
     let (stiff, threshold) = binarise(&u);
-    let metrics = measure(
-        grid,
-        &stiff,
-        &active,
-        &orientation,
-        s.pitch_mm,
-        expected_offset(&p),
-    );
+    let metrics = measure(grid, &stiff, &active, &orientation, s.pitch_mm, expected_offset(&p));
     Ok(FacePattern {
         face: job.face,
         key: key.into(),
@@ -535,29 +422,15 @@ mod tests {
     use crate::progress::Silent;
 
     fn zone() -> RectMm {
-        RectMm {
-            x0: 6.0,
-            y0: 6.0,
-            x1: 126.0,
-            y1: 66.0,
-        }
+        RectMm { x0: 6.0, y0: 6.0, x1: 126.0, y1: 66.0 }
     }
 
     #[test]
     fn uniform_field_grows_aligned_stripes_at_the_pitch() {
         let settings = PatternSettings::default();
         for deg in [0.0f64, 90.0, 45.0] {
-            let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(
-                deg.to_radians(),
-                1.0,
-            )));
-            let job = FaceJob {
-                face: Face::Top,
-                source: &src,
-                zone: zone(),
-                valve: None,
-                settings: &settings,
-            };
+            let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(deg.to_radians(), 1.0)));
+            let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, settings: &settings };
             let (p, _) = generate(&job, "k", &Silent).unwrap();
             let m = &p.metrics;
             assert!((m.stiff_fraction - 0.5).abs() < 0.005, "{m:?}");
@@ -570,62 +443,27 @@ mod tests {
     #[test]
     fn stripes_are_exact() {
         let settings = PatternSettings::default();
-        let src = TextureSource::Stripes {
-            angle: 90f64.to_radians(),
-            pitch_mm: 10.0,
-            duty: 0.5,
-            phase_mm: 0.0,
-        };
-        let job = FaceJob {
-            face: Face::Top,
-            source: &src,
-            zone: zone(),
-            valve: None,
-            settings: &settings,
-        };
+        let src = TextureSource::Stripes { angle: 90f64.to_radians(), pitch_mm: 10.0, duty: 0.5, phase_mm: 0.0 };
+        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, settings: &settings };
         let (p, _) = generate(&job, "k", &Silent).unwrap();
         assert!((p.metrics.stiff_fraction - 0.5).abs() < 0.01);
-        assert!(
-            p.metrics.period_error.unwrap().abs() < 0.03,
-            "{:?}",
-            p.metrics
-        );
+        assert!(p.metrics.period_error.unwrap().abs() < 0.03, "{:?}", p.metrics);
         assert!(p.metrics.orientation_error_deg.unwrap() < 1.0);
     }
 
     #[test]
     fn same_inputs_same_bits() {
         let settings = PatternSettings {
-            settle: crate::scene::Settle {
-                max_time: 300.0,
-                ..Default::default()
-            },
+            settle: crate::scene::Settle { max_time: 300.0, ..Default::default() },
             ..Default::default()
         };
         let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(0.3, 1.0)));
-        let valve = Some(RectMm {
-            x0: 6.0,
-            y0: 30.0,
-            x1: 20.0,
-            y1: 42.0,
-        });
-        let job = FaceJob {
-            face: Face::Top,
-            source: &src,
-            zone: zone(),
-            valve,
-            settings: &settings,
-        };
+        let valve = Some(RectMm { x0: 6.0, y0: 30.0, x1: 20.0, y1: 42.0 });
+        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve, settings: &settings };
         let (a, _) = generate(&job, "k", &Silent).unwrap();
         let (b, _) = generate(&job, "k", &Silent).unwrap();
         assert_eq!(a, b);
         assert!(a.active.contains(&0), "valve cells are inactive");
-        assert!(
-            a.stiff
-                .iter()
-                .zip(&a.active)
-                .all(|(s, a)| *a != 0 || *s == 0),
-            "no stiff cell in the valve zone"
-        );
+        assert!(a.stiff.iter().zip(&a.active).all(|(s, a)| *a != 0 || *s == 0), "no stiff cell in the valve zone");
     }
 }

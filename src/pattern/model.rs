@@ -109,11 +109,7 @@ impl KondoParams {
         let tr = j11 + j22;
         let det = j11 * j22 - self.b_u * self.a_v;
         let disc = tr * tr - 4.0 * det;
-        if disc >= 0.0 {
-            0.5 * (tr + disc.sqrt())
-        } else {
-            0.5 * tr
-        }
+        if disc >= 0.0 { 0.5 * (tr + disc.sqrt()) } else { 0.5 * tr }
     }
 
     /// Steady state, Jacobian and dispersion relation, with a fully aligned fibre (a = p p^T).
@@ -121,9 +117,7 @@ impl KondoParams {
         let (j11, j12, j21, j22) = (self.a_u - self.d_u, self.b_u, self.a_v, self.b_v - self.d_v);
         let det = j11 * j22 - j12 * j21;
         if det.abs() < 1e-15 {
-            return Err(
-                "the reaction Jacobian is singular, so there is no isolated steady state".into(),
-            );
+            return Err("the reaction Jacobian is singular, so there is no isolated steady state".into());
         }
         let u0 = (-self.c_u * j22 + self.c_v * j12) / det;
         let v0 = (-j11 * self.c_v + j21 * self.c_u) / det;
@@ -256,11 +250,7 @@ impl KondoParams {
             ("d_v", self.d_v),
         ] {
             if v.is_finite() && v <= 0.0 {
-                p.push(
-                    format!("{prefix}.{name}"),
-                    format!("is {v}, must be positive"),
-                    "leave it out for the default",
-                );
+                p.push(format!("{prefix}.{name}"), format!("is {v}, must be positive"), "leave it out for the default");
                 ok = false;
             }
         }
@@ -287,21 +277,9 @@ mod tests {
         assert!((la.u0 - 3.8).abs() < 1e-12 && (la.v0 - 2.875).abs() < 1e-12);
         assert!((la.trace + 0.03).abs() < 1e-12 && (la.det - 0.004).abs() < 1e-12);
         // lambda* = 0.902 at w = 0.12, i.e. 7.52 w; band [0.514, 1.750] at w = 0.12.
-        assert!(
-            (la.lambda_star_per_w - 7.52).abs() < 0.01,
-            "{}",
-            la.lambda_star_per_w
-        );
-        assert!(
-            (la.band_per_w.0 * 0.12 - 0.514).abs() < 0.003,
-            "{:?}",
-            la.band_per_w
-        );
-        assert!(
-            (la.band_per_w.1 * 0.12 - 1.750).abs() < 0.005,
-            "{:?}",
-            la.band_per_w
-        );
+        assert!((la.lambda_star_per_w - 7.52).abs() < 0.01, "{}", la.lambda_star_per_w);
+        assert!((la.band_per_w.0 * 0.12 - 0.514).abs() < 0.003, "{:?}", la.band_per_w);
+        assert!((la.band_per_w.1 * 0.12 - 1.750).abs() < 0.005, "{:?}", la.band_per_w);
         assert!((la.sigma_star - 0.0181).abs() < 2e-4, "{}", la.sigma_star);
         // wave vector across the fibre: stripes run along it
         assert_eq!(la.wavevector_angle_deg, 90.0);
@@ -309,10 +287,7 @@ mod tests {
 
     #[test]
     fn the_printed_parameters_are_refused() {
-        let printed = KondoParams {
-            b_u: 0.08,
-            ..Default::default()
-        };
+        let printed = KondoParams { b_u: 0.08, ..Default::default() };
         let mut p = Problems::default();
         printed.validate("pattern.model", &mut p);
         assert_eq!(p.len(), 1, "{p}");

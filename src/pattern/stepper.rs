@@ -64,20 +64,11 @@ impl SpeciesDiffusion {
     fn new(w: f64, l: f64) -> Self {
         let c = l - w;
         if c.abs() <= 1e-15 * w.abs().max(1e-300) {
-            Self {
-                iso: w,
-                aniso: None,
-            }
+            Self { iso: w, aniso: None }
         } else if c > 0.0 {
-            Self {
-                iso: w,
-                aniso: Some((TensorKind::A, c)),
-            }
+            Self { iso: w, aniso: Some((TensorKind::A, c)) }
         } else {
-            Self {
-                iso: l,
-                aniso: Some((TensorKind::Complement, -c)),
-            }
+            Self { iso: l, aniso: Some((TensorKind::Complement, -c)) }
         }
     }
 }
@@ -171,11 +162,7 @@ impl Stepper {
                         let a = tensor_at_vertex(i, k);
                         let t = match kind {
                             TensorKind::A => a,
-                            TensorKind::Complement => Tensor2 {
-                                a11: 1.0 - a.a11,
-                                a12: -a.a12,
-                                a22: 1.0 - a.a22,
-                            },
+                            TensorKind::Complement => Tensor2 { a11: 1.0 - a.a11, a12: -a.a12, a22: 1.0 - a.a22 },
                         };
                         vt.lambda_max = vt.lambda_max.max(t.eigenvalues().0);
                         vt.m11[c] = (t.a11 / (4.0 * hx * hx)) as f32;
@@ -207,12 +194,7 @@ impl Stepper {
     }
 
     fn tensor(&self, kind: TensorKind) -> &VertexTensor {
-        &self
-            .tensors
-            .iter()
-            .find(|(k, _)| *k == kind)
-            .expect("tensor built for every anisotropic species")
-            .1
+        &self.tensors.iter().find(|(k, _)| *k == kind).expect("tensor built for every anisotropic species").1
     }
 
     /// Upper bound of the diffusion operator's spectral radius for species `s` (0 = U, 1 = V).
@@ -304,11 +286,7 @@ impl Stepper {
         let (sx, sy) = (self.sx, self.sy);
         let ny = sy - 2;
         let threads = rayon::current_num_threads().max(1);
-        let band = if sx * ny < 20_000 {
-            ny
-        } else {
-            (ny / (4 * threads)).max(4)
-        };
+        let band = if sx * ny < 20_000 { ny } else { (ny / (4 * threads)).max(4) };
         let ks = [
             kernel_species(self.species[0], &self.tensors, self.hx, self.hy),
             kernel_species(self.species[1], &self.tensors, self.hx, self.hy),
@@ -339,10 +317,7 @@ impl Stepper {
         if band >= ny {
             work((0, (un, vn)));
         } else {
-            un.par_chunks_mut(band * sx)
-                .zip(vn.par_chunks_mut(band * sx))
-                .enumerate()
-                .for_each(work);
+            un.par_chunks_mut(band * sx).zip(vn.par_chunks_mut(band * sx)).enumerate().for_each(work);
         }
         std::mem::swap(&mut self.u, &mut self.un);
         std::mem::swap(&mut self.v, &mut self.vn);
@@ -393,21 +368,12 @@ impl Stepper {
     }
 }
 
-fn kernel_species(
-    sp: SpeciesDiffusion,
-    tensors: &[(TensorKind, VertexTensor)],
-    hx: f64,
-    hy: f64,
-) -> KernelSpecies<'_> {
+fn kernel_species(sp: SpeciesDiffusion, tensors: &[(TensorKind, VertexTensor)], hx: f64, hy: f64) -> KernelSpecies<'_> {
     KernelSpecies {
         kx: (sp.iso / (hx * hx)) as f32,
         ky: (sp.iso / (hy * hy)) as f32,
         aniso: sp.aniso.map(|(kind, c)| {
-            let t = &tensors
-                .iter()
-                .find(|(k, _)| *k == kind)
-                .expect("tensor built for every anisotropic species")
-                .1;
+            let t = &tensors.iter().find(|(k, _)| *k == kind).expect("tensor built for every anisotropic species").1;
             (t, c as f32)
         }),
     }
@@ -432,15 +398,7 @@ struct ReactionF32 {
 /// `b[i] = P - Q` with `P = m11 dx + m12 dy`, `Q = m12 dx + m22 dy` (times c), where `dx`, `dy` are
 /// the 2x2-block differences around vertex (i, k).
 #[inline]
-fn vertex_row(
-    f: &[f32],
-    t: &VertexTensor,
-    c: f32,
-    sx: usize,
-    k: usize,
-    a: &mut [f32],
-    b: &mut [f32],
-) {
+fn vertex_row(f: &[f32], t: &VertexTensor, c: f32, sx: usize, k: usize, a: &mut [f32], b: &mut [f32]) {
     let r0 = &f[k * sx..(k + 1) * sx];
     let r1 = &f[(k + 1) * sx..(k + 2) * sx];
     let m11 = &t.m11[k * sx..(k + 1) * sx];
@@ -494,21 +452,9 @@ fn band_kernel(
             }
         }
         let row = j * sx;
-        let (uc, ud, uu) = (
-            &u[row..row + sx],
-            &u[row - sx..row],
-            &u[row + sx..row + 2 * sx],
-        );
-        let (vc, vd, vu) = (
-            &v[row..row + sx],
-            &v[row - sx..row],
-            &v[row + sx..row + 2 * sx],
-        );
-        let (mc, md, mu) = (
-            &mask[row..row + sx],
-            &mask[row - sx..row],
-            &mask[row + sx..row + 2 * sx],
-        );
+        let (uc, ud, uu) = (&u[row..row + sx], &u[row - sx..row], &u[row + sx..row + 2 * sx]);
+        let (vc, vd, vu) = (&v[row..row + sx], &v[row - sx..row], &v[row + sx..row + 2 * sx]);
+        let (mc, md, mu) = (&mask[row..row + sx], &mask[row - sx..row], &mask[row + sx..row + 2 * sx]);
         let out_u = &mut un[jr * sx..(jr + 1) * sx];
         let out_v = &mut vn[jr * sx..(jr + 1) * sx];
         let pick = |s: usize| -> (&[f32], &[f32], &[f32], &[f32]) {
@@ -525,17 +471,12 @@ fn band_kernel(
         let n = sx - 1;
         for i in 1..n {
             let m = mc[i] as f32;
-            let (ml, mr, mdn, mup) = (
-                mc[i - 1] as f32,
-                mc[i + 1] as f32,
-                md[i] as f32,
-                mu[i] as f32,
-            );
+            let (ml, mr, mdn, mup) = (mc[i - 1] as f32, mc[i + 1] as f32, md[i] as f32, mu[i] as f32);
             let (u0, v0) = (uc[i], vc[i]);
-            let lap_u = kux * (mr * (uc[i + 1] - u0) + ml * (uc[i - 1] - u0))
-                + kuy * (mup * (uu[i] - u0) + mdn * (ud[i] - u0));
-            let lap_v = kvx * (mr * (vc[i + 1] - v0) + ml * (vc[i - 1] - v0))
-                + kvy * (mup * (vu[i] - v0) + mdn * (vd[i] - v0));
+            let lap_u =
+                kux * (mr * (uc[i + 1] - u0) + ml * (uc[i - 1] - u0)) + kuy * (mup * (uu[i] - u0) + mdn * (ud[i] - u0));
+            let lap_v =
+                kvx * (mr * (vc[i + 1] - v0) + ml * (vc[i - 1] - v0)) + kvy * (mup * (vu[i] - v0) + mdn * (vd[i] - v0));
             let vert_u = uac[i] - ubc[i - 1] + ubp[i] - uap[i - 1];
             let vert_v = vac[i] - vbc[i - 1] + vbp[i] - vap[i - 1];
             let (mut ru, mut rv) = (0.0f32, 0.0f32);
@@ -585,15 +526,7 @@ mod tests {
     fn random_padded(st: &Stepper, seed: u64) -> Vec<f32> {
         let (sx, sy, _, mask) = st.padded_u();
         let mut r = SplitMix64::new(seed);
-        (0..sx * sy)
-            .map(|k| {
-                if mask[k] != 0 {
-                    r.next_signed() as f32
-                } else {
-                    0.0
-                }
-            })
-            .collect()
+        (0..sx * sy).map(|k| if mask[k] != 0 { r.next_signed() as f32 } else { 0.0 }).collect()
     }
 
     fn dot(a: &[f32], b: &[f32]) -> f64 {
@@ -609,10 +542,7 @@ mod tests {
                 let y = random_padded(&st, 2);
                 let (lx, ly) = (st.apply_diffusion(s, &x), st.apply_diffusion(s, &y));
                 let (a, b) = (dot(&y, &lx), dot(&x, &ly));
-                assert!(
-                    (a - b).abs() <= 1e-4 * a.abs().max(b.abs()).max(1.0),
-                    "symmetry {a} vs {b}"
-                );
+                assert!((a - b).abs() <= 1e-4 * a.abs().max(b.abs()).max(1.0), "symmetry {a} vs {b}");
                 assert!(dot(&x, &lx) <= 1e-6, "negative semi-definite");
             }
         }
@@ -664,20 +594,13 @@ mod tests {
         assert!(rho > 0.8 * bound, "bound is loose: {rho} vs {bound}");
         let mut st = st;
         let lim = st.stability_limit();
-        assert!(
-            st.set_dt(lim).is_err()
-                && st.set_dt(1.01 * lim).is_err()
-                && st.set_dt(0.99 * lim).is_ok()
-        );
+        assert!(st.set_dt(lim).is_err() && st.set_dt(1.01 * lim).is_err() && st.set_dt(0.99 * lim).is_ok());
     }
 
     #[test]
     fn thread_count_does_not_change_the_result() {
         let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
                 let (nx, ny) = (300, 90);
                 let mut st = Stepper::new(

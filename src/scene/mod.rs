@@ -122,11 +122,7 @@ pub struct Valve {
 
 impl Default for Valve {
     fn default() -> Self {
-        Self {
-            end: ValveEnd::Start,
-            length_mm: 15.0,
-            width_mm: 12.0,
-        }
+        Self { end: ValveEnd::Start, length_mm: 15.0, width_mm: 12.0 }
     }
 }
 
@@ -188,13 +184,7 @@ pub struct Materials {
 
 impl Default for Materials {
     fn default() -> Self {
-        Self {
-            preset: None,
-            stiff: None,
-            soft: None,
-            stiff_fraction: 0.5,
-            micromechanics: Micromechanics::default(),
-        }
+        Self { preset: None, stiff: None, soft: None, stiff_fraction: 0.5, micromechanics: Micromechanics::default() }
     }
 }
 
@@ -218,12 +208,7 @@ impl MaterialPreset {
                     poisson_ratio: 0.49,
                     thickness_mm: 0.25,
                 },
-                Material {
-                    name: "TPU".into(),
-                    youngs_modulus_mpa: 10.0,
-                    poisson_ratio: 0.49,
-                    thickness_mm: 0.3,
-                },
+                Material { name: "TPU".into(), youngs_modulus_mpa: 10.0, poisson_ratio: 0.49, thickness_mm: 0.3 },
             ),
             MaterialPreset::KevlarSpandex => (
                 Material {
@@ -232,12 +217,7 @@ impl MaterialPreset {
                     poisson_ratio: 0.49,
                     thickness_mm: 0.012,
                 },
-                Material {
-                    name: "Spandex".into(),
-                    youngs_modulus_mpa: 10.0,
-                    poisson_ratio: 0.49,
-                    thickness_mm: 0.2,
-                },
+                Material { name: "Spandex".into(), youngs_modulus_mpa: 10.0, poisson_ratio: 0.49, thickness_mm: 0.2 },
             ),
         }
     }
@@ -246,10 +226,7 @@ impl MaterialPreset {
 impl Materials {
     /// The pair after applying the preset and the overrides.
     pub fn resolve(&self) -> MaterialPair {
-        let (ps, pm) = self
-            .preset
-            .unwrap_or(MaterialPreset::DyneemaTpu)
-            .materials();
+        let (ps, pm) = self.preset.unwrap_or(MaterialPreset::DyneemaTpu).materials();
         MaterialPair {
             stiff: self.stiff.clone().unwrap_or(ps),
             soft: self.soft.clone().unwrap_or(pm),
@@ -352,12 +329,7 @@ pub struct Settle {
 
 impl Default for Settle {
     fn default() -> Self {
-        Self {
-            flip_tolerance: 0.01,
-            check_every: 50.0,
-            min_time: 500.0,
-            max_time: 3000.0,
-        }
+        Self { flip_tolerance: 0.01, check_every: 50.0, min_time: 500.0, max_time: 3000.0 }
     }
 }
 
@@ -450,31 +422,18 @@ impl Default for Fabrication {
 
 /// Parses a scene document: syntax, version and types. `path` is used in messages only.
 pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| SceneError::Syntax {
-            path: path.into(),
-            message: e.to_string(),
-        })?;
+    let table: toml::Table =
+        text.parse().map_err(|e: toml::de::Error| SceneError::Syntax { path: path.into(), message: e.to_string() })?;
     match table.get("version") {
         None => {
-            return Err(SceneError::Version {
-                path: path.into(),
-                found: "is missing".into(),
-            });
+            return Err(SceneError::Version { path: path.into(), found: "is missing".into() });
         }
         Some(toml::Value::Integer(SCENE_VERSION)) => {}
         Some(v) => {
-            return Err(SceneError::Version {
-                path: path.into(),
-                found: format!("is {v}"),
-            });
+            return Err(SceneError::Version { path: path.into(), found: format!("is {v}") });
         }
     }
-    toml::from_str(text).map_err(|e| SceneError::Syntax {
-        path: path.into(),
-        message: e.to_string(),
-    })
+    toml::from_str(text).map_err(|e| SceneError::Syntax { path: path.into(), message: e.to_string() })
 }
 
 /// A rectangle in mm: `[x0, x1] x [y0, y1]`.
@@ -503,12 +462,7 @@ impl Sheet {
     /// [`Sheet::valve_zone`]).
     pub fn texture_zone(&self) -> RectMm {
         let s = self.seal_band_mm;
-        RectMm {
-            x0: s,
-            y0: s,
-            x1: self.length_mm - s,
-            y1: self.width_mm - s,
-        }
+        RectMm { x0: s, y0: s, x1: self.length_mm - s, y1: self.width_mm - s }
     }
 
     /// The valve zone inside the texture zone, if any.
@@ -525,34 +479,17 @@ impl Sheet {
             ValveEnd::End => (t.x1 - v.length_mm, t.x1),
             ValveEnd::None => unreachable!("handled above"),
         };
-        Some(RectMm {
-            x0,
-            y0: yc - half,
-            x1,
-            y1: yc + half,
-        })
+        Some(RectMm { x0, y0: yc - half, x1, y1: yc + half })
     }
 }
 
 /// Pushes a problem unless `value` is finite and in `[min, max]`.
-fn check_range(
-    p: &mut Problems,
-    field: &str,
-    value: f64,
-    min: f64,
-    max: f64,
-    unit: &str,
-    fix: &str,
-) -> bool {
+fn check_range(p: &mut Problems, field: &str, value: f64, min: f64, max: f64, unit: &str, fix: &str) -> bool {
     if !value.is_finite() {
         p.push(field, format!("is {value}, not a finite number"), fix);
         false
     } else if value < min || value > max {
-        p.push(
-            field,
-            format!("is {value}{unit}, outside the accepted range {min}..{max}{unit}"),
-            fix,
-        );
+        p.push(field, format!("is {value}{unit}, outside the accepted range {min}..{max}{unit}"), fix);
         false
     } else {
         true
@@ -563,9 +500,7 @@ impl Scene {
     /// The scene's name: `name`, or the file stem of `path`.
     pub fn display_name(&self, path: &Path) -> String {
         self.name.clone().unwrap_or_else(|| {
-            path.file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "scene".into())
+            path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
         })
     }
 
@@ -574,11 +509,7 @@ impl Scene {
         let mut p = Problems::default();
         if let Some(n) = &self.name {
             if n.trim().is_empty() {
-                p.push(
-                    "name",
-                    "is empty",
-                    "give a short name such as \"c-bend\", or leave `name` out",
-                );
+                p.push("name", "is empty", "give a short name such as \"c-bend\", or leave `name` out");
             }
         }
         self.validate_sheet(&mut p);
@@ -641,9 +572,7 @@ impl Scene {
                 ValveEnd::None => 0.0,
                 _ => s.valve.length_mm,
             };
-            if t.width() - valve_len < self.pattern.pitch_mm.max(1.0)
-                || t.height() < self.pattern.pitch_mm.max(1.0)
-            {
+            if t.width() - valve_len < self.pattern.pitch_mm.max(1.0) || t.height() < self.pattern.pitch_mm.max(1.0) {
                 p.push(
                     "sheet.seal_band_mm",
                     format!(
@@ -722,16 +651,10 @@ impl Scene {
                 "give the top face its own source (uniform, stripes, file, optimise or bare)",
             );
         }
-        for (face, src) in [
-            ("top", &self.orientation.top),
-            ("bottom", &self.orientation.bottom),
-        ] {
+        for (face, src) in [("top", &self.orientation.top), ("bottom", &self.orientation.bottom)] {
             let f = |k: &str| format!("orientation.{face}.{k}");
             match src {
-                FaceSource::Uniform {
-                    angle_deg,
-                    strength,
-                } => {
+                FaceSource::Uniform { angle_deg, strength } => {
                     check_range(
                         p,
                         &f("angle_deg"),
@@ -751,12 +674,7 @@ impl Scene {
                         "give the alignment between 0 (isotropic) and 1 (fully aligned)",
                     );
                 }
-                FaceSource::Stripes {
-                    angle_deg,
-                    pitch_mm,
-                    duty,
-                    phase_mm,
-                } => {
+                FaceSource::Stripes { angle_deg, pitch_mm, duty, phase_mm } => {
                     check_range(
                         p,
                         &f("angle_deg"),
@@ -777,15 +695,7 @@ impl Scene {
                             "give the stripe period in mm, e.g. 10",
                         );
                     }
-                    check_range(
-                        p,
-                        &f("duty"),
-                        *duty,
-                        0.05,
-                        0.95,
-                        "",
-                        "give the stiff share of each period, e.g. 0.5",
-                    );
+                    check_range(p, &f("duty"), *duty, 0.05, 0.95, "", "give the stiff share of each period, e.g. 0.5");
                     check_range(
                         p,
                         &f("phase_mm"),
@@ -798,7 +708,11 @@ impl Scene {
                 }
                 FaceSource::File { path, .. } => {
                     if path.as_os_str().is_empty() {
-                        p.push(f("path"), "is empty", "give the path of an orientation file (CSV or JSON), relative to the scene");
+                        p.push(
+                            f("path"),
+                            "is empty",
+                            "give the path of an orientation file (CSV or JSON), relative to the scene",
+                        );
                     }
                 }
                 FaceSource::Optimise | FaceSource::SameAsTop | FaceSource::Bare => {}
@@ -829,29 +743,16 @@ impl Scene {
         if s.cfl.is_finite() && s.cfl >= 1.0 {
             p.push(
                 "pattern.cfl",
-                format!("is {}, at or past the explicit stability limit (1.0): the reaction-diffusion run would blow up", s.cfl),
+                format!(
+                    "is {}, at or past the explicit stability limit (1.0): the reaction-diffusion run would blow up",
+                    s.cfl
+                ),
                 "use a value in (0, 1), e.g. 0.5",
             );
         } else {
-            check_range(
-                p,
-                "pattern.cfl",
-                s.cfl,
-                1e-3,
-                0.999,
-                "",
-                "use a value in (0, 1), e.g. 0.5",
-            );
+            check_range(p, "pattern.cfl", s.cfl, 1e-3, 0.999, "", "use a value in (0, 1), e.g. 0.5");
         }
-        check_range(
-            p,
-            "pattern.noise",
-            s.noise,
-            1e-4,
-            0.5,
-            "",
-            "use a relative noise amplitude such as 0.05",
-        );
+        check_range(p, "pattern.noise", s.noise, 1e-4, 0.5, "", "use a relative noise amplitude such as 0.05");
         let st = &s.settle;
         check_range(
             p,
@@ -862,33 +763,9 @@ impl Scene {
             "",
             "use e.g. 0.002 (0.2 % of cells per 100 time units)",
         );
-        check_range(
-            p,
-            "pattern.settle.check_every",
-            st.check_every,
-            1.0,
-            1e4,
-            "",
-            "use e.g. 50 time units",
-        );
-        let a = check_range(
-            p,
-            "pattern.settle.min_time",
-            st.min_time,
-            0.0,
-            1e6,
-            "",
-            "use e.g. 300 time units",
-        );
-        let b = check_range(
-            p,
-            "pattern.settle.max_time",
-            st.max_time,
-            10.0,
-            1e6,
-            "",
-            "use e.g. 3000 time units",
-        );
+        check_range(p, "pattern.settle.check_every", st.check_every, 1.0, 1e4, "", "use e.g. 50 time units");
+        let a = check_range(p, "pattern.settle.min_time", st.min_time, 0.0, 1e6, "", "use e.g. 300 time units");
+        let b = check_range(p, "pattern.settle.max_time", st.max_time, 10.0, 1e6, "", "use e.g. 3000 time units");
         if a && b && st.min_time > st.max_time {
             p.push(
                 "pattern.settle.min_time",
@@ -928,20 +805,11 @@ angle_deg = 45
     #[test]
     fn unknown_keys_are_refused_everywhere() {
         for (bad, key) in [
-            (
-                MINIMAL.replace("width_mm = 80", "width_mm = 80\nwidht_mm = 3"),
-                "widht_mm",
-            ),
-            (
-                MINIMAL.replace("angle_deg = 45", "angle_deg = 45\nangel = 1"),
-                "angel",
-            ),
+            (MINIMAL.replace("width_mm = 80", "width_mm = 80\nwidht_mm = 3"), "widht_mm"),
+            (MINIMAL.replace("angle_deg = 45", "angle_deg = 45\nangel = 1"), "angel"),
             (format!("{MINIMAL}\n[pattern]\npitch = 3\n"), "pitch"),
             (format!("{MINIMAL}\n[pattern.settle]\nmax = 3\n"), "max"),
-            (
-                format!("{MINIMAL}\n[fabrication]\nlazer = \"x\"\n"),
-                "lazer",
-            ),
+            (format!("{MINIMAL}\n[fabrication]\nlazer = \"x\"\n"), "lazer"),
         ] {
             let e = parse(&bad, Path::new("s.toml")).unwrap_err().to_string();
             assert!(e.contains(key) && e.contains("s.toml"), "{e}");
@@ -952,11 +820,7 @@ angle_deg = 45
     fn version_is_required_and_checked() {
         let e = parse(&MINIMAL.replace("version = 1", ""), Path::new("s.toml")).unwrap_err();
         assert!(matches!(e, SceneError::Version { .. }), "{e}");
-        let e = parse(
-            &MINIMAL.replace("version = 1", "version = 2"),
-            Path::new("s.toml"),
-        )
-        .unwrap_err();
+        let e = parse(&MINIMAL.replace("version = 1", "version = 2"), Path::new("s.toml")).unwrap_err();
         assert!(e.to_string().contains("is 2"), "{e}");
     }
 
@@ -966,25 +830,14 @@ angle_deg = 45
             ("length_mm = 300", "length_mm = -300", "sheet.length_mm"),
             ("length_mm = 300", "length_mm = 0.3", "sheet.length_mm"),
             ("length_mm = 300", "length_mm = nan", "sheet.length_mm"),
-            (
-                "angle_deg = 45",
-                "angle_deg = inf",
-                "orientation.top.angle_deg",
-            ),
+            ("angle_deg = 45", "angle_deg = inf", "orientation.top.angle_deg"),
         ];
         for (from, to, field) in cases {
             let s = parse(&MINIMAL.replace(from, to), Path::new("s.toml")).unwrap();
             let p = s.validate();
-            assert!(
-                p.0.iter().any(|q| q.field == field && !q.fix.is_empty()),
-                "{to}: {p}"
-            );
+            assert!(p.0.iter().any(|q| q.field == field && !q.fix.is_empty()), "{to}: {p}");
         }
-        let s = parse(
-            &format!("{MINIMAL}\n[pattern]\ncfl = 1.5\n"),
-            Path::new("s.toml"),
-        )
-        .unwrap();
+        let s = parse(&format!("{MINIMAL}\n[pattern]\ncfl = 1.5\n"), Path::new("s.toml")).unwrap();
         assert!(s.validate().to_string().contains("stability limit"));
     }
 
