@@ -90,7 +90,7 @@ pub fn dominant_period(b: &BinaryView, pitch_mm: f64) -> Option<f64> {
         return None;
     }
     let mean = sum / wsum;
-    let n = (2 * mx.max(my)).next_power_of_two().max(16);
+    let n = mx.max(my).next_power_of_two().max(16);
     let mut data: Vec<C64> = vec![(0.0, 0.0); n * n];
     let hann = |k: usize, m: usize| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * (k as f64 + 0.5) / m as f64).cos();
     let mut energy = 0.0;

@@ -39,7 +39,7 @@
 //! bandwidth). Results do not depend on the number of threads: every cell is computed by the
 //! same sequence of floating-point operations.
 
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::model::KondoParams;
 use crate::field::Tensor2;
@@ -277,16 +277,11 @@ impl Stepper {
 
     /// Advances `n` steps. With `reaction = false` only diffusion acts (used by the tests).
     pub fn run(&mut self, n: usize, reaction: bool) {
-        for _ in 0..n {
-            self.step(reaction);
+        if n == 0 {
+            return;
         }
-    }
-
-    fn step(&mut self, reaction: bool) {
-        let (sx, sy) = (self.sx, self.sy);
-        let ny = sy - 2;
-        let threads = rayon::current_num_threads().max(1);
-        let band = if sx * ny < 20_000 { ny } else { (ny / (4 * threads)).max(4) };
+        let (sx, ny) = (self.sx, self.sy - 2);
+        let threads = rayon::current_num_threads().clamp(1, (ny / 4).max(1));
         let ks = [
             kernel_species(self.species[0], &self.tensors, self.hx, self.hy),
             kernel_species(self.species[1], &self.tensors, self.hx, self.hy),
@@ -306,21 +301,58 @@ impl Stepper {
             on: reaction,
         };
         let dt = self.dt as f32;
-        let (u, v, mask) = (&self.u[..], &self.v[..], &self.mask[..]);
-        let un = &mut self.un[sx..sx * (ny + 1)];
-        let vn = &mut self.vn[sx..sx * (ny + 1)];
-        let work = |(b, (unb, vnb)): (usize, (&mut [f32], &mut [f32]))| {
-            let j0 = 1 + b * band;
-            let rows = unb.len() / sx;
-            band_kernel(u, v, mask, sx, j0, rows, &ks, &r, dt, unb, vnb);
-        };
-        if band >= ny {
-            work((0, (un, vn)));
-        } else {
-            un.par_chunks_mut(band * sx).zip(vn.par_chunks_mut(band * sx)).enumerate().for_each(work);
+        let mask = &self.mask[..];
+        if threads == 1 || sx * ny < 8_192 {
+            for _ in 0..n {
+                let (un, vn) = (&mut self.un[sx..sx * (ny + 1)], &mut self.vn[sx..sx * (ny + 1)]);
+                band_kernel(&self.u, &self.v, mask, sx, 1, ny, &ks, &r, dt, un, vn);
+                std::mem::swap(&mut self.u, &mut self.un);
+                std::mem::swap(&mut self.v, &mut self.vn);
+            }
+            return;
         }
-        std::mem::swap(&mut self.u, &mut self.un);
-        std::mem::swap(&mut self.v, &mut self.vn);
+        // A persistent team of `threads` threads, each owning a fixed band of rows, stepping in
+        // lock-step with a spin barrier: waking a thread pool every step costs more than a small
+        // grid's step. Safety: during a step every thread reads the source buffers (shared, not
+        // written by anyone) and writes only its own rows of the destination buffers (disjoint);
+        // the barrier's acquire/release orders one step's writes before the next step's reads;
+        // the slices of a step are dropped before its barrier.
+        let len = self.u.len();
+        let bufs =
+            Buffers { u: [self.u.as_mut_ptr(), self.un.as_mut_ptr()], v: [self.v.as_mut_ptr(), self.vn.as_mut_ptr()] };
+        let barrier = SpinBarrier::new(threads);
+        let bufs = &bufs;
+        let worker = |t: usize| {
+            let j0 = 1 + t * ny / threads;
+            let j1 = 1 + (t + 1) * ny / threads;
+            for step in 0..n {
+                let (src, dst) = (step % 2, 1 - step % 2);
+                {
+                    // SAFETY: see above; `j0 * sx .. j1 * sx` lies inside the buffers of `len`.
+                    let (u, v, un, vn) = unsafe {
+                        (
+                            std::slice::from_raw_parts(bufs.u[src] as *const f32, len),
+                            std::slice::from_raw_parts(bufs.v[src] as *const f32, len),
+                            std::slice::from_raw_parts_mut(bufs.u[dst].add(j0 * sx), (j1 - j0) * sx),
+                            std::slice::from_raw_parts_mut(bufs.v[dst].add(j0 * sx), (j1 - j0) * sx),
+                        )
+                    };
+                    band_kernel(u, v, mask, sx, j0, j1 - j0, &ks, &r, dt, un, vn);
+                }
+                barrier.wait();
+            }
+        };
+        std::thread::scope(|scope| {
+            for t in 1..threads {
+                let w = &worker;
+                scope.spawn(move || w(t));
+            }
+            worker(0);
+        });
+        if n % 2 == 1 {
+            std::mem::swap(&mut self.u, &mut self.un);
+            std::mem::swap(&mut self.v, &mut self.vn);
+        }
     }
 
     /// Applies the diffusion operator of species `s` to a padded field (for tests): returns
@@ -379,6 +411,46 @@ fn kernel_species(sp: SpeciesDiffusion, tensors: &[(TensorKind, VertexTensor)], 
     }
 }
 
+/// Raw pointers to the two state buffers of each species, shared by the stepping team.
+struct Buffers {
+    u: [*mut f32; 2],
+    v: [*mut f32; 2],
+}
+
+// SAFETY: the team accesses the buffers under the discipline documented in `Stepper::run`.
+unsafe impl Sync for Buffers {}
+
+/// A sense-counting spin barrier for a team no larger than the number of cores.
+struct SpinBarrier {
+    n: usize,
+    count: AtomicUsize,
+    generation: AtomicUsize,
+}
+
+impl SpinBarrier {
+    fn new(n: usize) -> Self {
+        Self { n, count: AtomicUsize::new(0), generation: AtomicUsize::new(0) }
+    }
+
+    fn wait(&self) {
+        let generation = self.generation.load(Ordering::Acquire);
+        if self.count.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
+            self.count.store(0, Ordering::Relaxed);
+            self.generation.fetch_add(1, Ordering::Release);
+        } else {
+            let mut spins = 0u32;
+            while self.generation.load(Ordering::Acquire) == generation {
+                spins = spins.saturating_add(1);
+                if spins < 20_000 {
+                    std::hint::spin_loop();
+                } else {
+                    std::thread::yield_now();
+                }
+            }
+        }
+    }
+}
+
 #[derive(Clone, Copy)]
 struct ReactionF32 {
     au: f32,
@@ -406,14 +478,94 @@ fn vertex_row(f: &[f32], t: &VertexTensor, c: f32, sx: usize, k: usize, a: &mut 
     let m22 = &t.m22[k * sx..(k + 1) * sx];
     let n = sx - 1;
     let (a, b) = (&mut a[..n], &mut b[..n]);
+    let (r0l, r0r, r1l, r1r) = (&r0[..n], &r0[1..n + 1], &r1[..n], &r1[1..n + 1]);
+    let (m11, m12, m22) = (&m11[..n], &m12[..n], &m22[..n]);
     for i in 0..n {
-        let (ua, ub, uc, ud) = (r0[i], r0[i + 1], r1[i], r1[i + 1]);
+        let (ua, ub, uc, ud) = (r0l[i], r0r[i], r1l[i], r1r[i]);
         let dx = (ub + ud) - (ua + uc);
         let dy = (uc + ud) - (ua + ub);
         let p = c * (m11[i] * dx + m12[i] * dy);
         let q = c * (m12[i] * dx + m22[i] * dy);
         a[i] = p + q;
         b[i] = p - q;
+    }
+}
+
+/// The rows one output row reads: centre, down and up rows of U, V and the mask, and the
+/// previous (below) and current (above) vertex-flux rows of each species.
+struct RowRefs<'a> {
+    uc: &'a [f32],
+    ud: &'a [f32],
+    uu: &'a [f32],
+    vc: &'a [f32],
+    vd: &'a [f32],
+    vu: &'a [f32],
+    mc: &'a [u8],
+    md: &'a [u8],
+    mu: &'a [u8],
+    uap: &'a [f32],
+    ubp: &'a [f32],
+    uac: &'a [f32],
+    ubc: &'a [f32],
+    vap: &'a [f32],
+    vbp: &'a [f32],
+    vac: &'a [f32],
+    vbc: &'a [f32],
+}
+
+/// One output row, specialised on which species have an anisotropic part and on whether the
+/// reaction acts, so the hot loop has no branches. Every input is re-sliced to the interior
+/// length first, which lets the compiler drop the bounds checks and vectorise.
+#[inline(always)]
+fn row_update<const AU: bool, const AV: bool, const R: bool>(
+    w: &RowRefs,
+    ks: &[KernelSpecies; 2],
+    r: &ReactionF32,
+    dt: f32,
+    out_u: &mut [f32],
+    out_v: &mut [f32],
+) {
+    let sx = w.uc.len();
+    let m = sx - 2;
+    let (kux, kuy, kvx, kvy) = (ks[0].kx, ks[0].ky, ks[1].kx, ks[1].ky);
+    fn centre(x: &[f32], m: usize) -> &[f32] {
+        &x[1..m + 1]
+    }
+    fn left(x: &[f32], m: usize) -> &[f32] {
+        &x[0..m]
+    }
+    fn right(x: &[f32], m: usize) -> &[f32] {
+        &x[2..m + 2]
+    }
+    let c = |x| centre(x, m);
+    let l = |x| left(x, m);
+    let rr = |x| right(x, m);
+    let (uc, ul, ur, ud, uu) = (c(w.uc), l(w.uc), rr(w.uc), c(w.ud), c(w.uu));
+    let (vc, vl, vr, vd, vu) = (c(w.vc), l(w.vc), rr(w.vc), c(w.vd), c(w.vu));
+    let (mc, ml, mr, md, mu) = (&w.mc[1..m + 1], &w.mc[0..m], &w.mc[2..m + 2], &w.md[1..m + 1], &w.mu[1..m + 1]);
+    let (uac, ubc_l, ubp, uap_l) = (c(w.uac), l(w.ubc), c(w.ubp), l(w.uap));
+    let (vac, vbc_l, vbp, vap_l) = (c(w.vac), l(w.vbc), c(w.vbp), l(w.vap));
+    let (ou, ov) = (&mut out_u[1..m + 1], &mut out_v[1..m + 1]);
+    for i in 0..m {
+        let mm = mc[i] as f32;
+        let (fl, fr, fd, fu) = (ml[i] as f32, mr[i] as f32, md[i] as f32, mu[i] as f32);
+        let (u0, v0) = (uc[i], vc[i]);
+        let mut du = kux * (fr * (ur[i] - u0) + fl * (ul[i] - u0)) + kuy * (fu * (uu[i] - u0) + fd * (ud[i] - u0));
+        let mut dv = kvx * (fr * (vr[i] - v0) + fl * (vl[i] - v0)) + kvy * (fu * (vu[i] - v0) + fd * (vd[i] - v0));
+        if AU {
+            du += uac[i] - ubc_l[i] + ubp[i] - uap_l[i];
+        }
+        if AV {
+            dv += vac[i] - vbc_l[i] + vbp[i] - vap_l[i];
+        }
+        if R {
+            let f = (r.au * u0 + r.bu * v0 + r.cu).max(0.0).min(r.fmax);
+            let g = (r.av * u0 + r.bv * v0 + r.cv).max(0.0).min(r.gmax);
+            du += f - r.du * u0;
+            dv += g - r.dv * v0;
+        }
+        ou[i] = u0 + mm * dt * du;
+        ov[i] = v0 + mm * dt * dv;
     }
 }
 
@@ -467,28 +619,19 @@ fn band_kernel(
         };
         let (uap, ubp, uac, ubc) = pick(0);
         let (vap, vbp, vac, vbc) = pick(1);
-        let (kux, kuy, kvx, kvy) = (ks[0].kx, ks[0].ky, ks[1].kx, ks[1].ky);
-        let n = sx - 1;
-        for i in 1..n {
-            let m = mc[i] as f32;
-            let (ml, mr, mdn, mup) = (mc[i - 1] as f32, mc[i + 1] as f32, md[i] as f32, mu[i] as f32);
-            let (u0, v0) = (uc[i], vc[i]);
-            let lap_u =
-                kux * (mr * (uc[i + 1] - u0) + ml * (uc[i - 1] - u0)) + kuy * (mup * (uu[i] - u0) + mdn * (ud[i] - u0));
-            let lap_v =
-                kvx * (mr * (vc[i + 1] - v0) + ml * (vc[i - 1] - v0)) + kvy * (mup * (vu[i] - v0) + mdn * (vd[i] - v0));
-            let vert_u = uac[i] - ubc[i - 1] + ubp[i] - uap[i - 1];
-            let vert_v = vac[i] - vbc[i - 1] + vbp[i] - vap[i - 1];
-            let (mut ru, mut rv) = (0.0f32, 0.0f32);
-            if r.on {
-                let f = (r.au * u0 + r.bu * v0 + r.cu).max(0.0).min(r.fmax);
-                let g = (r.av * u0 + r.bv * v0 + r.cv).max(0.0).min(r.gmax);
-                ru = f - r.du * u0;
-                rv = g - r.dv * v0;
-            }
-            out_u[i] = u0 + m * dt * (ru + lap_u + vert_u);
-            out_v[i] = v0 + m * dt * (rv + lap_v + vert_v);
+        let rows = RowRefs { uc, ud, uu, vc, vd, vu, mc, md, mu, uap, ubp, uac, ubc, vap, vbp, vac, vbc };
+        let (out_u, out_v) = (&mut out_u[..], &mut out_v[..]);
+        match (ks[0].aniso.is_some(), ks[1].aniso.is_some(), r.on) {
+            (true, false, true) => row_update::<true, false, true>(&rows, ks, r, dt, out_u, out_v),
+            (true, false, false) => row_update::<true, false, false>(&rows, ks, r, dt, out_u, out_v),
+            (false, true, true) => row_update::<false, true, true>(&rows, ks, r, dt, out_u, out_v),
+            (false, true, false) => row_update::<false, true, false>(&rows, ks, r, dt, out_u, out_v),
+            (true, true, true) => row_update::<true, true, true>(&rows, ks, r, dt, out_u, out_v),
+            (true, true, false) => row_update::<true, true, false>(&rows, ks, r, dt, out_u, out_v),
+            (false, false, true) => row_update::<false, false, true>(&rows, ks, r, dt, out_u, out_v),
+            (false, false, false) => row_update::<false, false, false>(&rows, ks, r, dt, out_u, out_v),
         }
+        let n = sx - 1;
         out_u[0] = uc[0];
         out_u[n] = uc[n];
         out_v[0] = vc[0];

@@ -341,7 +341,7 @@ pub struct PatternSettings {
     pub pitch_mm: f64,
     /// Grid resolution: cells per pitch. Default 10.
     pub cells_per_pitch: f64,
-    /// Time step as a fraction of the explicit stability limit, in (0, 1). Default 0.5.
+    /// Time step as a fraction of the explicit stability limit, in (0, 1). Default 0.8 (the settled texture does not depend on it, BENCHMARKS.md).
     pub cfl: f64,
     /// Seed of the initial noise. Same seed, same inputs: byte-identical texture. Default 1.
     pub seed: u64,
@@ -358,7 +358,7 @@ impl Default for PatternSettings {
         Self {
             pitch_mm: 10.0,
             cells_per_pitch: 10.0,
-            cfl: 0.5,
+            cfl: 0.8,
             seed: 1,
             noise: 0.05,
             settle: Settle::default(),
