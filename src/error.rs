@@ -15,6 +15,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
+pub use crate::cam::CamError;
 pub use crate::field::FieldError;
 pub use crate::machine::MachineError;
 pub use crate::pattern::PatternError;
@@ -99,6 +100,8 @@ pub enum Error {
     #[error(transparent)]
     Pattern(#[from] PatternError),
     #[error(transparent)]
+    Cam(#[from] CamError),
+    #[error(transparent)]
     Io(#[from] IoError),
     /// The scene asks for a stage this version of fspa does not contain.
     #[error("{what} is not available in this version of fspa. Fix: {fix}")]
@@ -114,6 +117,7 @@ impl Error {
             Error::Scene(_) | Error::Machine(_) | Error::Field(_) => 2,
             Error::Pattern(e) if e.is_input_error() => 2,
             Error::Pattern(_) => 3,
+            Error::Cam(_) => 2,
             Error::Unavailable { .. } => 4,
         }
     }

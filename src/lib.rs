@@ -18,12 +18,17 @@
 //! Units: millimetres, radians inside (degrees at file boundaries), kPa and MPa; x along the
 //! actuator, y across it, y up, seen from the top face ([`units`]).
 
+pub mod cam;
 pub mod cli;
+pub mod contour;
 pub mod error;
 pub mod export;
 pub mod field;
+pub mod geom;
+pub mod layout;
 pub mod machine;
 pub mod numerics;
+pub mod offset;
 pub mod pattern;
 pub mod pipeline;
 pub mod progress;

@@ -16,8 +16,11 @@ use serde::Serialize;
 use serde_json::json;
 use sha2::{Digest, Sha256};
 
+use crate::cam::{self, FacePatches, LaserJob};
 use crate::error::{Error, Problems, Result};
+use crate::export::drawing::Drawing;
 use crate::field::{self, Face, FaceField, Tensor2};
+use crate::layout::{self, ProcessRecord, SheetLayout};
 use crate::machine::Machines;
 use crate::pattern::{self, FaceJob, FacePattern, PATTERN_ALGORITHM, TextureSource};
 use crate::progress::Progress;
@@ -51,6 +54,10 @@ pub struct FacePlan {
 #[derive(Debug, Clone)]
 pub struct Plan {
     pub scene: Scene,
+    /// The scene file, for messages.
+    pub scene_path: PathBuf,
+    /// The machine-file targets this run produces.
+    pub targets: Vec<Target>,
     pub name: String,
     pub zone: RectMm,
     pub valve: Option<RectMm>,
@@ -212,7 +219,7 @@ fn resolve_face(
 }
 
 /// Checks the texture against what the fabrication targets can make.
-fn check_process(scene: &Scene, machines: &Machines, faces: &[FacePlan], problems: &mut Problems) {
+fn check_process(scene: &Scene, machines: &Machines, targets: &[Target], faces: &[FacePlan], problems: &mut Problems) {
     for fp in faces {
         let (narrowest, field) = match &fp.source {
             TextureSource::Turing(_) => (0.5 * scene.pattern.pitch_mm, "pattern.pitch_mm".to_string()),
@@ -221,7 +228,7 @@ fn check_process(scene: &Scene, machines: &Machines, faces: &[FacePlan], problem
             }
             TextureSource::Bare => continue,
         };
-        for t in &scene.fabrication.targets {
+        for t in targets {
             let (need, what) = match t {
                 Target::Laser | Target::Heatpress => (
                     machines.laser.min_feature_mm,
@@ -247,13 +254,52 @@ fn check_process(scene: &Scene, machines: &Machines, faces: &[FacePlan], problem
     }
 }
 
-/// Checks everything and builds the plan. `files` holds the text of [`referenced_files`].
+/// Checks that the layout of the targets to run fits the machines (known from the sheet size
+/// alone, so it is checked before anything is computed).
+fn check_machines(scene: &Scene, machines: &Machines, targets: &[Target]) -> Result<()> {
+    let (l, w, m, s) =
+        (scene.sheet.length_mm, scene.sheet.width_mm, scene.cam.sheet_margin_mm, scene.sheet.seal_band_mm);
+    for t in targets {
+        match t {
+            Target::Laser => {
+                let sheet = kurbo::Rect::new(0.0, 0.0, l + 2.0 * m, 2.0 * w + 2.0 * m);
+                let p = &machines.laser;
+                cam::check_fits(
+                    "laser cut layout (both faces and the registration marks)",
+                    "laser",
+                    &p.name,
+                    sheet,
+                    p.bed_length_mm,
+                    p.bed_width_mm,
+                )?;
+            }
+            Target::Heatpress => {
+                let pressed = kurbo::Rect::new(0.0, 0.0, l - 2.0 * s, 2.0 * w - 2.0 * s);
+                let p = &machines.heat_press;
+                cam::check_fits(
+                    "area to press (the patches of both faces)",
+                    "heat press",
+                    &p.name,
+                    pressed,
+                    p.platen_length_mm,
+                    p.platen_width_mm,
+                )?;
+            }
+            Target::Embroidery => {}
+        }
+    }
+    Ok(())
+}
+
+/// Checks everything and builds the plan. `files` holds the text of [`referenced_files`];
+/// `targets` are the machine files this run produces.
 pub fn plan(
     scene: Scene,
     scene_path: &Path,
     files: &BTreeMap<PathBuf, String>,
     machines: Machines,
     limits: Limits,
+    targets: &[Target],
 ) -> Result<Plan> {
     let problems = scene.validate();
     if !problems.is_empty() {
@@ -266,7 +312,11 @@ pub fn plan(
         faces.push(FacePlan { face, source, key: key_of(&desc), origin });
     }
     let mut problems = Problems::default();
-    check_process(&scene, &machines, &faces, &mut problems);
+    let mut all_targets = scene.fabrication.targets.clone();
+    all_targets.extend_from_slice(targets);
+    all_targets.sort();
+    all_targets.dedup();
+    check_process(&scene, &machines, &all_targets, &faces, &mut problems);
     if !problems.is_empty() {
         return Err(invalid(scene_path, problems));
     }
@@ -294,8 +344,12 @@ pub fn plan(
             }
         }
     }
+    check_machines(&scene, &machines, targets)?;
     let name = scene.display_name(scene_path);
-    Ok(Plan { scene, name, zone, valve, faces, machines, warnings })
+    let mut targets = targets.to_vec();
+    targets.sort();
+    targets.dedup();
+    Ok(Plan { scene, scene_path: scene_path.to_path_buf(), targets, name, zone, valve, faces, machines, warnings })
 }
 
 /// Where a stage result came from.
@@ -396,4 +450,95 @@ pub fn pattern_warnings(outcomes: &[FaceOutcome]) -> Vec<Warning> {
         }
     }
     w
+}
+
+/// The laser target's result.
+#[derive(Debug, Clone)]
+pub struct LaserOutcome {
+    pub job: LaserJob,
+    pub drawing: Drawing,
+}
+
+/// The heat-press target's result.
+#[derive(Debug, Clone)]
+pub struct PressOutcome {
+    pub drawing: Drawing,
+    pub record: ProcessRecord,
+}
+
+/// The geometry and machine-file stages' results.
+#[derive(Debug, Clone)]
+pub struct CamOutcome {
+    pub faces: Vec<FacePatches>,
+    pub layout: SheetLayout,
+    pub laser: Option<LaserOutcome>,
+    pub press: Option<PressOutcome>,
+    pub warnings: Vec<Warning>,
+}
+
+/// Polygonises both faces and builds the laser and heat-press targets the plan asks for.
+pub fn run_cam(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<CamOutcome>> {
+    let wants_laser = plan.targets.contains(&Target::Laser);
+    let wants_press = plan.targets.contains(&Target::Heatpress);
+    if !wants_laser && !wants_press {
+        return Ok(None);
+    }
+    let s = &plan.scene;
+    let min_feature = plan.machines.laser.min_feature_mm;
+    let faces: Vec<FacePatches> =
+        patterns.iter().map(|o| cam::face_patches(&o.pattern, &plan.zone, plan.valve, min_feature, &s.cam)).collect();
+    if faces.iter().all(|f| f.patches.is_empty()) {
+        return Err(Error::Cam(cam::CamError::NothingToCut {
+            scene: plan.scene_path.display().to_string(),
+            min_feature_mm: min_feature,
+        }));
+    }
+    let mut warnings = Vec::new();
+    for f in &faces {
+        let r = &f.report;
+        if r.final_fraction > 0.98 {
+            warnings.push(Warning {
+                message: format!(
+                    "the {} face is stiff almost everywhere ({:.1} % of the texture zone): one patch covers it",
+                    f.face.name(),
+                    100.0 * r.final_fraction
+                ),
+                remedy: "check the texture (pattern/*.png); a texture needs soft channels to work".into(),
+            });
+        }
+        if (r.final_fraction - r.raster_fraction).abs() > 0.05 && r.raster_fraction > 0.0 {
+            warnings.push(Warning {
+                message: format!(
+                    "cleaning the {} face for the laser changed its stiff fraction from {:.3} to {:.3}",
+                    f.face.name(),
+                    r.raster_fraction,
+                    r.final_fraction
+                ),
+                remedy: "the pitch is close to the smallest feature; raise `pattern.pitch_mm`".into(),
+            });
+        }
+    }
+    let layout = layout::sheet_layout(&s.sheet, &faces, &s.cam);
+    let laser = wants_laser.then(|| {
+        let job = cam::laser_job(&layout, plan.machines.laser.kerf_mm, s.cam.chord_tolerance_mm);
+        let drawing = layout::laser_drawing(&plan.name, &layout, &job);
+        LaserOutcome { job, drawing }
+    });
+    let press = wants_press.then(|| PressOutcome {
+        drawing: layout::press_drawing(&plan.name, &layout, &plan.machines),
+        record: layout::process_record(&plan.name, &layout, &plan.machines, s.sheet.seal_band_mm),
+    });
+    if wants_press {
+        let longest = s.sheet.length_mm.max(s.sheet.width_mm);
+        if longest > plan.machines.sealer.bar_length_mm {
+            warnings.push(Warning {
+                message: format!(
+                    "the longest seam ({longest:.0} mm) is longer than the sealer bar ({:.0} mm)",
+                    plan.machines.sealer.bar_length_mm
+                ),
+                remedy: "seal it in overlapping passes (the process record gives the count)".into(),
+            });
+        }
+    }
+    Ok(Some(CamOutcome { faces, layout, laser, press, warnings }))
 }

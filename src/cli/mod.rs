@@ -19,12 +19,13 @@ use serde::Serialize;
 use serde_json::json;
 
 use crate::error::{Error, IoError, Result};
+use crate::export::drawing::{DrawingWriter, DxfWriter, SvgWriter};
 use crate::export::{pattern_file, png};
 use crate::machine::{self, MachineError, Machines, Profile};
 use crate::pattern::{GridSpec, RunSummary, TextureMetrics};
 use crate::pipeline::{self, FaceOutcome, Limits, Plan, Provenance, Warning};
 use crate::progress::Progress;
-use crate::scene::{self, Scene, SceneError};
+use crate::scene::{self, Scene, SceneError, Target};
 
 /// fspa: from a scene file to the machine files of a fabric soft pneumatic actuator.
 ///
@@ -68,12 +69,51 @@ pub struct RunArgs {
     pub force: bool,
 }
 
+/// A machine-file target on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TargetArg {
+    /// Laser-cutter DXF and SVG of the Dyneema patches.
+    Laser,
+    /// Heat-press and seal layout (DXF, annotated SVG) and process record.
+    Heatpress,
+}
+
+impl TargetArg {
+    fn target(self) -> Target {
+        match self {
+            TargetArg::Laser => Target::Laser,
+            TargetArg::Heatpress => Target::Heatpress,
+        }
+    }
+}
+
+/// Which targets a command runs, and a machine profile that overrides the scene's.
+struct Targets {
+    /// None: the scene's `fabrication.targets`.
+    list: Option<Vec<Target>>,
+    machine: Option<String>,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run every stage the scene asks for (now: the Turing-pattern texture of both faces).
+    /// Run every stage the scene asks for: the texture of both faces, then every target in
+    /// `fabrication.targets` (laser, heatpress).
     Run(RunArgs),
     /// Grow the Turing-pattern texture of both faces and write previews and data files.
     Pattern(RunArgs),
+    /// Make machine files: polygonise the texture (reused when unchanged) and write the target's
+    /// files (`--target laser`: cut DXF/SVG; `--target heatpress`: layout and process record).
+    Cam {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Which machine files to make (repeat for several).
+        #[arg(short, long, required = true)]
+        target: Vec<TargetArg>,
+        /// Machine profile to use instead of the scene's for the (single) target: a name from
+        /// machines/ or a path to a profile .toml.
+        #[arg(short, long)]
+        machine: Option<String>,
+    },
     /// Check a scene (syntax, values, referenced files, machine profiles, memory) without running it.
     Check {
         /// The scene file (TOML).
@@ -151,6 +191,9 @@ pub fn main() -> i32 {
         Ok(()) => 0,
         Err(e) => {
             eprintln!("error: {e}");
+            if cli.global.json {
+                println!("{}", json!({"error": e.to_string(), "exit_code": e.exit_code()}));
+            }
             e.exit_code()
         }
     }
@@ -159,7 +202,7 @@ pub fn main() -> i32 {
 fn run(cli: &Cli, say: &Say) -> Result<()> {
     match &cli.command {
         Command::Check { scene } => {
-            let (plan, _) = load_plan(scene, None)?;
+            let (plan, _) = load_plan(scene, None, &Targets { list: None, machine: None })?;
             say.info(format!("{}: valid scene `{}`", scene.display(), plan.name));
             for f in &plan.faces {
                 say.info(format!("  {:6} {} ({})", f.face.name(), f.source.method(), f.origin));
@@ -177,8 +220,14 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             }
             Ok(())
         }
-        Command::Run(args) => run_stages(args, &cli.global, say, "run"),
-        Command::Pattern(args) => run_stages(args, &cli.global, say, "pattern"),
+        Command::Run(args) => run_stages(args, &cli.global, say, "run", Targets { list: None, machine: None }),
+        Command::Pattern(args) => {
+            run_stages(args, &cli.global, say, "pattern", Targets { list: Some(vec![]), machine: None })
+        }
+        Command::Cam { run, target, machine } => {
+            let list: Vec<Target> = target.iter().map(|t| t.target()).collect();
+            run_stages(run, &cli.global, say, "cam", Targets { list: Some(list), machine: machine.clone() })
+        }
     }
 }
 
@@ -226,10 +275,45 @@ fn load_machines(scene: &Scene, scene_path: &Path) -> Result<Machines> {
     })
 }
 
+/// Removes `.` and resolvable `..` components without touching the file system
+/// (`samples/../out/x` becomes `out/x`).
+fn normalize(p: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component> = Vec::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    if out.is_empty() { PathBuf::from(".") } else { out.iter().collect() }
+}
+
 /// Reads and checks the scene and everything it refers to; returns the plan and the output folder.
-fn load_plan(scene_path: &Path, out: Option<&Path>) -> Result<(Plan, PathBuf)> {
+fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Result<(Plan, PathBuf)> {
     let text = files::read_text(scene_path).map_err(|source| SceneError::Read { path: scene_path.into(), source })?;
-    let scene = scene::parse(&text, scene_path)?;
+    let mut scene = scene::parse(&text, scene_path)?;
+    let list = targets.list.clone().unwrap_or_else(|| scene.fabrication.targets.clone());
+    if let Some(m) = &targets.machine {
+        match list.as_slice() {
+            [Target::Laser] => scene.fabrication.laser = m.clone(),
+            [Target::Heatpress] => scene.fabrication.heat_press = m.clone(),
+            [Target::Embroidery] => scene.fabrication.embroidery_machine = m.clone(),
+            _ => {
+                return Err(Error::Scene(SceneError::Invalid {
+                    path: scene_path.into(),
+                    problems: crate::error::Problems(vec![crate::error::Problem::new(
+                        "--machine",
+                        "applies to exactly one --target",
+                        "give one --target with --machine, or name the profiles in the scene's [fabrication]",
+                    )]),
+                }));
+            }
+        }
+    }
     let dir = scene_path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut texts = BTreeMap::new();
     // Values are validated before referenced files are read, so a bad path in a bad scene is
@@ -243,12 +327,13 @@ fn load_plan(scene_path: &Path, out: Option<&Path>) -> Result<(Plan, PathBuf)> {
         texts.insert(p, t);
     }
     let machines = load_machines(&scene, scene_path)?;
-    let out_dir = match (out, &scene.output) {
+    let out_dir = normalize(&match (out, &scene.output) {
         (Some(o), _) => o.to_path_buf(),
         (None, Some(o)) => dir.join(o),
         (None, None) => dir.join("out").join(scene.display_name(scene_path)),
-    };
-    let plan = pipeline::plan(scene, scene_path, &texts, machines, Limits { memory_bytes: files::available_memory() })?;
+    });
+    let plan =
+        pipeline::plan(scene, scene_path, &texts, machines, Limits { memory_bytes: files::available_memory() }, &list)?;
     Ok((plan, out_dir))
 }
 
@@ -306,9 +391,16 @@ fn describe(o: &FaceOutcome) -> String {
     }
 }
 
-fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> Result<()> {
+/// A file name stem from a scene name: letters, digits, `-` and `_` only.
+fn file_stem(name: &str) -> String {
+    let s: String =
+        name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).collect();
+    if s.is_empty() { "scene".into() } else { s }
+}
+
+fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, targets: Targets) -> Result<()> {
     let t0 = Instant::now();
-    let (plan, out) = load_plan(&args.scene, args.out.as_deref())?;
+    let (plan, out) = load_plan(&args.scene, args.out.as_deref(), &targets)?;
     say.info(format!("fspa {command}: scene `{}` -> {}", plan.name, out.display()));
     for w in &plan.warnings {
         say.info(format!("warning: {} ({})", w.message, w.remedy));
@@ -321,21 +413,27 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> 
         pipeline::run_patterns(&plan, &cache, &bars)?
     };
     let mut warnings = plan.warnings.clone();
-    let late = pipeline::pattern_warnings(&outcomes);
+    let mut late = pipeline::pattern_warnings(&outcomes);
+    let cam = pipeline::run_cam(&plan, &outcomes)?;
+    if let Some(c) = &cam {
+        late.extend(c.warnings.iter().cloned());
+    }
     for w in &late {
         say.info(format!("warning: {} ({})", w.message, w.remedy));
     }
     warnings.extend(late);
 
-    let mut wr = Writer { out: out.clone(), written: Vec::new(), unchanged: Vec::new() };
+    // Everything is computed; only now are files written.
+    let mut files_out: Vec<(String, Vec<u8>)> = Vec::new();
     let mut summaries = Vec::new();
     let mut stage_faces = Vec::new();
     for o in &outcomes {
         let p = &o.pattern;
         let face = p.face.name();
-        wr.put(&format!("pattern/{face}.fspat"), &pattern_file::encode(p))?;
-        wr.put(&format!("pattern/{face}.png"), &png::texture_png(p))?;
-        wr.put(&format!("pattern/{face}-orientation.png"), &png::orientation_png(p, plan.scene.pattern.pitch_mm))?;
+        files_out.push((format!("pattern/{face}.fspat"), pattern_file::encode(p)));
+        files_out.push((format!("pattern/{face}.png"), png::texture_png(p)));
+        files_out
+            .push((format!("pattern/{face}-orientation.png"), png::orientation_png(p, plan.scene.pattern.pitch_mm)));
         let m = &p.metrics;
         let fmt_opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or_else(|| "-".into());
         say.info(format!(
@@ -377,15 +475,89 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str) -> 
     }
     let pattern_json =
         serde_json::to_string_pretty(&json!({"scene": plan.name, "faces": summaries})).expect("serialises");
-    wr.put("pattern/pattern.json", pattern_json.as_bytes())?;
+    files_out.push(("pattern/pattern.json".into(), pattern_json.into_bytes()));
+    let mut stages = json!({"pattern": {"faces": stage_faces}});
+    let stem = file_stem(&plan.name);
+    if let Some(c) = &cam {
+        for f in &c.faces {
+            let r = &f.report;
+            say.info(format!(
+                "cam      {:6} {} patches, {} holes; {} islands removed, {} necks cut, {} holes filled; stiff {:.3} of the zone; narrowest {}",
+                f.face.name(),
+                r.patches,
+                r.holes,
+                r.islands_removed,
+                r.split_at_necks,
+                r.holes_filled,
+                r.final_fraction,
+                r.narrowest_feature_mm.map(|w| format!("{w:.2} mm")).unwrap_or_else(|| "-".into())
+            ));
+        }
+        let mut cam_json = json!({"faces": c.faces.iter().map(|f| &f.report).collect::<Vec<_>>()});
+        if let Some(l) = &c.laser {
+            let (dxf, svg) = (format!("laser/{stem}-cut.dxf"), format!("laser/{stem}-cut.svg"));
+            files_out.push((dxf.clone(), DxfWriter.write(&l.drawing)));
+            files_out.push((svg, SvgWriter.write(&l.drawing)));
+            let j = &l.job;
+            let inner = j.cuts.iter().filter(|c| c.inner).count();
+            let laser_json = json!({
+                "machine": plan.machines.laser.name, "kerf_mm": j.kerf_mm, "min_feature_mm": plan.machines.laser.min_feature_mm,
+                "cuts": j.cuts.len(), "inner_cuts": inner, "outer_cuts": j.cuts.len() - inner,
+                "cut_length_mm": j.cut_length_mm, "travel_mm": j.travel_mm, "unordered_travel_mm": j.naive_travel_mm,
+                "extents_mm": [l.drawing.extents().width(), l.drawing.extents().height()],
+                "bed_mm": [plan.machines.laser.bed_length_mm, plan.machines.laser.bed_width_mm],
+            });
+            files_out.push((
+                "laser/laser.json".into(),
+                serde_json::to_string_pretty(
+                    &json!({"scene": plan.name, "laser": laser_json, "faces": cam_json["faces"]}),
+                )
+                .expect("serialises")
+                .into_bytes(),
+            ));
+            say.info(format!(
+                "laser    {dxf}: {} cuts ({inner} inner first), {:.0} mm of cut, travel {:.0} mm (unordered {:.0} mm), kerf {} mm",
+                j.cuts.len(),
+                j.cut_length_mm,
+                j.travel_mm,
+                j.naive_travel_mm,
+                j.kerf_mm
+            ));
+            cam_json["laser"] = laser_json;
+        }
+        if let Some(pr) = &c.press {
+            let base = format!("heatpress/{stem}-layout");
+            files_out.push((format!("{base}.dxf"), DxfWriter.write(&pr.drawing)));
+            files_out.push((format!("{base}.svg"), SvgWriter.write(&pr.drawing)));
+            files_out.push((
+                format!("heatpress/{stem}-process.json"),
+                serde_json::to_string_pretty(&pr.record).expect("serialises").into_bytes(),
+            ));
+            say.info(format!(
+                "press    {base}.dxf/.svg: {} patches placed, press {} C / {} kPa / {} s, seal {} C / {} s",
+                pr.record.patches.len(),
+                pr.record.heat_press.temperature_c,
+                pr.record.heat_press.pressure_kpa,
+                pr.record.heat_press.time_s,
+                pr.record.seal.temperature_c,
+                pr.record.seal.time_s
+            ));
+            cam_json["heatpress"] = json!({"patches": pr.record.patches.len(), "sheet_mm": pr.record.sheet_mm});
+        }
+        stages["cam"] = cam_json;
+    }
 
+    let mut wr = Writer { out: out.clone(), written: Vec::new(), unchanged: Vec::new() };
+    for (rel, bytes) in &files_out {
+        wr.put(rel, bytes)?;
+    }
     let report = RunReport {
         fspa_version: env!("CARGO_PKG_VERSION"),
         command,
         scene: &plan.name,
         scene_file: args.scene.display().to_string(),
         output: out.display().to_string(),
-        stages: json!({"pattern": {"faces": stage_faces}}),
+        stages,
         warnings,
         files_written: wr.written.clone(),
         files_unchanged: wr.unchanged.clone(),

@@ -1,5 +1,7 @@
 //! File formats fspa writes, as pure functions from artifacts to bytes (the CLI writes them to
-//! disk atomically): the lossless pattern container and the PNG previews.
+//! disk atomically): the lossless pattern container, the PNG previews, and the layered drawings
+//! (laser DXF/SVG, heat-press layout) behind one writer trait.
 
+pub mod drawing;
 pub mod pattern_file;
 pub mod png;

@@ -622,6 +622,25 @@ mod tests {
     use super::*;
     use std::path::Path;
 
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Bilinear interpolation of valid tensors is a convex combination: always valid.
+        #[test]
+        fn interpolated_tensors_stay_valid(angles in proptest::collection::vec((-3.2f64..3.2, 0.0f64..1.0), 6), x in -5.0f64..25.0, y in -5.0f64..15.0) {
+            let g = GridField { nx: 3, ny: 2, x0: 0.0, y0: 0.0, dx: 10.0, dy: 10.0, values: angles.iter().map(|(t, s)| Tensor2::from_angle(*t, *s)).collect() };
+            prop_assert!(g.at(x, y).check(1e-12).is_ok());
+        }
+
+        #[test]
+        fn angle_and_anisotropy_roundtrip(theta in -1.5707f64..1.5707, s in 0.01f64..1.0) {
+            let t = Tensor2::from_angle(theta, s);
+            prop_assert!((t.angle() - theta).abs() < 1e-9);
+            prop_assert!((t.anisotropy() - s).abs() < 1e-12);
+            prop_assert!(t.check(1e-12).is_ok());
+        }
+    }
+
     #[test]
     fn tensor_from_angle_roundtrips() {
         for deg in [-89.0, -45.0, 0.0, 30.0, 60.0, 89.0] {

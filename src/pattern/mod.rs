@@ -437,6 +437,10 @@ mod tests {
             assert!(m.period_error.unwrap().abs() < 0.12, "{m:?}");
             assert!(m.orientation_error_deg.unwrap() < 10.0, "{deg}: {m:?}");
             assert!(p.u.iter().all(|v| v.is_finite()));
+            // concentrations stay physical: U >= 0 wherever the texture is
+            let umin =
+                p.u.iter().zip(&p.active).filter(|(_, a)| **a != 0).map(|(u, _)| *u).fold(f32::INFINITY, f32::min);
+            assert!(umin >= 0.0, "U went negative: {umin}");
         }
     }
 

@@ -676,6 +676,46 @@ mod tests {
         a.iter().zip(b).map(|(x, y)| *x as f64 * *y as f64).sum()
     }
 
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The split D = iso I + c T reproduces D = (L - W) a + W I, and both parts are positive
+        /// semi-definite, for any orientation tensor (trace <= 1) and any l.
+        #[test]
+        fn diffusion_split_is_exact_and_positive(theta in -3.2f64..3.2, s in 0.0f64..1.0, w in 1e-4f64..1.0, l in 0.2f64..4.0) {
+            let a = Tensor2::from_angle(theta, s);
+            let big_l = l * l * w;
+            let sp = SpeciesDiffusion::new(w, big_l);
+            let t = match sp.aniso {
+                None => Tensor2::ZERO,
+                Some((TensorKind::A, c)) => a.scale(c),
+                Some((TensorKind::Complement, c)) => Tensor2 { a11: 1.0 - a.a11, a12: -a.a12, a22: 1.0 - a.a22 }.scale(c),
+            };
+            let d = Tensor2 { a11: sp.iso + t.a11, a12: t.a12, a22: sp.iso + t.a22 };
+            let want = a.scale(big_l - w).add(&Tensor2 { a11: w, a12: 0.0, a22: w });
+            for (x, y) in [(d.a11, want.a11), (d.a12, want.a12), (d.a22, want.a22)] {
+                prop_assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()));
+            }
+            prop_assert!(sp.iso > 0.0);
+            prop_assert!(t.eigenvalues().1 >= -1e-12);
+            prop_assert!(d.eigenvalues().1 > 0.0, "D is positive definite");
+        }
+
+        /// Symmetry and negative semi-definiteness for random smooth fields of any strength.
+        #[test]
+        fn operator_is_symmetric_for_random_fields(theta in -1.6f64..1.6, s in 0.0f64..1.0, l_u in 0.5f64..3.0, seed in 0u64..1000) {
+            let st = stepper(theta, s, seed % 2 == 0, (l_u, 1.0 / l_u));
+            let x = random_padded(&st, seed);
+            let y = random_padded(&st, seed + 1);
+            for sp in 0..2 {
+                let (lx, ly) = (st.apply_diffusion(sp, &x), st.apply_diffusion(sp, &y));
+                let (a, b) = (dot(&y, &lx), dot(&x, &ly));
+                prop_assert!((a - b).abs() <= 1e-4 * a.abs().max(b.abs()).max(1.0));
+                prop_assert!(dot(&x, &lx) <= 1e-6);
+            }
+        }
+    }
+
     #[test]
     fn operator_is_symmetric_and_negative_semidefinite() {
         for (l, notch) in [((2.0, 1.0), true), ((1.0, 2.0), false), ((1.5, 0.7), true)] {

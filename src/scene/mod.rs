@@ -71,6 +71,32 @@ pub struct Scene {
     /// Which machine files to produce, and with which machine profiles.
     #[serde(default)]
     pub fabrication: Fabrication,
+    /// Settings of the geometry and machine-file stages.
+    #[serde(default)]
+    pub cam: CamSettings,
+}
+
+/// Settings of the polygonisation, laser and heat-press stages (machine capabilities such as
+/// kerf and smallest feature come from the machine profiles).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CamSettings {
+    /// Largest distance a simplified outline may deviate from the traced one, mm. Default 0.03.
+    pub chord_tolerance_mm: f64,
+    /// Bare TPU around the two faces on the heat-press sheet, mm (holds the registration
+    /// marks). Default 15.
+    pub sheet_margin_mm: f64,
+    /// Size of the registration marks, mm. Default 4.
+    pub mark_size_mm: f64,
+    /// Patches smaller than this are dropped (too small to place), mm^2. Default: twice the
+    /// square of the laser profile's smallest feature.
+    pub min_patch_area_mm2: Option<f64>,
+}
+
+impl Default for CamSettings {
+    fn default() -> Self {
+        Self { chord_tolerance_mm: 0.03, sheet_margin_mm: 15.0, mark_size_mm: 4.0, min_patch_area_mm2: None }
+    }
 }
 
 /// The flat actuator: a rectangle, sealed along its edges, with a valve at one end.
@@ -516,7 +542,42 @@ impl Scene {
         self.validate_materials(&mut p);
         self.validate_orientation(&mut p);
         self.validate_pattern(&mut p);
+        self.validate_cam(&mut p);
         p
+    }
+
+    fn validate_cam(&self, p: &mut Problems) {
+        let c = &self.cam;
+        check_range(p, "cam.chord_tolerance_mm", c.chord_tolerance_mm, 1e-4, 1.0, " mm", "use 0.01-0.05 mm");
+        let ok_m = check_range(
+            p,
+            "cam.sheet_margin_mm",
+            c.sheet_margin_mm,
+            0.0,
+            500.0,
+            " mm",
+            "give the sheet margin in mm, e.g. 15",
+        );
+        let ok_k =
+            check_range(p, "cam.mark_size_mm", c.mark_size_mm, 0.5, 50.0, " mm", "give the mark size in mm, e.g. 4");
+        if ok_m && ok_k && c.sheet_margin_mm < c.mark_size_mm + 2.0 {
+            p.push(
+                "cam.sheet_margin_mm",
+                format!("({} mm) leaves no room for the {} mm registration marks", c.sheet_margin_mm, c.mark_size_mm),
+                format!("use a margin of at least {} mm", c.mark_size_mm + 2.0),
+            );
+        }
+        if let Some(a) = c.min_patch_area_mm2 {
+            check_range(
+                p,
+                "cam.min_patch_area_mm2",
+                a,
+                0.0,
+                1e5,
+                " mm^2",
+                "give the smallest patch area in mm^2, or leave it out",
+            );
+        }
     }
 
     fn validate_sheet(&self, p: &mut Problems) {
