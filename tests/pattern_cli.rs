@@ -83,10 +83,11 @@ fn a_rerun_reuses_the_pattern_and_later_stage_settings_do_not_rerun_it() {
     assert_eq!(second["stages"]["pattern"]["faces"][0]["provenance"], "cached", "{second}");
     assert!(second["files_written"].as_array().unwrap().is_empty(), "{second}");
     // a fabrication setting is not a pattern input
+    assert!(scene_text.contains("targets = [\"laser\", \"heatpress\"]"));
     let scene2 = write_scene(
         tmp.path(),
         "s2.toml",
-        &format!("{scene_text}\n[fabrication]\ntargets = [\"laser\"]\nlaser = \"generic-co2-laser\"\n"),
+        &scene_text.replace("targets = [\"laser\", \"heatpress\"]", "targets = [\"laser\"]"),
     );
     let third = run(&scene2);
     assert_eq!(third["stages"]["pattern"]["faces"][0]["provenance"], "cached", "{third}");
