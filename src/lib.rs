@@ -4,15 +4,18 @@
 //! The pipeline runs stages as functions between typed artifacts:
 //!
 //! ```text
-//! Scene ──plan──> Plan ──pattern──> FacePattern (per face) ──> previews, data files, reports
+//! Scene ──plan──> Plan ──pattern──> FacePattern (per face) ──cam──> FacePatches ──layout──> SheetLayout
+//!                                                                        └──> LaserJob, Drawing ──> DXF, SVG
 //! ```
 //!
 //! * [`scene`] — the versioned, strictly checked scene schema;
 //! * [`machine`] — machine and thread profiles (`machines/*.toml`);
 //! * [`field`] — orientation tensor fields and their file formats;
 //! * [`pattern`] — anisotropic reaction-diffusion, binarisation and texture metrics;
+//! * [`contour`], [`geom`], [`offset`] — level-set tracing, polygons, Clipper2 booleans/offsets;
+//! * [`cam`] — manufacturable patches and the laser's cut plan; [`layout`] — the heat-press sheet;
 //! * [`pipeline`] — planning, cache keys, stage order (no I/O);
-//! * [`export`] — file formats as pure functions to bytes;
+//! * [`export`] — file formats as pure functions to bytes (one writer trait for drawings);
 //! * [`cli`] — the `fspa` command, the only module that touches files.
 //!
 //! Units: millimetres, radians inside (degrees at file boundaries), kPa and MPa; x along the

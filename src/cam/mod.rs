@@ -108,16 +108,27 @@ pub fn face_patches(
     let zp = zone_polygon(zone, valve);
     let zone_area = offset::total_area(&zp);
     let traced = crate::contour::trace(p);
-    let polys = offset::normalize_rings(&traced.rings);
-    let simplified = offset::simplify(&polys, chord);
+    // The traced rings are simple, so they are simplified before the union (which is then
+    // given far fewer vertices) rather than after.
+    let thinned: Vec<Ring> = traced.rings.iter().map(|r| crate::geom::simplify_ring(r, chord)).collect();
+    let simplified = offset::normalize_rings(&thinned);
     let clipped = offset::intersect(&simplified, &zp);
     let area_traced = offset::total_area(&clipped);
     let r = 0.5 * min_feature;
     let opened = offset::opening(&clipped, r, chord);
-    let survivors = clipped
-        .iter()
-        .filter(|c| offset::total_area(&offset::intersect(std::slice::from_ref(*c), &opened)) > 1e-9)
-        .count();
+    // Each opened part lies inside exactly one clipped part (the opening only removes material):
+    // a clipped part survived when it contains an interior point of some opened part.
+    let boxes: Vec<Rect> = clipped.iter().map(Polygon::bbox).collect();
+    let mut survived = vec![false; clipped.len()];
+    for o in &opened {
+        let q = o.label_point();
+        if let Some(k) =
+            (0..clipped.len()).find(|&k| boxes[k].inflate(1e-6, 1e-6).contains(q) && clipped[k].contains(q))
+        {
+            survived[k] = true;
+        }
+    }
+    let survivors = survived.iter().filter(|s| **s).count();
     let (filled, holes_filled) = offset::fill_small_holes(&opened, r, chord);
     let filled = offset::simplify(&filled, chord);
     let before = filled.len();

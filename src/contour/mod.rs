@@ -17,7 +17,7 @@ use crate::pattern::FacePattern;
 
 /// The field extended by one cell on every side, with inactive cells filled from their nearest
 /// active neighbours (breadth-first), as f64.
-fn extended_field(p: &FacePattern) -> (Vec<f64>, usize, usize) {
+pub fn extended_field(p: &FacePattern) -> (Vec<f64>, usize, usize) {
     let (nx, ny) = (p.grid.nx, p.grid.ny);
     let mut val: Vec<f64> = p.u.iter().map(|&v| v as f64).collect();
     let mut known: Vec<bool> = p.active.iter().map(|&a| a != 0).collect();
