@@ -102,6 +102,8 @@ pub enum Error {
     #[error(transparent)]
     Cam(#[from] CamError),
     #[error(transparent)]
+    StitchFile(#[from] crate::export::stitches::StitchFileError),
+    #[error(transparent)]
     Io(#[from] IoError),
     /// The scene asks for a stage this version of fspa does not contain.
     #[error("{what} is not available in this version of fspa. Fix: {fix}")]
@@ -118,6 +120,7 @@ impl Error {
             Error::Pattern(e) if e.is_input_error() => 2,
             Error::Pattern(_) => 3,
             Error::Cam(_) => 2,
+            Error::StitchFile(_) => 2,
             Error::Unavailable { .. } => 4,
         }
     }

@@ -14,6 +14,7 @@
 //! * [`pattern`] — anisotropic reaction-diffusion, binarisation and texture metrics;
 //! * [`contour`], [`geom`], [`offset`] — level-set tracing, polygons, Clipper2 booleans/offsets;
 //! * [`cam`] — manufacturable patches and the laser's cut plan; [`layout`] — the heat-press sheet;
+//! * [`stitch`] — tatami fill planning for the embroidery target (DST/EXP in [`export`]);
 //! * [`pipeline`] — planning, cache keys, stage order (no I/O);
 //! * [`export`] — file formats as pure functions to bytes (one writer trait for drawings);
 //! * [`cli`] — the `fspa` command, the only module that touches files.
@@ -36,6 +37,7 @@ pub mod pattern;
 pub mod pipeline;
 pub mod progress;
 pub mod scene;
+pub mod stitch;
 pub mod units;
 
 pub use error::{Error, Result};

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 
-const SAMPLES: &[&str] = &["uniform-45", "turning", "c-bend-stripes", "twist-stripes"];
+const SAMPLES: &[&str] = &["uniform-45", "turning", "turning-embroidery", "c-bend-stripes", "twist-stripes"];
 
 #[test]
 fn every_sample_runs_and_its_texture_meets_the_targets() {

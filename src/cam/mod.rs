@@ -38,6 +38,11 @@ pub enum CamError {
     )]
     NothingToCut { scene: String, min_feature_mm: f64 },
     #[error(
+        "{scene}: nothing to embroider: neither face has a stiff region at least {min_feature_mm} mm wide. \
+         Fix: check the textures (pattern/*.png), raise `pattern.pitch_mm`, or use a thread profile with a smaller `min_feature_mm`"
+    )]
+    NothingToEmbroider { scene: String, min_feature_mm: f64 },
+    #[error(
         "the {what} is {w:.1} x {h:.1} mm but {machine} `{name}` takes {lw:.1} x {lh:.1} mm: {over}. \
          Fix: use a larger machine profile (--machine or `fabrication`), or a smaller sheet or margin"
     )]

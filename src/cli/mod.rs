@@ -20,6 +20,7 @@ use serde_json::json;
 
 use crate::error::{Error, IoError, Result};
 use crate::export::drawing::{DrawingWriter, DxfWriter, SvgWriter};
+use crate::export::stitches::{self, CsvPlan, DstWriter, ExpWriter, PngPreview, StitchWriter, SvgPreview};
 use crate::export::{pattern_file, png};
 use crate::machine::{self, MachineError, Machines, Profile};
 use crate::pattern::{GridSpec, RunSummary, TextureMetrics};
@@ -76,6 +77,8 @@ pub enum TargetArg {
     Laser,
     /// Heat-press and seal layout (DXF, annotated SVG) and process record.
     Heatpress,
+    /// Tatami-fill stitch files (DST, EXP), stitch preview and worksheet.
+    Embroidery,
 }
 
 impl TargetArg {
@@ -83,6 +86,7 @@ impl TargetArg {
         match self {
             TargetArg::Laser => Target::Laser,
             TargetArg::Heatpress => Target::Heatpress,
+            TargetArg::Embroidery => Target::Embroidery,
         }
     }
 }
@@ -102,7 +106,8 @@ pub enum Command {
     /// Grow the Turing-pattern texture of both faces and write previews and data files.
     Pattern(RunArgs),
     /// Make machine files: polygonise the texture (reused when unchanged) and write the target's
-    /// files (`--target laser`: cut DXF/SVG; `--target heatpress`: layout and process record).
+    /// files (`--target laser`: cut DXF/SVG; `--target heatpress`: layout and process record;
+    /// `--target embroidery`: DST/EXP stitch files, preview and worksheet).
     Cam {
         #[command(flatten)]
         run: RunArgs,
@@ -113,6 +118,17 @@ pub enum Command {
         /// machines/ or a path to a profile .toml.
         #[arg(short, long)]
         machine: Option<String>,
+    },
+    /// Read a Tajima DST or Melco EXP stitch file (fspa's or any other) and print its statistics.
+    Inspect {
+        /// The stitch file (.dst or .exp).
+        file: PathBuf,
+        /// Consecutive jump records a machine trims on (for counting DST trims).
+        #[arg(long, default_value_t = 3)]
+        trim_after: usize,
+        /// Speed for the run-time estimate, stitches per minute.
+        #[arg(long, default_value_t = 400.0)]
+        speed: f64,
     },
     /// Check a scene (syntax, values, referenced files, machine profiles, memory) without running it.
     Check {
@@ -224,6 +240,7 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
         Command::Pattern(args) => {
             run_stages(args, &cli.global, say, "pattern", Targets { list: Some(vec![]), machine: None })
         }
+        Command::Inspect { file, trim_after, speed } => inspect(file, *trim_after, *speed, cli.global.json, say),
         Command::Cam { run, target, machine } => {
             let list: Vec<Target> = target.iter().map(|t| t.target()).collect();
             run_stages(run, &cli.global, say, "cam", Targets { list: Some(list), machine: machine.clone() })
@@ -391,6 +408,58 @@ fn describe(o: &FaceOutcome) -> String {
     }
 }
 
+/// `fspa inspect`: statistics of a DST or EXP file.
+fn inspect(file: &Path, trim_after: usize, speed: f64, json_out: bool, say: &Say) -> Result<()> {
+    let bytes = std::fs::read(file).map_err(|e| IoError::new("read", file, e))?;
+    let name = file.display().to_string();
+    let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let decoded = match ext.as_str() {
+        "dst" => stitches::read_dst(&bytes, &name),
+        "exp" => stitches::read_exp(&bytes, &name),
+        _ => Err(stitches::StitchFileError { file: name.clone(), message: format!("unknown extension `.{ext}`") }),
+    }?;
+    let st = stitches::stats(&decoded, trim_after);
+    let b = st.bounds;
+    say.info(format!(
+        "{name}: {} ({} records{})",
+        st.format.to_uppercase(),
+        st.records,
+        if st.has_end { ", END" } else { "" }
+    ));
+    for (k, v) in &st.header {
+        say.detail(format!("  header {k}: {v}"));
+    }
+    say.info(format!(
+        "  stitches {}, jumps {}, trims {} (+ {} jump runs of {trim_after}+ that trim), colour changes {}",
+        st.stitches, st.jumps, st.trims, st.jump_runs_that_trim, st.colour_changes
+    ));
+    say.info(format!(
+        "  extents x {} .. {}, y {} .. {} (0.1 mm): {:.1} x {:.1} mm; end point ({}, {})",
+        b[0],
+        b[1],
+        b[2],
+        b[3],
+        (b[1] - b[0]) as f64 / 10.0,
+        (b[3] - b[2]) as f64 / 10.0,
+        st.end_point[0],
+        st.end_point[1]
+    ));
+    say.info(format!(
+        "  sewn {:.0} mm, longest stitch {:.1} mm, largest record move {} (0.1 mm); {:.1} min at {speed} spm",
+        st.sewn_length_mm,
+        st.longest_stitch_mm,
+        st.largest_record_move,
+        st.stitches as f64 / speed
+    ));
+    for m in &st.header_mismatches {
+        say.info(format!("  header mismatch: {m}"));
+    }
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&st).expect("serialises"));
+    }
+    Ok(())
+}
+
 /// A file name stem from a scene name: letters, digits, `-` and `_` only.
 fn file_stem(name: &str) -> String {
     let s: String =
@@ -417,6 +486,10 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
     let cam = pipeline::run_cam(&plan, &outcomes)?;
     if let Some(c) = &cam {
         late.extend(c.warnings.iter().cloned());
+    }
+    let embroidery = pipeline::run_embroidery(&plan, &outcomes)?;
+    if let Some(e) = &embroidery {
+        late.extend(e.warnings.iter().cloned());
     }
     for w in &late {
         say.info(format!("warning: {} ({})", w.message, w.remedy));
@@ -545,6 +618,46 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
             cam_json["heatpress"] = json!({"patches": pr.record.patches.len(), "sheet_mm": pr.record.sheet_mm});
         }
         stages["cam"] = cam_json;
+    }
+    if let Some(em) = &embroidery {
+        let base = format!("embroidery/{stem}");
+        let dst = DstWriter { trim_after_jumps: plan.machines.embroidery.trim_after_jumps };
+        files_out.push((format!("{base}.dst"), dst.write(&em.plan)));
+        files_out.push((format!("{base}.exp"), ExpWriter.write(&em.plan)));
+        files_out.push((format!("{base}-stitches.csv"), CsvPlan.write(&em.plan)));
+        files_out.push((format!("{base}-preview.svg"), SvgPreview.write(&em.plan)));
+        files_out.push((format!("{base}-preview.png"), PngPreview.write(&em.plan)));
+        files_out.push((
+            format!("{base}-worksheet.json"),
+            serde_json::to_string_pretty(&em.worksheet).expect("serialises").into_bytes(),
+        ));
+        let ejson = json!({
+            "scene": plan.name, "worksheet": em.worksheet,
+            "thread": plan.machines.thread, "machine": plan.machines.embroidery,
+            "origin_mm": [em.plan.origin.x, em.plan.origin.y],
+            "regions": em.plan.regions, "faces": em.faces.iter().map(|f| &f.report).collect::<Vec<_>>(),
+        });
+        files_out.push((
+            "embroidery/embroidery.json".into(),
+            serde_json::to_string_pretty(&ejson).expect("serialises").into_bytes(),
+        ));
+        let ws = &em.worksheet;
+        say.info(format!(
+            "embroidery {base}.dst/.exp: {} regions, {} stitches, {} jumps, {} trims, {:.0} x {:.0} mm (field {:.0} x {:.0}), {:.0} min at {:.0} spm, thread {:.1} m + {:.1} m",
+            ws.regions,
+            ws.stitches,
+            ws.jumps,
+            ws.trims,
+            ws.extents_mm[0],
+            ws.extents_mm[1],
+            ws.field_mm[0],
+            ws.field_mm[1],
+            ws.run_time_min,
+            ws.speed_spm,
+            ws.needle_thread_m,
+            ws.bobbin_thread_m
+        ));
+        stages["embroidery"] = json!({"worksheet": ws, "regions": em.plan.regions.len()});
     }
 
     let mut wr = Writer { out: out.clone(), written: Vec::new(), unchanged: Vec::new() };

@@ -5,3 +5,4 @@
 pub mod drawing;
 pub mod pattern_file;
 pub mod png;
+pub mod stitches;

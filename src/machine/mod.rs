@@ -69,6 +69,7 @@ pub struct EmbroideryProfile {
     pub max_jump_mm: f64,
     pub trim_after_jumps: u32,
     pub speed_spm: f64,
+    pub trim_seconds: f64,
 }
 
 /// An embroidery thread and its fill settings.
@@ -79,6 +80,9 @@ pub struct ThreadProfile {
     pub thickness_mm: f64,
     pub row_spacing_mm: f64,
     pub stitch_length_mm: f64,
+    pub speed_spm: f64,
+    pub min_feature_mm: f64,
+    pub trim_tail_mm: f64,
 }
 
 /// Any profile, tagged by `kind`.
@@ -131,16 +135,40 @@ impl Profile {
                 ("max_stitch_mm", p.max_stitch_mm, "give the longest stitch in mm (<= 12.1 for DST)"),
                 ("max_jump_mm", p.max_jump_mm, "give the longest jump record in mm (<= 12.1 for DST)"),
                 ("speed_spm", p.speed_spm, "give the speed in stitches per minute"),
+                ("trim_seconds", p.trim_seconds, "give the time a trim takes in seconds"),
             ],
             Profile::Thread(p) => vec![
                 ("thickness_mm", p.thickness_mm, "give the thread thickness in mm"),
                 ("row_spacing_mm", p.row_spacing_mm, "give the tatami row spacing in mm"),
                 ("stitch_length_mm", p.stitch_length_mm, "give the stitch length in mm"),
+                ("speed_spm", p.speed_spm, "give the thread's top speed in stitches per minute"),
+                ("min_feature_mm", p.min_feature_mm, "give the narrowest region worth filling in mm"),
+                ("trim_tail_mm", p.trim_tail_mm, "give the thread tail left at a trim in mm"),
             ],
         };
         for (key, value, fix) in checks {
             if !(value.is_finite() && value > 0.0) {
                 return Err(MachineError::Invalid { origin: origin.into(), key, value, fix });
+            }
+        }
+        if let Profile::EmbroideryMachine(p) = self {
+            for (key, value) in [("max_stitch_mm", p.max_stitch_mm), ("max_jump_mm", p.max_jump_mm)] {
+                if value > 12.1 {
+                    return Err(MachineError::Invalid {
+                        origin: origin.into(),
+                        key,
+                        value,
+                        fix: "DST records move at most 12.1 mm; give 12.1 or less",
+                    });
+                }
+            }
+            if !(2..=16).contains(&p.trim_after_jumps) {
+                return Err(MachineError::Invalid {
+                    origin: origin.into(),
+                    key: "trim_after_jumps",
+                    value: p.trim_after_jumps as f64,
+                    fix: "give the machine's trim threshold, 2-16 consecutive jumps (typically 3-8)",
+                });
             }
         }
         Ok(())

@@ -74,6 +74,56 @@ pub struct Scene {
     /// Settings of the geometry and machine-file stages.
     #[serde(default)]
     pub cam: CamSettings,
+    /// Settings of the embroidery target (the thread and machine come from their profiles).
+    #[serde(default)]
+    pub embroidery: EmbroiderySettings,
+}
+
+/// Fill settings of the embroidery target.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EmbroiderySettings {
+    /// Fill angle, degrees from the x axis, seen from the top face; leave it out to follow the
+    /// orientation field (each region filled along its mean fibre direction). Default: follow.
+    pub fill_angle_deg: Option<f64>,
+    /// Stagger period of the tatami needle points, rows. Default 4.
+    pub staggers: u32,
+    /// Sew an underlay (rows at the fill angle + 90 degrees) first. Default false.
+    pub underlay: bool,
+    /// Underlay row spacing as a multiple of the thread's row spacing. Default 3.
+    pub underlay_spacing_factor: f64,
+    /// Inset of the underlay from the region's edge, mm. Default 0.5.
+    pub underlay_inset_mm: f64,
+    /// Pull compensation: the top layer's region is grown by this much, mm. Default 0.
+    pub pull_compensation_mm: f64,
+    /// Tie-in and tie-off stitches at every trim. Default 3.
+    pub tie_stitches: u32,
+    /// Length of a tie stitch, mm. Default 0.8.
+    pub tie_length_mm: f64,
+    /// Moves between regions longer than this are trimmed; shorter ones are jumps, mm. Default 10.
+    pub trim_distance_mm: f64,
+    /// Length of travel (running) stitches inside a region, mm. Default 2.5.
+    pub running_stitch_mm: f64,
+    /// Shortest stitch at the end of a row, mm. Default 0.5.
+    pub min_stitch_mm: f64,
+}
+
+impl Default for EmbroiderySettings {
+    fn default() -> Self {
+        Self {
+            fill_angle_deg: None,
+            staggers: 4,
+            underlay: false,
+            underlay_spacing_factor: 3.0,
+            underlay_inset_mm: 0.5,
+            pull_compensation_mm: 0.0,
+            tie_stitches: 3,
+            tie_length_mm: 0.8,
+            trim_distance_mm: 10.0,
+            running_stitch_mm: 2.5,
+            min_stitch_mm: 0.5,
+        }
+    }
 }
 
 /// Settings of the polygonisation, laser and heat-press stages (machine capabilities such as
@@ -543,7 +593,36 @@ impl Scene {
         self.validate_orientation(&mut p);
         self.validate_pattern(&mut p);
         self.validate_cam(&mut p);
+        self.validate_embroidery(&mut p);
         p
+    }
+
+    fn validate_embroidery(&self, p: &mut Problems) {
+        let e = &self.embroidery;
+        if let Some(a) = e.fill_angle_deg {
+            check_range(
+                p,
+                "embroidery.fill_angle_deg",
+                a,
+                -360.0,
+                360.0,
+                " deg",
+                "give the fill angle in degrees, or leave it out to follow the field",
+            );
+        }
+        if !(1..=16).contains(&e.staggers) {
+            p.push("embroidery.staggers", format!("is {}", e.staggers), "use 1-16 (4 is usual)");
+        }
+        check_range(p, "embroidery.underlay_spacing_factor", e.underlay_spacing_factor, 1.0, 10.0, "", "use 2-4");
+        check_range(p, "embroidery.underlay_inset_mm", e.underlay_inset_mm, 0.0, 5.0, " mm", "use about 0.5 mm");
+        check_range(p, "embroidery.pull_compensation_mm", e.pull_compensation_mm, 0.0, 2.0, " mm", "use 0-0.4 mm");
+        if e.tie_stitches > 10 {
+            p.push("embroidery.tie_stitches", format!("is {}", e.tie_stitches), "use 0-10 (3 is usual)");
+        }
+        check_range(p, "embroidery.tie_length_mm", e.tie_length_mm, 0.1, 3.0, " mm", "use about 0.8 mm");
+        check_range(p, "embroidery.trim_distance_mm", e.trim_distance_mm, 0.0, 1000.0, " mm", "use about 10 mm");
+        check_range(p, "embroidery.running_stitch_mm", e.running_stitch_mm, 0.5, 12.1, " mm", "use 2-3 mm");
+        check_range(p, "embroidery.min_stitch_mm", e.min_stitch_mm, 0.05, 3.0, " mm", "use about 0.5 mm");
     }
 
     fn validate_cam(&self, p: &mut Problems) {
