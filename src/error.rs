@@ -104,6 +104,8 @@ pub enum Error {
     #[error(transparent)]
     StitchFile(#[from] crate::export::stitches::StitchFileError),
     #[error(transparent)]
+    Simulation(#[from] crate::fem::SolveError),
+    #[error(transparent)]
     Io(#[from] IoError),
     /// The scene asks for a stage this version of fspa does not contain.
     #[error("{what} is not available in this version of fspa. Fix: {fix}")]
@@ -121,6 +123,7 @@ impl Error {
             Error::Pattern(_) => 3,
             Error::Cam(_) => 2,
             Error::StitchFile(_) => 2,
+            Error::Simulation(_) => 3,
             Error::Unavailable { .. } => 4,
         }
     }

@@ -11,6 +11,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use serde::Serialize;
 use serde_json::json;
@@ -45,7 +46,11 @@ pub struct Limits {
 pub struct FacePlan {
     pub face: Face,
     pub source: TextureSource,
+    /// Cache key of the face's texture (its field, the grid and the pattern settings).
     pub key: String,
+    /// Key of the face's design alone (the field or stripes, without the pattern settings): what
+    /// a continuous simulation depends on.
+    pub field_key: String,
     /// Where the source came from, for reports ("uniform 45 deg", "file samples/x.csv", ...).
     pub origin: String,
 }
@@ -321,7 +326,9 @@ pub fn plan(
     let mut faces = Vec::new();
     for face in Face::BOTH {
         let (source, desc, origin) = resolve_face(&scene, scene_path, face, files, &mut warnings)?;
-        faces.push(FacePlan { face, source, key: key_of(&desc), origin });
+        let field_key =
+            key_of(&json!({"method": desc["method"], "field": desc.get("field"), "stripes": desc.get("stripes")}));
+        faces.push(FacePlan { face, source, key: key_of(&desc), field_key, origin });
     }
     let mut problems = Problems::default();
     let mut all_targets = scene.fabrication.targets.clone();
@@ -675,4 +682,167 @@ pub fn run_embroidery(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<Em
         .map(|w| Warning { message: w.clone(), remedy: "check the stitch preview".into() })
         .collect();
     Ok(Some(EmbroideryOutcome { faces, plan: stitch_plan, worksheet: ws, warnings }))
+}
+
+/// Version of the simulation; part of its cache key.
+pub const SIMULATION_ALGORITHM: u32 = 1;
+
+/// A stored simulation result.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct SimState {
+    pub key: String,
+    pub pressures_kpa: Vec<f64>,
+    pub positions: Vec<Vec<[f64; 3]>>,
+    pub volumes: Vec<f64>,
+    pub report: crate::fem::SolveReport,
+}
+
+/// Earlier simulation results the run may reuse.
+pub trait SimCache {
+    fn lookup(&self, key: &str) -> Option<SimState>;
+}
+
+/// A simulation cache that holds nothing (`--force`).
+pub struct NoSimCache;
+
+impl SimCache for NoSimCache {
+    fn lookup(&self, _: &str) -> Option<SimState> {
+        None
+    }
+}
+
+/// The simulation's result.
+#[derive(Debug, Clone)]
+pub struct SimOutcome {
+    pub state: SimState,
+    pub mesh: crate::mesh::Mesh,
+    pub measures: Vec<crate::fem::measures::Measures>,
+    /// Membrane stiffness along x of every triangle (Q11), MPa, for the VTK files.
+    pub stiffness_x: Vec<f64>,
+    pub design: crate::scene::SimDesign,
+    pub provenance: Provenance,
+}
+
+/// The pillow specification of a scene.
+pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate::fem::pillow::PillowSpec {
+    use crate::fem::pillow::{Boundary, PillowSpec};
+    let s = &plan.scene;
+    PillowSpec {
+        length_mm: s.sheet.length_mm,
+        width_mm: s.sheet.width_mm,
+        mesh_size_mm: sim.mesh_size_mm,
+        zone: plan.zone,
+        valve: plan.valve,
+        materials: s.materials.resolve(),
+        boundary: match sim.boundary {
+            crate::scene::SimBoundary::Free => Boundary::Free,
+            crate::scene::SimBoundary::ClampedStart => {
+                Boundary::ClampedStart { length_mm: s.sheet.seal_band_mm.max(sim.mesh_size_mm) }
+            }
+        },
+        bending: sim.bending,
+    }
+}
+
+/// Simulates the inflation of the design (continuous or as textured), reusing a cached result
+/// when nothing it depends on changed.
+pub fn run_simulation(
+    plan: &Plan,
+    patterns: Option<&[FaceOutcome]>,
+    sim: &crate::scene::SimulationSettings,
+    cache: &dyn SimCache,
+    progress: &dyn Progress,
+) -> Result<SimOutcome> {
+    use crate::fem::pillow::{FaceDesign, build};
+    use crate::scene::SimDesign;
+    let s = &plan.scene;
+    let spec = pillow_spec(plan, sim);
+    let design_keys: Vec<&str> = match sim.design {
+        SimDesign::Continuous => plan.faces.iter().map(|f| f.field_key.as_str()).collect(),
+        SimDesign::Texture => plan.faces.iter().map(|f| f.key.as_str()).collect(),
+    };
+    let key = key_of(&json!({
+        "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "sheet": s.sheet, "materials": s.materials.resolve(),
+        "settings": sim, "faces": design_keys, "zone": plan.zone, "valve": plan.valve,
+    }));
+    let designs: Vec<FaceDesign> = plan
+        .faces
+        .iter()
+        .enumerate()
+        .map(|(i, f)| match (sim.design, &f.source) {
+            (_, TextureSource::Bare) => FaceDesign::Bare,
+            (SimDesign::Continuous, TextureSource::Turing(field)) => {
+                FaceDesign::Continuous { field, vf: s.materials.stiff_fraction }
+            }
+            (SimDesign::Continuous, TextureSource::Stripes { .. }) => FaceDesign::Bare,
+            (SimDesign::Texture, _) => match patterns {
+                Some(p) => FaceDesign::Texture(&p[i].pattern),
+                None => FaceDesign::Bare,
+            },
+        })
+        .collect();
+    // stripes, homogenised: a uniform field along the stripes at the duty's stiff fraction
+    let stripe_fields: Vec<Option<(FaceField, f64)>> = plan
+        .faces
+        .iter()
+        .map(|f| match f.source {
+            TextureSource::Stripes { angle, duty, .. } => {
+                Some((FaceField::Uniform(Tensor2::from_angle(angle, 1.0)), duty))
+            }
+            _ => None,
+        })
+        .collect();
+    let designs: Vec<FaceDesign> = designs
+        .into_iter()
+        .zip(&stripe_fields)
+        .map(|(d, sf)| match (sim.design, sf) {
+            (SimDesign::Continuous, Some((field, duty))) => FaceDesign::Continuous { field, vf: *duty },
+            _ => d,
+        })
+        .collect();
+    let (mut model, start) = build(&spec, &designs[0], &designs[1]).map_err(sim_error)?;
+    let stiffness_x = model.stiffness_x();
+    let mut targets = sim.pressures_kpa.clone();
+    targets.sort_by(f64::total_cmp);
+    targets.dedup();
+    let (state, provenance) = match cache.lookup(&key) {
+        Some(st)
+            if st.positions.len() == targets.len()
+                && st.positions.iter().all(|p| p.len() == model.mesh.nodes.len()) =>
+        {
+            (st, Provenance::Cached)
+        }
+        _ => {
+            let t0 = Instant::now();
+            let settings = crate::fem::SolverSettings {
+                tol: sim.tolerance,
+                max_iterations: sim.max_iterations,
+                initial_step_kpa: sim.initial_step_kpa,
+                max_step_kpa: sim.max_step_kpa,
+                bending: sim.bending,
+                ..Default::default()
+            };
+            let (eqs, report) = model.solve(&targets, &settings, &start, progress).map_err(|(e, _)| sim_error(e))?;
+            let st = SimState {
+                key: key.clone(),
+                pressures_kpa: eqs.iter().map(|e| e.p_kpa).collect(),
+                volumes: eqs.iter().map(|e| e.volume).collect(),
+                positions: eqs.into_iter().map(|e| e.x).collect(),
+                report,
+            };
+            (st, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() })
+        }
+    };
+    let measures = state
+        .positions
+        .iter()
+        .zip(&state.pressures_kpa)
+        .zip(&state.volumes)
+        .map(|((x, p), v)| crate::fem::measures::measure(&model.mesh, x, *p, *v))
+        .collect();
+    Ok(SimOutcome { state, mesh: model.mesh.clone(), measures, stiffness_x, design: sim.design, provenance })
+}
+
+fn sim_error(e: crate::fem::SolveError) -> Error {
+    Error::Simulation(e)
 }

@@ -97,3 +97,16 @@ mod tests {
         fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// The output folder's simulation state, used as the simulation's cache.
+pub struct DirSimCache {
+    pub out: PathBuf,
+}
+
+impl crate::pipeline::SimCache for DirSimCache {
+    fn lookup(&self, key: &str) -> Option<crate::pipeline::SimState> {
+        let bytes = fs::read(self.out.join("simulate").join("state.json")).ok()?;
+        let st: crate::pipeline::SimState = serde_json::from_slice(&bytes).ok()?;
+        (st.key == key).then_some(st)
+    }
+}

@@ -96,6 +96,18 @@ struct Targets {
     /// None: the scene's `fabrication.targets`.
     list: Option<Vec<Target>>,
     machine: Option<String>,
+    simulate: SimMode,
+}
+
+/// Whether a command simulates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum SimMode {
+    /// When the scene has a `[simulation]` section (`fspa run`).
+    Scene,
+    /// Never.
+    Skip,
+    /// Always, of the continuous field or (`texture`) the binarised texture.
+    Force { texture: bool },
 }
 
 #[derive(Debug, Subcommand)]
@@ -118,6 +130,15 @@ pub enum Command {
         /// machines/ or a path to a profile .toml.
         #[arg(short, long)]
         machine: Option<String>,
+    },
+    /// Simulate the inflation of the design (nonlinear shell model) and write the shapes, the
+    /// paper's measures against pressure (CSV, SVG) and the solve report.
+    Simulate {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Simulate the binarised texture as fabricated instead of the continuous field.
+        #[arg(long)]
+        texture: bool,
     },
     /// Read a Tajima DST or Melco EXP stitch file (fspa's or any other) and print its statistics.
     Inspect {
@@ -218,7 +239,7 @@ pub fn main() -> i32 {
 fn run(cli: &Cli, say: &Say) -> Result<()> {
     match &cli.command {
         Command::Check { scene } => {
-            let (plan, _) = load_plan(scene, None, &Targets { list: None, machine: None })?;
+            let (plan, _) = load_plan(scene, None, &Targets { list: None, machine: None, simulate: SimMode::Scene })?;
             say.info(format!("{}: valid scene `{}`", scene.display(), plan.name));
             for f in &plan.faces {
                 say.info(format!("  {:6} {} ({})", f.face.name(), f.source.method(), f.origin));
@@ -236,14 +257,33 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             }
             Ok(())
         }
-        Command::Run(args) => run_stages(args, &cli.global, say, "run", Targets { list: None, machine: None }),
-        Command::Pattern(args) => {
-            run_stages(args, &cli.global, say, "pattern", Targets { list: Some(vec![]), machine: None })
+        Command::Run(args) => {
+            run_stages(args, &cli.global, say, "run", Targets { list: None, machine: None, simulate: SimMode::Scene })
         }
+        Command::Pattern(args) => run_stages(
+            args,
+            &cli.global,
+            say,
+            "pattern",
+            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip },
+        ),
         Command::Inspect { file, trim_after, speed } => inspect(file, *trim_after, *speed, cli.global.json, say),
+        Command::Simulate { run, texture } => run_stages(
+            run,
+            &cli.global,
+            say,
+            "simulate",
+            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Force { texture: *texture } },
+        ),
         Command::Cam { run, target, machine } => {
             let list: Vec<Target> = target.iter().map(|t| t.target()).collect();
-            run_stages(run, &cli.global, say, "cam", Targets { list: Some(list), machine: machine.clone() })
+            run_stages(
+                run,
+                &cli.global,
+                say,
+                "cam",
+                Targets { list: Some(list), machine: machine.clone(), simulate: SimMode::Skip },
+            )
         }
     }
 }
@@ -460,6 +500,127 @@ fn inspect(file: &Path, trim_after: usize, speed: f64, json_out: bool, say: &Say
     Ok(())
 }
 
+/// The simulation's files: state (the cache), measures CSV and plot, shapes, rendering, report.
+fn sim_outputs(
+    plan: &Plan,
+    sim: &pipeline::SimOutcome,
+    say: &Say,
+    files_out: &mut Vec<(String, Vec<u8>)>,
+    stages: &mut serde_json::Value,
+) {
+    use crate::export::plot::{Panel, Series, panels_svg};
+    use crate::export::shape;
+    let st = &sim.state;
+    files_out.push(("simulate/state.json".into(), serde_json::to_vec(st).expect("serialises")));
+    let mut csv = String::from(
+        "p_kpa,end_distance_mm,axial_shortening_mm,inflation_height_mm,twist_deg,inflection_angle_deg,end_tangent_turn_deg,volume_mm3\n",
+    );
+    for m in &sim.measures {
+        csv += &format!(
+            "{},{:.6},{:.6},{:.6},{:.6},{},{:.6},{:.3}\n",
+            m.p_kpa,
+            m.end_distance_mm,
+            m.axial_shortening_mm,
+            m.inflation_height_mm,
+            m.twist_deg,
+            m.inflection_angle_deg.map(|v| format!("{v:.6}")).unwrap_or_default(),
+            m.end_tangent_turn_deg,
+            m.volume_mm3
+        );
+    }
+    files_out.push(("simulate/measures.csv".into(), csv.into_bytes()));
+    let series = |f: &dyn Fn(&crate::fem::measures::Measures) -> Option<f64>, label: &str| Series {
+        label: label.into(),
+        points: std::iter::once((0.0, f(&zero_measures(plan)).unwrap_or(f64::NAN)))
+            .chain(sim.measures.iter().map(|m| (m.p_kpa, f(m).unwrap_or(f64::NAN))))
+            .collect(),
+    };
+    let design = match sim.design {
+        crate::scene::SimDesign::Continuous => "continuous field",
+        crate::scene::SimDesign::Texture => "texture as fabricated",
+    };
+    let panels = vec![
+        Panel {
+            title: "End distance (C-bend)".into(),
+            x_label: "pressure, kPa".into(),
+            y_label: "mm".into(),
+            series: vec![series(&|m| Some(m.end_distance_mm), design)],
+        },
+        Panel {
+            title: "Twist of the free end".into(),
+            x_label: "pressure, kPa".into(),
+            y_label: "degrees".into(),
+            series: vec![series(&|m| Some(m.twist_deg), design)],
+        },
+        Panel {
+            title: "Bending angle at the first inflection (S-bend)".into(),
+            x_label: "pressure, kPa".into(),
+            y_label: "degrees".into(),
+            series: vec![series(&|m| m.inflection_angle_deg, design)],
+        },
+        Panel {
+            title: "Inflation height".into(),
+            x_label: "pressure, kPa".into(),
+            y_label: "mm".into(),
+            series: vec![series(&|m| Some(m.inflation_height_mm), design)],
+        },
+    ];
+    files_out
+        .push(("simulate/measures.svg".into(), panels_svg(&format!("{}: inflation ({design})", plan.name), &panels)));
+    for (x, p) in st.positions.iter().zip(&st.pressures_kpa) {
+        let tag = format!("{p}kPa");
+        let title = format!("{} at {p} kPa ({design})", plan.name);
+        files_out.push((format!("simulate/shape-{tag}.vtk"), shape::vtk(&sim.mesh, x, &title, &sim.stiffness_x)));
+        files_out.push((format!("simulate/shape-{tag}.obj"), shape::obj(&sim.mesh, x, &title)));
+    }
+    if let Some(x) = st.positions.last() {
+        files_out.push(("simulate/shape.png".into(), shape::render_png(&sim.mesh, x, 1200)));
+    }
+    let r = &st.report;
+    let prov = match sim.provenance {
+        Provenance::Computed { seconds } => format!("computed in {seconds:.2} s"),
+        _ => "reused (inputs unchanged)".into(),
+    };
+    say.info(format!(
+        "simulate {design}: {} dofs, {prov}: {} increments ({} cut back), {} Newton iterations, {} factorisations",
+        r.dofs,
+        r.steps.len(),
+        r.cutbacks,
+        r.newton_iterations,
+        r.factorizations
+    ));
+    for m in &sim.measures {
+        say.info(format!(
+            "         {:6.1} kPa: end distance {:7.2} mm, twist {:+7.2} deg, inflection angle {}, height {:6.2} mm",
+            m.p_kpa,
+            m.end_distance_mm,
+            m.twist_deg,
+            m.inflection_angle_deg.map(|v| format!("{v:+.2} deg")).unwrap_or_else(|| "-".into()),
+            m.inflation_height_mm
+        ));
+    }
+    let report = json!({"scene": plan.name, "design": sim.design, "key": st.key, "mesh": {"nodes": sim.mesh.nodes.len(), "triangles": sim.mesh.tris.len(), "cells": sim.mesh.cells}, "measures": sim.measures, "solve": r});
+    files_out.push((
+        "simulate/simulation.json".into(),
+        serde_json::to_string_pretty(&report).expect("serialises").into_bytes(),
+    ));
+    stages["simulate"] = json!({"provenance": sim.provenance, "measures": sim.measures, "dofs": r.dofs, "newton_iterations": r.newton_iterations});
+}
+
+/// The measures of the flat sheet (pressure 0).
+fn zero_measures(plan: &Plan) -> crate::fem::measures::Measures {
+    crate::fem::measures::Measures {
+        p_kpa: 0.0,
+        end_distance_mm: plan.scene.sheet.length_mm,
+        axial_shortening_mm: 0.0,
+        inflation_height_mm: 0.0,
+        twist_deg: 0.0,
+        inflection_angle_deg: None,
+        end_tangent_turn_deg: 0.0,
+        volume_mm3: 0.0,
+    }
+}
+
 /// A file name stem from a scene name: letters, digits, `-` and `_` only.
 fn file_stem(name: &str) -> String {
     let s: String =
@@ -491,6 +652,29 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
     if let Some(e) = &embroidery {
         late.extend(e.warnings.iter().cloned());
     }
+    let sim_settings = match targets.simulate {
+        SimMode::Skip => None,
+        SimMode::Scene => plan.scene.simulation.clone(),
+        SimMode::Force { texture } => {
+            let mut s = plan.scene.simulation.clone().unwrap_or_default();
+            if texture {
+                s.design = crate::scene::SimDesign::Texture;
+            }
+            Some(s)
+        }
+    };
+    let simulation = match &sim_settings {
+        Some(s) => {
+            let cache = files::DirSimCache { out: out.clone() };
+            let r = if args.force {
+                pipeline::run_simulation(&plan, Some(&outcomes), s, &pipeline::NoSimCache, &bars)?
+            } else {
+                pipeline::run_simulation(&plan, Some(&outcomes), s, &cache, &bars)?
+            };
+            Some(r)
+        }
+        None => None,
+    };
     for w in &late {
         say.info(format!("warning: {} ({})", w.message, w.remedy));
     }
@@ -658,6 +842,10 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
             ws.bobbin_thread_m
         ));
         stages["embroidery"] = json!({"worksheet": ws, "regions": em.plan.regions.len()});
+    }
+
+    if let Some(sim) = &simulation {
+        sim_outputs(&plan, sim, say, &mut files_out, &mut stages);
     }
 
     let mut wr = Writer { out: out.clone(), written: Vec::new(), unchanged: Vec::new() };

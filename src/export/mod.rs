@@ -4,5 +4,7 @@
 
 pub mod drawing;
 pub mod pattern_file;
+pub mod plot;
 pub mod png;
+pub mod shape;
 pub mod stitches;

@@ -77,6 +77,71 @@ pub struct Scene {
     /// Settings of the embroidery target (the thread and machine come from their profiles).
     #[serde(default)]
     pub embroidery: EmbroiderySettings,
+    /// The inflation simulation; when present, `fspa run` simulates the design too.
+    #[serde(default)]
+    pub simulation: Option<SimulationSettings>,
+}
+
+/// How the simulated pillow is held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SimBoundary {
+    /// Free (rigid motions removed by a 3-2-1 support at three seam corners).
+    #[default]
+    Free,
+    /// The valve end (x = 0) clamped over the seal band, as for the twisting case.
+    ClampedStart,
+}
+
+/// Which version of the design the simulation sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SimDesign {
+    /// The homogenised composite along the orientation field (the optimiser's model).
+    #[default]
+    Continuous,
+    /// The binarised texture as fabricated: stiff or soft per triangle.
+    Texture,
+}
+
+/// Settings of the inflation simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationSettings {
+    /// Triangle size of the shell mesh, mm. Default 5.
+    pub mesh_size_mm: f64,
+    /// Pressures to report, kPa (the solver steps through them in order). Default [10, 20, 30].
+    pub pressures_kpa: Vec<f64>,
+    /// Support. Default `free`.
+    pub boundary: SimBoundary,
+    /// Continuous field or binarised texture. Default `continuous`.
+    pub design: SimDesign,
+    /// Include the bending energy. Default true.
+    pub bending: bool,
+    /// Relative residual tolerance. Default 1e-8.
+    pub tolerance: f64,
+    /// First pressure increment, kPa. Default 1.
+    pub initial_step_kpa: f64,
+    /// Largest pressure increment, kPa. Default 5.
+    pub max_step_kpa: f64,
+    /// Newton iterations per increment before it is cut back. Default 200.
+    pub max_iterations: usize,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        Self {
+            mesh_size_mm: 5.0,
+            pressures_kpa: vec![10.0, 20.0, 30.0],
+            boundary: SimBoundary::Free,
+            design: SimDesign::Continuous,
+            bending: true,
+            tolerance: 1e-8,
+            initial_step_kpa: 1.0,
+            max_step_kpa: 5.0,
+            max_iterations: 200,
+        }
+    }
 }
 
 /// Fill settings of the embroidery target.
@@ -594,7 +659,61 @@ impl Scene {
         self.validate_pattern(&mut p);
         self.validate_cam(&mut p);
         self.validate_embroidery(&mut p);
+        if let Some(sim) = &self.simulation {
+            self.validate_simulation(sim, &mut p);
+        }
         p
+    }
+
+    fn validate_simulation(&self, s: &SimulationSettings, p: &mut Problems) {
+        let small = self.sheet.length_mm.min(self.sheet.width_mm);
+        if check_range(
+            p,
+            "simulation.mesh_size_mm",
+            s.mesh_size_mm,
+            0.2,
+            1000.0,
+            " mm",
+            "give the triangle size in mm, e.g. 5",
+        ) && s.mesh_size_mm > 0.5 * small
+        {
+            p.push(
+                "simulation.mesh_size_mm",
+                format!("({} mm) leaves fewer than two cells across the {small} mm sheet", s.mesh_size_mm),
+                format!("use at most {:.1} mm", 0.25 * small),
+            );
+        }
+        if s.pressures_kpa.is_empty() {
+            p.push("simulation.pressures_kpa", "is empty", "list the pressures to report in kPa, e.g. [27, 41, 55]");
+        }
+        for (i, v) in s.pressures_kpa.iter().enumerate() {
+            check_range(
+                p,
+                &format!("simulation.pressures_kpa[{i}]"),
+                *v,
+                1e-3,
+                2000.0,
+                " kPa",
+                "give pressures in kPa (the paper uses 27-62)",
+            );
+        }
+        check_range(p, "simulation.tolerance", s.tolerance, 1e-14, 1e-2, "", "use about 1e-8");
+        check_range(p, "simulation.initial_step_kpa", s.initial_step_kpa, 1e-4, 1000.0, " kPa", "use about 1 kPa");
+        check_range(p, "simulation.max_step_kpa", s.max_step_kpa, 1e-3, 1000.0, " kPa", "use about 5 kPa");
+        if !(5..=10_000).contains(&s.max_iterations) {
+            p.push("simulation.max_iterations", format!("is {}", s.max_iterations), "use 50-500");
+        }
+        let cells = (self.sheet.length_mm / s.mesh_size_mm) * (self.sheet.width_mm / s.mesh_size_mm);
+        if cells > 200_000.0 {
+            p.push(
+                "simulation.mesh_size_mm",
+                format!(
+                    "({} mm) gives about {:.0} cells per face, more than this solver handles (200 000)",
+                    s.mesh_size_mm, cells
+                ),
+                "use a larger mesh size",
+            );
+        }
     }
 
     fn validate_embroidery(&self, p: &mut Problems) {

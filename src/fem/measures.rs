@@ -1,0 +1,175 @@
+//! The paper's measures of an inflated actuator, from the pillow mesh's node sets:
+//!
+//! * **end distance** (C-bend, Fig. 4): the distance between the centroids of the two end seams;
+//! * **bending angle at the first inflection** (S-bend, Fig. 5): along the centreline (midpoints
+//!   of the two long seams) the tangent angle in the best-fit plane of the centreline, at the
+//!   first sign change of the curvature, measured from the tangent at the start;
+//! * **twist angle** (twisting, Fig. 6): the rotation about the actuator's axis of the free end's
+//!   seam (the vector from its y = 0 corner to its y = W corner), in degrees, counter-clockwise
+//!   about +x;
+//! * inflation height (top-bottom distance at mid length) and axial shortening (L minus the end
+//!   distance), which drive all three.
+
+use serde::Serialize;
+
+use crate::mesh::Mesh;
+
+/// The measures of one state.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Measures {
+    pub p_kpa: f64,
+    pub end_distance_mm: f64,
+    pub axial_shortening_mm: f64,
+    pub inflation_height_mm: f64,
+    pub twist_deg: f64,
+    /// None when the centreline has no inflection.
+    pub inflection_angle_deg: Option<f64>,
+    /// Total turning of the centreline between its ends, degrees.
+    pub end_tangent_turn_deg: f64,
+    pub volume_mm3: f64,
+}
+
+fn centroid(x: &[[f64; 3]], set: &[usize]) -> [f64; 3] {
+    let mut c = [0.0; 3];
+    for &k in set {
+        for i in 0..3 {
+            c[i] += x[k][i];
+        }
+    }
+    c.map(|v| v / set.len().max(1) as f64)
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Centreline points: midpoints of the two long seams, by increasing x.
+pub fn centreline(mesh: &Mesh, x: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    mesh.sets
+        .near_edge
+        .iter()
+        .zip(&mesh.sets.far_edge)
+        .map(|(&a, &b)| [0.5 * (x[a][0] + x[b][0]), 0.5 * (x[a][1] + x[b][1]), 0.5 * (x[a][2] + x[b][2])])
+        .collect()
+}
+
+/// Tangent angles (radians, unwrapped) of a polyline in its best-fit plane.
+fn plane_angles(pts: &[[f64; 3]]) -> Vec<f64> {
+    let n = pts.len();
+    let c = centroid(pts, &(0..n).collect::<Vec<_>>());
+    // principal directions by power iteration on the covariance
+    let mut cov = [[0.0; 3]; 3];
+    for p in pts {
+        let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+        for i in 0..3 {
+            for j in 0..3 {
+                cov[i][j] += d[i] * d[j];
+            }
+        }
+    }
+    let power = |m: &[[f64; 3]; 3], mut v: [f64; 3]| {
+        for _ in 0..200 {
+            let w = [
+                m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+                m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+                m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+            ];
+            let l = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt().max(1e-300);
+            v = w.map(|x| x / l);
+        }
+        v
+    };
+    let e1 = power(&cov, [1.0, 0.1, 0.05]);
+    // deflate
+    let l1 = (0..3).map(|i| (0..3).map(|j| e1[i] * cov[i][j] * e1[j]).sum::<f64>()).sum::<f64>();
+    let mut c2 = cov;
+    for i in 0..3 {
+        for j in 0..3 {
+            c2[i][j] -= l1 * e1[i] * e1[j];
+        }
+    }
+    let mut e2 = power(&c2, [0.05, 1.0, 0.3]);
+    let d = e2[0] * e1[0] + e2[1] * e1[1] + e2[2] * e1[2];
+    e2 = [e2[0] - d * e1[0], e2[1] - d * e1[1], e2[2] - d * e1[2]];
+    let l2 = (e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]).sqrt();
+    if l2 < 1e-12 {
+        return vec![0.0; n.saturating_sub(1)];
+    }
+    e2 = e2.map(|v| v / l2);
+    let mut out = Vec::new();
+    let mut prev: Option<f64> = None;
+    for w in pts.windows(2) {
+        let t = [w[1][0] - w[0][0], w[1][1] - w[0][1], w[1][2] - w[0][2]];
+        let mut a = (t[0] * e2[0] + t[1] * e2[1] + t[2] * e2[2]).atan2(t[0] * e1[0] + t[1] * e1[1] + t[2] * e1[2]);
+        if let Some(p) = prev {
+            while a - p > std::f64::consts::PI {
+                a -= std::f64::consts::TAU;
+            }
+            while a - p < -std::f64::consts::PI {
+                a += std::f64::consts::TAU;
+            }
+        }
+        prev = Some(a);
+        out.push(a);
+    }
+    out
+}
+
+/// Computes the measures of state `x` (the `sets` of `mesh` must be a pillow's).
+pub fn measure(mesh: &Mesh, x: &[[f64; 3]], p_kpa: f64, volume: f64) -> Measures {
+    let s = &mesh.sets;
+    let (a, b) = (centroid(x, &s.start_edge), centroid(x, &s.end_edge));
+    let end_distance = dist(a, b);
+    let length = mesh.nodes[s.end_edge[0]][0] - mesh.nodes[s.start_edge[0]][0];
+    let mid = s.centre_top.len() / 2;
+    let height = if s.centre_bottom.is_empty() { 0.0 } else { dist(x[s.centre_top[mid]], x[s.centre_bottom[mid]]) };
+    // twist: the free end's seam about the axis (start -> end centroid)
+    let (e0, e1) = (x[s.end_edge[0]], x[*s.end_edge.last().expect("non-empty")]);
+    let axis = {
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-300);
+        d.map(|v| v / l)
+    };
+    let v = [e1[0] - e0[0], e1[1] - e0[1], e1[2] - e0[2]];
+    // project onto the plane normal to the axis; the reference direction is y projected likewise
+    let proj = |u: [f64; 3]| {
+        let d = u[0] * axis[0] + u[1] * axis[1] + u[2] * axis[2];
+        [u[0] - d * axis[0], u[1] - d * axis[1], u[2] - d * axis[2]]
+    };
+    let (vp, yp) = (proj(v), proj([0.0, 1.0, 0.0]));
+    let cr = [yp[1] * vp[2] - yp[2] * vp[1], yp[2] * vp[0] - yp[0] * vp[2], yp[0] * vp[1] - yp[1] * vp[0]];
+    let sin = cr[0] * axis[0] + cr[1] * axis[1] + cr[2] * axis[2];
+    let cos = vp[0] * yp[0] + vp[1] * yp[1] + vp[2] * yp[2];
+    let twist = sin.atan2(cos).to_degrees();
+    let cl = centreline(mesh, x);
+    let ang = plane_angles(&cl);
+    // curvature sign along the centreline (smoothed over 3 segments), ignoring the noise floor
+    let curv: Vec<f64> = ang.windows(2).map(|w| w[1] - w[0]).collect();
+    let smooth: Vec<f64> =
+        (0..curv.len()).map(|i| curv[i.saturating_sub(1)..(i + 2).min(curv.len())].iter().sum::<f64>()).collect();
+    let floor = 1e-3 * smooth.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    let mut inflection = None;
+    let mut last_sign = 0.0;
+    for (i, c) in smooth.iter().enumerate() {
+        if c.abs() <= floor {
+            continue;
+        }
+        let sg = c.signum();
+        if last_sign != 0.0 && sg != last_sign {
+            inflection = Some((ang[i] - ang[0]).to_degrees());
+            break;
+        }
+        last_sign = sg;
+    }
+    let turn = ang.last().zip(ang.first()).map(|(l, f)| (l - f).to_degrees()).unwrap_or(0.0);
+    Measures {
+        p_kpa,
+        end_distance_mm: end_distance,
+        axial_shortening_mm: length - end_distance,
+        inflation_height_mm: height,
+        twist_deg: twist,
+        inflection_angle_deg: inflection,
+        end_tangent_turn_deg: turn,
+        volume_mm3: volume,
+    }
+}

@@ -1,0 +1,945 @@
+//! The inflation simulator: a geometrically nonlinear thin-shell model of the pillow, solved by
+//! Newton's method with load stepping.
+//!
+//! # Model
+//!
+//! Equilibrium is a stationary point of the total potential `Pi(x) = U_m(x) + U_b(x) - p V(x)`:
+//!
+//! * **membrane** `U_m`: linear triangles, Total Lagrangian, Green-Lagrange strain from the
+//!   deformation gradient of the flat reference, St. Venant-Kirchhoff with each triangle's
+//!   plane-stress stiffness `Q` ([`crate::material`]) and thickness;
+//! * **bending** `U_b`: the quadratic bending energy of a flat reference (Bergou et al. 2006): at
+//!   every interior vertex i of a face, the cotangent Laplacian `L_i = sum_j w_ij (x_j - x_i)`
+//!   (`w_ij = (cot a_ij + cot b_ij) / 2`) over the barycentric area `A_i` is the mean-curvature
+//!   normal, and `U_b = sum_i D_i |L_i|^2 / (2 A_i)`, exact for cylindrical bending on any mesh
+//!   (an edge-hinge energy was tried and is off by a factor of 3 to 6 depending on the bending
+//!   direction relative to the mesh). `D_i = t^3/12` times the plate stiffness averaged over
+//!   directions, `(3 Q11 + 3 Q22 + 2 Q12 + 4 Q66) / 8`, of the surrounding triangles: bending is
+//!   isotropic in this model (it gives the flat sheet out-of-plane stiffness and regularises
+//!   compressed, wrinkling regions; the anisotropy that drives the actuation is the membrane's).
+//!   Its Hessian is constant. Vertices on a face's boundary (the seam) carry no bending: the seam
+//!   folds freely;
+//! * **pressure** `-p V`: `V = 1/6 sum x1 . (x2 x x3)` over the outward triangles of the closed
+//!   surface is the enclosed volume, so the follower load `p/6 (x2 - x1) x (x3 - x1)` per node is
+//!   conservative and the tangent is symmetric.
+//!
+//! # Solver
+//!
+//! Load stepping in pressure with adaptive increments (grow after an easy step, halve after a
+//! failed one, give up below a minimum with a report of why). Each increment is solved by full
+//! Newton with Levenberg-Marquardt damping, `(K + mu diag|K|) dx = -R`, accepting a step only if
+//! `Pi` decreases (or, at round-off level, the residual does), `mu / 3` after success and `x 4`
+//! after failure: the tangent of a flat or wrinkling sheet is singular or indefinite, and plain
+//! Newton stalls there. The sparse pattern is fixed, so faer's symbolic LU is computed once and
+//! every iteration reuses it. Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
+//! energy norm `|R . dx|` is at round-off. Every evaluation is checked for non-finite values; a
+//! NaN is a failed step, never a result.
+
+pub mod measures;
+pub mod pillow;
+pub mod tension;
+
+use std::time::Instant;
+
+use faer::Mat;
+use faer::Side;
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
+use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
+use serde::{Deserialize, Serialize};
+
+use crate::material::Q3;
+use crate::mesh::Mesh;
+use crate::progress::Progress;
+
+/// The solver could not reach equilibrium.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    #[error(
+        "the inflation did not converge at {p_kpa:.3} kPa: the pressure step was cut back to {step_kpa:.2e} kPa \
+         (the minimum) after {iterations} Newton iterations; last residual {residual:.3e} of {reference:.3e}; {why}. \
+         Fix: refine the mesh, lower the pressure, or reduce the stiffness contrast"
+    )]
+    NoConvergence { p_kpa: f64, step_kpa: f64, iterations: usize, residual: f64, reference: f64, why: String },
+    #[error("the linear solver failed: {0}")]
+    Linear(String),
+}
+
+/// Per-triangle material: plane-stress stiffness (MPa) and thickness (mm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    pub q: Q3,
+    pub thickness: f64,
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolverSettings {
+    /// Relative residual tolerance (against the pressure forces).
+    pub tol: f64,
+    /// Newton iterations allowed per increment.
+    pub max_iterations: usize,
+    /// First pressure increment, kPa.
+    pub initial_step_kpa: f64,
+    /// Smallest increment before giving up, kPa.
+    pub min_step_kpa: f64,
+    /// Largest increment, kPa.
+    pub max_step_kpa: f64,
+    /// Outward bump of the faces before the first increment, as a fraction of the smaller sheet
+    /// dimension (a flat pillow has no stiffness against pressure).
+    pub perturbation: f64,
+    /// Include the bending energy.
+    pub bending: bool,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            tol: 1e-8,
+            max_iterations: 200,
+            initial_step_kpa: 1.0,
+            min_step_kpa: 1e-4,
+            max_step_kpa: 10.0,
+            perturbation: 1e-3,
+            bending: true,
+        }
+    }
+}
+
+/// One attempted pressure increment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepReport {
+    pub p_kpa: f64,
+    pub converged: bool,
+    pub iterations: usize,
+    pub rejected_steps: usize,
+    pub residual: f64,
+    pub reference: f64,
+    pub final_mu: f64,
+}
+
+/// What the solver did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct SolveReport {
+    pub dofs: usize,
+    pub steps: Vec<StepReport>,
+    pub cutbacks: usize,
+    pub newton_iterations: usize,
+    pub factorizations: usize,
+    pub assemble_seconds: f64,
+    pub factor_seconds: f64,
+    pub solve_seconds: f64,
+    pub total_seconds: f64,
+}
+
+/// A converged state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    pub p_kpa: f64,
+    pub x: Vec<[f64; 3]>,
+    pub volume: f64,
+}
+
+/// Precomputed reference data of one triangle.
+#[derive(Debug, Clone, Copy)]
+struct TriRef {
+    n: [usize; 3],
+    area: f64,
+    /// Gradients of the linear shape functions in the reference plane.
+    g: [[f64; 2]; 3],
+    section: Section,
+}
+
+/// A bending stencil: a vertex and its one-ring, the Laplacian weights and the coefficient `c`
+/// (energy `c |sum k_i x_i|^2`).
+#[derive(Debug, Clone)]
+struct HingeRef {
+    n: Vec<usize>,
+    k: Vec<f64>,
+    c: f64,
+}
+
+/// The discretised model: mesh, sections, constraints.
+pub struct Model {
+    pub mesh: Mesh,
+    tris: Vec<TriRef>,
+    hinges: Vec<HingeRef>,
+    /// Free index of each dof (3 per node), or None when fixed.
+    free: Vec<Option<usize>>,
+    nfree: usize,
+    /// Fixed positions (for fixed dofs the reference, possibly displaced).
+    pairs: Vec<Pair<usize, usize>>,
+    symbolic: SymbolicSparseColMat<usize>,
+    argsort: faer::sparse::Argsort<usize>,
+    symbolic_lu: Option<SymbolicLu<usize>>,
+    symbolic_llt: Option<SymbolicLlt<usize>>,
+    /// Tension-field (relaxed) membrane: compression wrinkles instead of buckling.
+    relax: bool,
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The per-entry layout of the assembled matrix: for each triangle its 9 x 9 block, for each
+/// hinge its 12 x 12 block, then the diagonal (for the damping), restricted to free dofs.
+fn pattern(mesh: &Mesh, hinges: &[HingeRef], free: &[Option<usize>]) -> Vec<Pair<usize, usize>> {
+    let mut pairs = Vec::new();
+    let mut block = |nodes: &[usize]| {
+        for &a in nodes {
+            for i in 0..3 {
+                let Some(r) = free[3 * a + i] else { continue };
+                for &b in nodes {
+                    for j in 0..3 {
+                        if let Some(c) = free[3 * b + j] {
+                            pairs.push(Pair { row: r, col: c });
+                        }
+                    }
+                }
+            }
+        }
+    };
+    for t in &mesh.tris {
+        block(&t.n);
+    }
+    for h in hinges {
+        block(&h.n);
+    }
+    let n = free.iter().flatten().count();
+    for i in 0..n {
+        pairs.push(Pair { row: i, col: i });
+    }
+    pairs
+}
+
+impl Model {
+    /// Builds the model. `sections[t]` is triangle t's material; `fixed[node]` marks nodes held at
+    /// their reference position (all three components); `fixed_dofs` adds single components.
+    pub fn new(
+        mesh: Mesh,
+        sections: &[Section],
+        fixed_nodes: &[usize],
+        fixed_dofs: &[(usize, usize)],
+        bending: bool,
+    ) -> Result<Model, SolveError> {
+        let mut tris = Vec::with_capacity(mesh.tris.len());
+        for (t, s) in mesh.tris.iter().zip(sections) {
+            let [a, b, c] = t.n.map(|k| mesh.nodes[k]);
+            // reference plane coordinates: the sheet's (x, y)
+            let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+            let det = e1[0] * e2[1] - e1[1] * e2[0];
+            // Dm^-1 rows give the gradients of N2, N3
+            let inv = [[e2[1] / det, -e2[0] / det], [-e1[1] / det, e1[0] / det]];
+            let g2 = inv[0];
+            let g3 = inv[1];
+            let g1 = [-g2[0] - g3[0], -g2[1] - g3[1]];
+            tris.push(TriRef { n: t.n, area: 0.5 * det.abs(), g: [g1, g2, g3], section: *s });
+        }
+        // bending stencils: the cotangent Laplacian at every interior vertex of each face
+        let mut hinges = Vec::new();
+        if bending {
+            use std::collections::{BTreeMap, HashMap};
+            for face in [crate::field::Face::Top, crate::field::Face::Bottom] {
+                let tris_f: Vec<usize> = (0..mesh.tris.len()).filter(|&t| mesh.tris[t].face == face).collect();
+                if tris_f.is_empty() {
+                    continue;
+                }
+                let mut edge_count: HashMap<(usize, usize), usize> = HashMap::new();
+                for &t in &tris_f {
+                    let n = mesh.tris[t].n;
+                    for k in 0..3 {
+                        let (a, b) = (n[k], n[(k + 1) % 3]);
+                        *edge_count.entry((a.min(b), a.max(b))).or_default() += 1;
+                    }
+                }
+                let mut boundary = std::collections::HashSet::new();
+                for (&(a, b), &c) in &edge_count {
+                    if c == 1 {
+                        boundary.insert(a);
+                        boundary.insert(b);
+                    }
+                }
+                // per vertex: neighbour weights, area, stiffness
+                let mut w: BTreeMap<usize, BTreeMap<usize, f64>> = BTreeMap::new();
+                let mut area: HashMap<usize, f64> = HashMap::new();
+                let mut stiff: HashMap<usize, (f64, f64)> = HashMap::new();
+                for &t in &tris_f {
+                    let tr = &tris[t];
+                    let p = tr.n.map(|k| mesh.nodes[k]);
+                    let sec = tr.section;
+                    let q = sec.q;
+                    let d = sec.thickness.powi(3) / 12.0
+                        * (3.0 * q[0][0] + 3.0 * q[1][1] + 2.0 * q[0][1] + 4.0 * q[2][2])
+                        / 8.0;
+                    for k in 0..3 {
+                        let (i, j, o) = (k, (k + 1) % 3, (k + 2) % 3);
+                        // angle at o, opposite edge i-j
+                        let (u, v) = ([p[i][0] - p[o][0], p[i][1] - p[o][1]], [p[j][0] - p[o][0], p[j][1] - p[o][1]]);
+                        let cot = (u[0] * v[0] + u[1] * v[1]) / (u[0] * v[1] - u[1] * v[0]).abs();
+                        let (a, b) = (tr.n[i], tr.n[j]);
+                        *w.entry(a).or_default().entry(b).or_default() += 0.5 * cot;
+                        *w.entry(b).or_default().entry(a).or_default() += 0.5 * cot;
+                        *area.entry(tr.n[k]).or_default() += tr.area / 3.0;
+                        let e = stiff.entry(tr.n[k]).or_default();
+                        e.0 += d * tr.area;
+                        e.1 += tr.area;
+                    }
+                }
+                for (&i, nb) in &w {
+                    if boundary.contains(&i) {
+                        continue;
+                    }
+                    let a = area[&i];
+                    let (ds, aa) = stiff[&i];
+                    let d = ds / aa;
+                    let mut n = vec![i];
+                    let mut k = vec![-nb.values().sum::<f64>()];
+                    for (&j, &wij) in nb {
+                        n.push(j);
+                        k.push(wij);
+                    }
+                    hinges.push(HingeRef { n, k, c: 0.5 * d / a });
+                }
+            }
+        }
+        let mut free = vec![Some(0usize); 3 * mesh.nodes.len()];
+        for &n in fixed_nodes {
+            for i in 0..3 {
+                free[3 * n + i] = None;
+            }
+        }
+        for &(n, i) in fixed_dofs {
+            free[3 * n + i] = None;
+        }
+        let mut k = 0;
+        for f in free.iter_mut() {
+            if f.is_some() {
+                *f = Some(k);
+                k += 1;
+            }
+        }
+        let pairs = pattern(&mesh, &hinges, &free);
+        let (symbolic, argsort) = SymbolicSparseColMat::try_new_from_indices(k, k, &pairs)
+            .map_err(|e| SolveError::Linear(format!("{e:?}")))?;
+        Ok(Model {
+            mesh,
+            tris,
+            hinges,
+            free,
+            nfree: k,
+            pairs,
+            symbolic,
+            argsort,
+            symbolic_lu: None,
+            symbolic_llt: None,
+            relax: true,
+        })
+    }
+
+    pub fn dofs(&self) -> usize {
+        self.nfree
+    }
+
+    /// Chooses the membrane law: tension-field relaxed (the default) or plain St. Venant-Kirchhoff.
+    pub fn set_relaxed(&mut self, relax: bool) {
+        self.relax = relax;
+    }
+
+    /// Q11 (membrane stiffness along x, MPa) of every triangle.
+    pub fn stiffness_x(&self) -> Vec<f64> {
+        self.tris.iter().map(|t| t.section.q[0][0]).collect()
+    }
+
+    /// Enclosed volume of the surface at positions `x` (mm^3).
+    pub fn volume(&self, x: &[[f64; 3]]) -> f64 {
+        self.tris.iter().map(|t| dot(x[t.n[0]], cross(x[t.n[1]], x[t.n[2]])) / 6.0).sum()
+    }
+
+    /// Energy, gradient over free dofs and (optionally) the matrix values in pattern order.
+    fn evaluate(&self, x: &[[f64; 3]], p: f64, hessian: bool) -> (f64, Vec<f64>, Vec<f64>, f64) {
+        let mut energy = 0.0;
+        let mut grad = vec![0.0; self.nfree];
+        let mut pforce = vec![0.0; self.nfree];
+        let mut vals = if hessian { Vec::with_capacity(self.pairs.len()) } else { Vec::new() };
+        let free = &self.free;
+        for t in &self.tris {
+            let xs = t.n.map(|k| x[k]);
+            // deformation gradient columns F1 = sum x_a g_a1, F2 = sum x_a g_a2
+            let mut f1 = [0.0; 3];
+            let mut f2 = [0.0; 3];
+            for a in 0..3 {
+                for i in 0..3 {
+                    f1[i] += xs[a][i] * t.g[a][0];
+                    f2[i] += xs[a][i] * t.g[a][1];
+                }
+            }
+            let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+            let (wd, s, tangent) = tension::membrane(&t.section.q, &e, self.relax);
+            let q = &tangent;
+            let w = t.area * t.section.thickness;
+            energy += w * wd;
+            // B_a rows (Voigt) for node a: [g1 F1, g2 F2, g1 F2 + g2 F1]
+            let b = |a: usize| -> [[f64; 3]; 3] {
+                let (g1, g2) = (t.g[a][0], t.g[a][1]);
+                [
+                    [g1 * f1[0], g1 * f1[1], g1 * f1[2]],
+                    [g2 * f2[0], g2 * f2[1], g2 * f2[2]],
+                    [g1 * f2[0] + g2 * f1[0], g1 * f2[1] + g2 * f1[1], g1 * f2[2] + g2 * f1[2]],
+                ]
+            };
+            let bs = [b(0), b(1), b(2)];
+            // pressure: V_t = 1/6 x1 . (x2 x x3)
+            let dv = [cross(xs[1], xs[2]), cross(xs[2], xs[0]), cross(xs[0], xs[1])];
+            energy -= p * dot(xs[0], dv[0]) / 6.0;
+            for a in 0..3 {
+                for i in 0..3 {
+                    if let Some(r) = free[3 * t.n[a] + i] {
+                        let fm = w * (bs[a][0][i] * s[0] + bs[a][1][i] * s[1] + bs[a][2][i] * s[2]);
+                        let fp = p * dv[a][i] / 6.0;
+                        grad[r] += fm - fp;
+                        pforce[r] += fp;
+                    }
+                }
+            }
+            if hessian {
+                // skew matrix [v]x
+                let skew = |v: [f64; 3]| [[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]];
+                for a in 0..3 {
+                    for i in 0..3 {
+                        if free[3 * t.n[a] + i].is_none() {
+                            continue;
+                        }
+                        for bb in 0..3 {
+                            // pressure Hessian block d2V/dx_a dx_b = sign * [x_c]x / 6
+                            let ph: [[f64; 3]; 3] = if a == bb {
+                                [[0.0; 3]; 3]
+                            } else {
+                                let c = 3 - a - bb;
+                                let m = skew(xs[c]);
+                                let sign = if (bb + 3 - a) % 3 == 1 { -1.0 } else { 1.0 };
+                                [
+                                    [sign * m[0][0], sign * m[0][1], sign * m[0][2]],
+                                    [sign * m[1][0], sign * m[1][1], sign * m[1][2]],
+                                    [sign * m[2][0], sign * m[2][1], sign * m[2][2]],
+                                ]
+                            };
+                            let geo = w
+                                * (t.g[a][0] * (s[0] * t.g[bb][0] + s[2] * t.g[bb][1])
+                                    + t.g[a][1] * (s[2] * t.g[bb][0] + s[1] * t.g[bb][1]));
+                            for j in 0..3 {
+                                if free[3 * t.n[bb] + j].is_none() {
+                                    continue;
+                                }
+                                let mut v = if i == j { geo } else { 0.0 };
+                                for r in 0..3 {
+                                    let qb = q[r][0] * bs[bb][0][j] + q[r][1] * bs[bb][1][j] + q[r][2] * bs[bb][2][j];
+                                    v += w * bs[a][r][i] * qb;
+                                }
+                                v -= p * ph[i][j] / 6.0;
+                                vals.push(v);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for h in &self.hinges {
+            let mut j = [0.0; 3];
+            for m in 0..h.n.len() {
+                for i in 0..3 {
+                    j[i] += h.k[m] * x[h.n[m]][i];
+                }
+            }
+            energy += h.c * dot(j, j);
+            for m in 0..h.n.len() {
+                for i in 0..3 {
+                    if let Some(r) = free[3 * h.n[m] + i] {
+                        grad[r] += 2.0 * h.c * h.k[m] * j[i];
+                    }
+                }
+            }
+            if hessian {
+                for m in 0..h.n.len() {
+                    for i in 0..3 {
+                        if free[3 * h.n[m] + i].is_none() {
+                            continue;
+                        }
+                        for l in 0..h.n.len() {
+                            for jj in 0..3 {
+                                if free[3 * h.n[l] + jj].is_none() {
+                                    continue;
+                                }
+                                vals.push(if i == jj { 2.0 * h.c * h.k[m] * h.k[l] } else { 0.0 });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if hessian {
+            // the damping diagonal, filled by `damped_solve`
+            vals.resize(vals.len() + self.nfree, 0.0);
+        }
+        let fref = pforce.iter().map(|v| v * v).sum::<f64>().sqrt();
+        (energy, grad, vals, fref)
+    }
+
+    fn positions(&self, base: &[[f64; 3]], u: &[f64]) -> Vec<[f64; 3]> {
+        let mut x = base.to_vec();
+        for (d, f) in self.free.iter().enumerate() {
+            if let Some(k) = f {
+                x[d / 3][d % 3] = u[*k];
+            }
+        }
+        x
+    }
+
+    fn unknowns(&self, x: &[[f64; 3]]) -> Vec<f64> {
+        let mut u = vec![0.0; self.nfree];
+        for (d, f) in self.free.iter().enumerate() {
+            if let Some(k) = f {
+                u[*k] = x[d / 3][d % 3];
+            }
+        }
+        u
+    }
+
+    /// Solves `(K + mu D) dx = -r` where `vals` holds K in pattern order (the diagonal block at
+    /// the end is filled here).
+    fn damped_solve(
+        &mut self,
+        vals: &mut [f64],
+        r: &[f64],
+        mu: f64,
+        positive_definite: bool,
+        report: &mut SolveReport,
+    ) -> Result<Vec<f64>, String> {
+        let n = self.nfree;
+        let base = vals.len() - n;
+        // diagonal of K from the element entries
+        let mut diag = vec![0.0; n];
+        for (k, p) in self.pairs[..base].iter().enumerate() {
+            if p.row == p.col {
+                diag[p.row] += vals[k];
+            }
+        }
+        let dmax = diag.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+        for i in 0..n {
+            vals[base + i] = mu * diag[i].abs().max(1e-6 * dmax).max(1e-12);
+        }
+        let t0 = Instant::now();
+        let mat = SparseColMat::<usize, f64>::new_from_argsort(self.symbolic.clone(), &self.argsort, vals)
+            .map_err(|e| format!("{e:?}"))?;
+        let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| -r[i]);
+        if positive_definite {
+            // Cholesky: fails (and the caller raises the damping) unless K + mu D is positive
+            // definite, which makes every accepted direction a descent direction
+            if self.symbolic_llt.is_none() {
+                self.symbolic_llt =
+                    Some(SymbolicLlt::try_new(mat.symbolic(), Side::Lower).map_err(|e| format!("{e:?}"))?);
+            }
+            let sym = self.symbolic_llt.clone().expect("set above");
+            let llt = Llt::try_new_with_symbolic(sym, mat.as_ref(), Side::Lower);
+            report.factorizations += 1;
+            report.factor_seconds += t0.elapsed().as_secs_f64();
+            let llt = llt.map_err(|e| format!("not positive definite ({e:?})"))?;
+            let t1 = Instant::now();
+            llt.solve_in_place(rhs.as_mut());
+            report.solve_seconds += t1.elapsed().as_secs_f64();
+        } else {
+            if self.symbolic_lu.is_none() {
+                self.symbolic_lu = Some(SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?);
+            }
+            let sym = self.symbolic_lu.clone().expect("set above");
+            let lu = Lu::try_new_with_symbolic(sym, mat.as_ref()).map_err(|e| format!("singular tangent ({e:?})"))?;
+            report.factorizations += 1;
+            report.factor_seconds += t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            lu.solve_in_place(rhs.as_mut());
+            report.solve_seconds += t1.elapsed().as_secs_f64();
+        }
+        let dx: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
+        if dx.iter().any(|v| !v.is_finite()) {
+            return Err("the linear solve produced non-finite values".into());
+        }
+        Ok(dx)
+    }
+
+    /// Newton-LM at pressure `p` (MPa) from `x`. Returns the converged positions or the report
+    /// of the failed attempt.
+    fn newton(
+        &mut self,
+        x0: &[[f64; 3]],
+        p: f64,
+        mu0: f64,
+        s: &SolverSettings,
+        report: &mut SolveReport,
+    ) -> (Option<Vec<[f64; 3]>>, StepReport) {
+        let mut u = self.unknowns(x0);
+        let mut x = x0.to_vec();
+        let mut mu = mu0;
+        let mut rejected = 0;
+        let t0 = Instant::now();
+        let (mut energy, mut grad, mut vals, mut fref) = self.evaluate(&x, p, true);
+        report.assemble_seconds += t0.elapsed().as_secs_f64();
+        let mut it = 0;
+        let mut last_res = f64::INFINITY;
+        while it < s.max_iterations {
+            let res = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+            last_res = res;
+            let reference = fref.max(1e-12);
+            if !res.is_finite() || !energy.is_finite() {
+                break;
+            }
+            if res <= s.tol * reference {
+                return (
+                    Some(x),
+                    StepReport {
+                        p_kpa: p * 1e3,
+                        converged: true,
+                        iterations: it,
+                        rejected_steps: rejected,
+                        residual: res,
+                        reference,
+                        final_mu: mu,
+                    },
+                );
+            }
+            it += 1;
+            report.newton_iterations += 1;
+            let dx = match self.damped_solve(&mut vals, &grad, mu, true, report) {
+                Ok(d) => d,
+                Err(_) => {
+                    mu = (mu * 4.0).max(1e-8);
+                    rejected += 1;
+                    if mu > 1e12 {
+                        break;
+                    }
+                    continue;
+                }
+            };
+            let energy_norm = grad.iter().zip(&dx).map(|(g, d)| g * d).sum::<f64>().abs();
+            let un: Vec<f64> = u.iter().zip(&dx).map(|(a, b)| a + b).collect();
+            let xn = self.positions(&x, &un);
+            let t1 = Instant::now();
+            let (en, gn, vn, fn_) = self.evaluate(&xn, p, true);
+            report.assemble_seconds += t1.elapsed().as_secs_f64();
+            let resn = gn.iter().map(|g| g * g).sum::<f64>().sqrt();
+            let scale = energy.abs().max(1e-30);
+            let ok = en.is_finite()
+                && resn.is_finite()
+                && (en < energy - 1e-15 * scale || (en <= energy + 1e-12 * scale && resn < res));
+            if ok {
+                u = un;
+                x = xn;
+                energy = en;
+                grad = gn;
+                vals = vn;
+                fref = fn_;
+                mu = (mu / 3.0).max(1e-12);
+                if energy_norm < 1e-20 * scale.max(1.0) && resn <= 1e3 * s.tol * fref.max(1e-12) {
+                    return (
+                        Some(x),
+                        StepReport {
+                            p_kpa: p * 1e3,
+                            converged: true,
+                            iterations: it,
+                            rejected_steps: rejected,
+                            residual: resn,
+                            reference: fref,
+                            final_mu: mu,
+                        },
+                    );
+                }
+            } else {
+                mu = (mu * 4.0).max(1e-8);
+                rejected += 1;
+                if mu > 1e12 {
+                    break;
+                }
+            }
+        }
+        (
+            None,
+            StepReport {
+                p_kpa: p * 1e3,
+                converged: false,
+                iterations: it,
+                rejected_steps: rejected,
+                residual: last_res,
+                reference: fref,
+                final_mu: mu,
+            },
+        )
+    }
+
+    /// Inflates from the reference state through every pressure in `targets_kpa` (ascending),
+    /// returning the equilibrium at each.
+    pub fn solve(
+        &mut self,
+        targets_kpa: &[f64],
+        s: &SolverSettings,
+        start: &[[f64; 3]],
+        progress: &dyn Progress,
+    ) -> Result<(Vec<Equilibrium>, SolveReport), (SolveError, SolveReport)> {
+        let t0 = Instant::now();
+        let mut report = SolveReport { dofs: self.nfree, ..Default::default() };
+        let mut targets: Vec<f64> = targets_kpa.to_vec();
+        targets.sort_by(f64::total_cmp);
+        let pmax = targets.last().copied().unwrap_or(0.0);
+        let mut x = start.to_vec();
+        let mut p = 0.0;
+        let mut dp = s.initial_step_kpa.min(pmax.max(1e-9));
+        let mut out = Vec::new();
+        let mut ti = 0;
+        let mut mu = 1e-6;
+        let mut prev: Option<(Vec<[f64; 3]>, f64)> = None;
+        progress.begin("inflation", (pmax * 1000.0) as u64);
+        while ti < targets.len() {
+            let target = targets[ti];
+            let next = (p + dp).min(target);
+            // secant predictor from the last two converged states
+            let guess: Vec<[f64; 3]> = match &prev {
+                Some((xp, pp)) if p > *pp => {
+                    let f = (next - p) / (p - pp);
+                    x.iter()
+                        .zip(xp)
+                        .map(|(a, b)| [a[0] + f * (a[0] - b[0]), a[1] + f * (a[1] - b[1]), a[2] + f * (a[2] - b[2])])
+                        .collect()
+                }
+                _ => x.clone(),
+            };
+            let (mut res, mut step) = self.newton(&guess, next * 1e-3, mu, s, &mut report);
+            if res.is_none() && prev.is_some() {
+                // the extrapolation can overshoot a change of shape: retry from the last state
+                report.steps.push(step.clone());
+                (res, step) = self.newton(&x, next * 1e-3, mu, s, &mut report);
+            }
+            // start the next increment at the damping that last worked
+            mu = (3.0 * step.final_mu).clamp(1e-10, 1e-2);
+            let iters = step.iterations;
+            report.steps.push(step.clone());
+            match res {
+                Some(xn) => {
+                    prev = Some((std::mem::replace(&mut x, xn), p));
+                    p = next;
+                    progress.set((p * 1000.0) as u64, &format!("{p:.2} kPa, {iters} iterations"));
+                    if (p - target).abs() < 1e-12 {
+                        out.push(Equilibrium { p_kpa: p, volume: self.volume(&x), x: x.clone() });
+                        ti += 1;
+                    }
+                    if iters - step.rejected_steps <= 6 {
+                        dp = (dp * 1.5).min(s.max_step_kpa);
+                    }
+                }
+                None => {
+                    report.cutbacks += 1;
+                    dp *= 0.5;
+                    if dp < s.min_step_kpa {
+                        progress.finish();
+                        report.total_seconds = t0.elapsed().as_secs_f64();
+                        let why = if step.final_mu > 1e11 {
+                            "no damped step lowered the energy (the tangent is strongly indefinite: wrinkling or a snap-through)".to_string()
+                        } else {
+                            format!("Newton did not reach the tolerance in {} iterations", s.max_iterations)
+                        };
+                        return Err((
+                            SolveError::NoConvergence {
+                                p_kpa: next,
+                                step_kpa: dp,
+                                iterations: report.newton_iterations,
+                                residual: step.residual,
+                                reference: step.reference,
+                                why,
+                            },
+                            report,
+                        ));
+                    }
+                }
+            }
+        }
+        progress.finish();
+        report.total_seconds = t0.elapsed().as_secs_f64();
+        Ok((out, report))
+    }
+
+    /// The reference positions with each face bumped outward: `z = +- amplitude phi(x, y)` on the
+    /// nodes that are free to move in z (a sine bubble over the sheet's bounding box).
+    pub fn bumped_start(&self, amplitude: f64, faces_of_nodes: &[i8]) -> Vec<[f64; 3]> {
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for n in &self.mesh.nodes {
+            x0 = x0.min(n[0]);
+            x1 = x1.max(n[0]);
+            y0 = y0.min(n[1]);
+            y1 = y1.max(n[1]);
+        }
+        self.mesh
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(k, n)| {
+                let phi = (std::f64::consts::PI * (n[0] - x0) / (x1 - x0)).sin()
+                    * (std::f64::consts::PI * (n[1] - y0) / (y1 - y0)).sin();
+                let z = if self.free[3 * k + 2].is_some() { amplitude * phi * faces_of_nodes[k] as f64 } else { 0.0 };
+                [n[0], n[1], n[2] + z]
+            })
+            .collect()
+    }
+
+    /// Energy gradient at `x` (for tests: finite-difference checks).
+    pub fn gradient(&self, x: &[[f64; 3]], p_kpa: f64) -> (f64, Vec<f64>) {
+        let (e, g, _, _) = self.evaluate(x, p_kpa * 1e-3, false);
+        (e, g)
+    }
+
+    /// Dense tangent at `x` (for tests).
+    pub fn dense_tangent(&self, x: &[[f64; 3]], p_kpa: f64) -> Vec<Vec<f64>> {
+        let (_, _, vals, _) = self.evaluate(x, p_kpa * 1e-3, true);
+        let n = self.nfree;
+        let mut k = vec![vec![0.0; n]; n];
+        for (v, pr) in vals.iter().zip(&self.pairs) {
+            k[pr.row][pr.col] += v;
+        }
+        k
+    }
+
+    /// Positions from free unknowns (for tests).
+    pub fn with_unknowns(&self, base: &[[f64; 3]], u: &[f64]) -> Vec<[f64; 3]> {
+        self.positions(base, u)
+    }
+
+    pub fn unknowns_of(&self, x: &[[f64; 3]]) -> Vec<f64> {
+        self.unknowns(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::isotropic_q;
+    use crate::progress::Silent;
+
+    fn iso(e: f64, t: f64) -> Section {
+        Section { q: isotropic_q(e, 0.3), thickness: t }
+    }
+
+    #[test]
+    fn gradient_and_tangent_match_finite_differences() {
+        let mesh = Mesh::plate(10.0, 6.0, 4, 2);
+        let n = mesh.tris.len();
+        let m = Model::new(mesh, &vec![iso(10.0, 0.3); n], &[0], &[], true).unwrap();
+        // a generic curved, stretched state
+        let x: Vec<[f64; 3]> = m
+            .mesh
+            .nodes
+            .iter()
+            .map(|p| [1.05 * p[0] + 0.1 * p[1], 0.97 * p[1], 0.3 * (p[0] * 0.4).sin() + 0.05 * p[1] * p[1]])
+            .collect();
+        let p = 5.0;
+        let (_, g) = m.gradient(&x, p);
+        let u = m.unknowns_of(&x);
+        let h = 1e-6;
+        for k in (0..u.len()).step_by(3) {
+            let mut up = u.clone();
+            up[k] += h;
+            let mut dn = u.clone();
+            dn[k] -= h;
+            let (ep, gp) = m.gradient(&m.with_unknowns(&x, &up), p);
+            let (em, gm) = m.gradient(&m.with_unknowns(&x, &dn), p);
+            let fd = (ep - em) / (2.0 * h);
+            assert!((fd - g[k]).abs() <= 1e-6 * g[k].abs().max(1e-3), "grad {k}: {fd} vs {}", g[k]);
+            let kd = m.dense_tangent(&x, p);
+            for j in 0..u.len() {
+                let fdk = (gp[j] - gm[j]) / (2.0 * h);
+                assert!(
+                    (fdk - kd[j][k]).abs() <= 1e-5 * kd[j][k].abs().max(1e-2),
+                    "K[{j}][{k}]: {fdk} vs {}",
+                    kd[j][k]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn rigid_motions_cost_nothing_and_a_patch_test_passes() {
+        let mesh = Mesh::plate(10.0, 6.0, 6, 4);
+        let n = mesh.tris.len();
+        let m = Model::new(mesh, &vec![iso(10.0, 0.3); n], &[], &[], true).unwrap();
+        // rigid rotation + translation: zero energy, zero gradient
+        let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+        let x: Vec<[f64; 3]> =
+            m.mesh.nodes.iter().map(|p| [c * p[0] - s * p[2] + 1.0, p[1] - 2.0, s * p[0] + c * p[2] + 3.0]).collect();
+        let (e, g) = m.gradient(&x, 0.0);
+        assert!(e.abs() < 1e-18 && g.iter().all(|v| v.abs() < 1e-12), "{e}");
+        // homogeneous stretch: every interior node in equilibrium (membrane patch test)
+        let x: Vec<[f64; 3]> = m.mesh.nodes.iter().map(|p| [1.02 * p[0] + 0.01 * p[1], 0.99 * p[1], 0.0]).collect();
+        let (_, g) = m.gradient(&x, 0.0);
+        let interior: Vec<usize> = (0..m.mesh.nodes.len())
+            .filter(|&k| {
+                let p = m.mesh.nodes[k];
+                p[0] > 1e-9 && p[0] < 10.0 - 1e-9 && p[1] > 1e-9 && p[1] < 6.0 - 1e-9
+            })
+            .collect();
+        for k in interior {
+            for i in 0..3 {
+                assert!(g[3 * k + i].abs() < 1e-12, "node {k}: {}", g[3 * k + i]);
+            }
+        }
+    }
+
+    #[test]
+    fn cylindrical_bending_energy_matches_the_plate_theory_in_every_direction() {
+        // wrap a plate onto a cylinder of radius R about an axis at angle phi; the energy of the
+        // interior vertices' areas must be 1/2 D / R^2 per unit area, whatever phi
+        let (l, w, r) = (20.0, 10.0, 40.0);
+        let sec = iso(10.0, 0.3);
+        let q = sec.q;
+        let d = sec.thickness.powi(3) / 12.0 * (3.0 * q[0][0] + 3.0 * q[1][1] + 2.0 * q[0][1] + 4.0 * q[2][2]) / 8.0;
+        assert!(
+            (d - sec.thickness.powi(3) / 12.0 * q[0][0]).abs() < 1e-12,
+            "isotropic: the mean is the plate stiffness"
+        );
+        for phi in [0.0f64, 0.5, 0.7854, 1.2, 1.5708] {
+            let mesh = Mesh::plate(l, w, 40, 20);
+            let n = mesh.tris.len();
+            let m = Model::new(mesh, &vec![sec; n], &[], &[], true).unwrap();
+            let (c, s) = (phi.cos(), phi.sin());
+            let x: Vec<[f64; 3]> = m
+                .mesh
+                .nodes
+                .iter()
+                .map(|p| {
+                    let (u, v) = (c * p[0] + s * p[1], -s * p[0] + c * p[1]);
+                    let (uu, z) = (r * (u / r).sin(), r * (1.0 - (u / r).cos()));
+                    [c * uu - s * v, s * uu + c * v, z]
+                })
+                .collect();
+            let (e, _) = m.gradient(&x, 0.0);
+            // interior vertices hold (nx - 1)(ny - 1) of the (nx ny) cells' area
+            let interior_area = l * w * (39.0 * 19.0) / (40.0 * 20.0);
+            let want = 0.5 * d / (r * r) * interior_area;
+            assert!((e / want - 1.0).abs() < 0.01, "phi {phi}: {e} vs {want}");
+        }
+    }
+
+    #[test]
+    fn a_clamped_disk_matches_hencky() {
+        // Foppl-Hencky: w0 = K(nu) a (p a / E t)^(1/3), K(0.49) = 0.5982
+        let (a, e, t, nu) = (50.0, 10.0, 0.3, 0.49);
+        let mesh = Mesh::disk(a, 16);
+        let rim = mesh.sets.near_edge.clone();
+        let n = mesh.tris.len();
+        let mut m =
+            Model::new(mesh, &vec![Section { q: isotropic_q(e, nu), thickness: t }; n], &rim, &[], false).unwrap();
+        let p_kpa = 1.0;
+        let s = SolverSettings { initial_step_kpa: 0.25, bending: false, ..Default::default() };
+        let start = m.bumped_start(1e-3 * a, &vec![1; m.mesh.nodes.len()]);
+        let (eq, rep) = m.solve(&[p_kpa], &s, &start, &Silent).map_err(|e| e.0).unwrap();
+        let w0 = eq[0].x[0][2];
+        let hencky = 0.5982 * a * (p_kpa * 1e-3 * a / (e * t)).cbrt();
+        assert!((w0 / hencky - 1.0).abs() < 0.02, "centre deflection {w0} vs Hencky {hencky} ({rep:?})");
+    }
+}

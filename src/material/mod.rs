@@ -1,0 +1,285 @@
+//! The material model: a stiff/soft composite homogenised into a transversely isotropic solid
+//! (eq 6 of the seed paper), rotated by the orientation tensor with the Advani-Tucker form
+//! (eq 7), and reduced to plane stress for the shell.
+//!
+//! ```text
+//! C^r_ijkl = B1 a_ij a_kl + B2 (a_ij d_kl + a_kl d_ij)
+//!          + B3 (a_ik d_jl + a_il d_jk + a_jk d_il + a_jl d_ik) + B4 d_ij d_kl + B5 (d_ik d_jl + d_il d_jk)
+//! B1 = C1111 + C2222 - 2 C1122 - 4 C1212,  B2 = C1122 - C2233,  B3 = C1212 + (C2233 - C2222) / 2,
+//! B4 = C2233,  B5 = (C2222 - C2233) / 2        (fibre axis 1)
+//! ```
+//!
+//! For a rank-one `a = p p` this is exactly the transversely isotropic tensor rotated to `p`;
+//! for `a = 0` it is isotropic (lambda = B4, mu = B5); in between (trace < 1, the optimiser's
+//! relaxation) it interpolates. The homogenisation law is a named setting: rule of mixtures
+//! (Voigt along the fibre, Reuss across) or Halpin-Tsai (xi = 2 for E2, 1 for G12).
+//!
+//! Plane stress: `Q_ab = C_ab - C_a3 C_3b / C_33` over the in-plane Voigt components
+//! (11, 22, 12), with engineering shear strain, so the energy density is `1/2 e^T Q e` with
+//! `e = [E11, E22, 2 E12]`.
+
+use crate::field::Tensor2;
+use crate::scene::Micromechanics;
+
+/// A transversely isotropic material, fibre axis 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TransverselyIsotropic {
+    pub e1: f64,
+    pub e2: f64,
+    pub nu12: f64,
+    pub nu23: f64,
+    pub g12: f64,
+}
+
+/// The homogenised constants of a composite of `vf` stiff (`ef`, `nuf`) in soft (`em`, `num`).
+pub fn composite(ef: f64, nuf: f64, em: f64, num: f64, vf: f64, law: Micromechanics) -> TransverselyIsotropic {
+    let vm = 1.0 - vf;
+    let gf = ef / (2.0 * (1.0 + nuf));
+    let gm = em / (2.0 * (1.0 + num));
+    let e1 = vf * ef + vm * em;
+    let nu12 = vf * nuf + vm * num;
+    let (e2, g12) = match law {
+        Micromechanics::RuleOfMixtures => (1.0 / (vf / ef + vm / em), 1.0 / (vf / gf + vm / gm)),
+        Micromechanics::HalpinTsai => {
+            let ht = |pf: f64, pm: f64, xi: f64| {
+                let eta = (pf / pm - 1.0) / (pf / pm + xi);
+                pm * (1.0 + xi * eta * vf) / (1.0 - eta * vf)
+            };
+            (ht(ef, em, 2.0), ht(gf, gm, 1.0))
+        }
+    };
+    TransverselyIsotropic { e1, e2, nu12, nu23: 0.49, g12 }
+}
+
+/// A 6x6 matrix in Voigt order (11, 22, 33, 23, 13, 12) with tensor (not engineering) shear
+/// components: `C[I][J] = C_ijkl`.
+pub type Voigt6 = [[f64; 6]; 6];
+
+const PAIRS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1)];
+
+fn solve3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let mut inv = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let (a, b) = ((j + 1) % 3, (j + 2) % 3);
+            let (c, d) = ((i + 1) % 3, (i + 2) % 3);
+            inv[i][j] = (m[a][c] * m[b][d] - m[a][d] * m[b][c]) / det;
+        }
+    }
+    inv
+}
+
+impl TransverselyIsotropic {
+    /// The stiffness tensor C^t (fibre axis 1).
+    pub fn stiffness(&self) -> Voigt6 {
+        let TransverselyIsotropic { e1, e2, nu12, nu23, g12 } = *self;
+        let s = [
+            [1.0 / e1, -nu12 / e1, -nu12 / e1],
+            [-nu12 / e1, 1.0 / e2, -nu23 / e2],
+            [-nu12 / e1, -nu23 / e2, 1.0 / e2],
+        ];
+        let c = solve3(s);
+        let g23 = e2 / (2.0 * (1.0 + nu23));
+        let mut out = [[0.0; 6]; 6];
+        for i in 0..3 {
+            for j in 0..3 {
+                out[i][j] = c[i][j];
+            }
+        }
+        out[3][3] = g23;
+        out[4][4] = g12;
+        out[5][5] = g12;
+        out
+    }
+
+    /// The Advani-Tucker coefficients B1..B5 of eq 7.
+    pub fn coefficients(&self) -> [f64; 5] {
+        let c = self.stiffness();
+        let (c1111, c1122, c2222, c2233, c1212) = (c[0][0], c[0][1], c[1][1], c[1][2], c[5][5]);
+        [
+            c1111 + c2222 - 2.0 * c1122 - 4.0 * c1212,
+            c1122 - c2233,
+            c1212 + 0.5 * (c2233 - c2222),
+            c2233,
+            0.5 * (c2222 - c2233),
+        ]
+    }
+}
+
+/// Eq 7: the stiffness rotated by a (3x3, symmetric) orientation tensor.
+pub fn rotated(b: &[f64; 5], a: &[[f64; 3]; 3]) -> Voigt6 {
+    let d = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+    let mut out = [[0.0; 6]; 6];
+    for (p, &(i, j)) in PAIRS.iter().enumerate() {
+        for (q, &(k, l)) in PAIRS.iter().enumerate() {
+            out[p][q] = b[0] * a[i][j] * a[k][l]
+                + b[1] * (a[i][j] * d(k, l) + a[k][l] * d(i, j))
+                + b[2] * (a[i][k] * d(j, l) + a[i][l] * d(j, k) + a[j][k] * d(i, l) + a[j][l] * d(i, k))
+                + b[3] * d(i, j) * d(k, l)
+                + b[4] * (d(i, k) * d(j, l) + d(i, l) * d(j, k));
+        }
+    }
+    out
+}
+
+/// Plane-stress stiffness (Voigt 11, 22, 12; engineering shear strain), MPa.
+pub type Q3 = [[f64; 3]; 3];
+
+/// Reduces a 3-D stiffness to plane stress (sigma_33 = 0; the out-of-plane shears decouple for
+/// an in-plane orientation tensor).
+pub fn plane_stress(c: &Voigt6) -> Q3 {
+    let idx = [0usize, 1, 5];
+    let mut q = [[0.0; 3]; 3];
+    for (a, &i) in idx.iter().enumerate() {
+        for (b, &j) in idx.iter().enumerate() {
+            q[a][b] = c[i][j] - c[i][2] * c[2][j] / c[2][2];
+        }
+    }
+    q
+}
+
+/// Plane-stress stiffness of an isotropic material.
+pub fn isotropic_q(e: f64, nu: f64) -> Q3 {
+    let f = e / (1.0 - nu * nu);
+    [[f, f * nu, 0.0], [f * nu, f, 0.0], [0.0, 0.0, 0.5 * e / (1.0 + nu)]]
+}
+
+/// The in-plane orientation tensor as a 3x3 tensor.
+pub fn in_plane(a: &Tensor2) -> [[f64; 3]; 3] {
+    [[a.a11, a.a12, 0.0], [a.a12, a.a22, 0.0], [0.0, 0.0, 0.0]]
+}
+
+/// Plane-stress stiffness of the composite at orientation `a`.
+pub fn q_of(b: &[f64; 5], a: &Tensor2) -> Q3 {
+    plane_stress(&rotated(b, &in_plane(a)))
+}
+
+/// `e^T Q e` for the unit uniaxial strain along the in-plane unit vector n: the stiffness in that
+/// direction (used for direction-dependent bending).
+pub fn directional(q: &Q3, n: (f64, f64)) -> f64 {
+    let e = [n.0 * n.0, n.1 * n.1, 2.0 * n.0 * n.1];
+    let mut s = 0.0;
+    for i in 0..3 {
+        for j in 0..3 {
+            s += e[i] * q[i][j] * e[j];
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dyneema_tpu() -> TransverselyIsotropic {
+        composite(8000.0, 0.49, 10.0, 0.49, 0.5, Micromechanics::RuleOfMixtures)
+    }
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol
+    }
+
+    #[test]
+    fn constants_and_coefficients_match_the_spec() {
+        let m = dyneema_tpu();
+        assert!(close(m.e1, 4005.0, 1e-9) && close(m.e2, 19.975, 1e-3) && close(m.g12, 6.703, 1e-3), "{m:?}");
+        let c = m.stiffness();
+        assert!(close(c[0][0], 4023.897, 1e-3), "{}", c[0][0]);
+        assert!(close(c[0][1], 19.282, 1e-3), "{}", c[0][1]);
+        assert!(close(c[1][1], 26.379, 1e-3), "{}", c[1][1]);
+        assert!(close(c[1][2], 12.973, 1e-3), "{}", c[1][2]);
+        assert!(close(c[3][3], 0.5 * (c[1][1] - c[1][2]), 1e-12));
+        let b = m.coefficients();
+        for (x, y) in b.iter().zip([3984.899, 6.3095, 0.0, 12.9727, 6.7030]) {
+            assert!(close(*x, y, 2e-3), "{b:?}");
+        }
+        let q = q_of(&b, &Tensor2::from_angle(0.0, 1.0));
+        assert!(
+            close(q[0][0], 4009.80, 0.01)
+                && close(q[1][1], 20.00, 0.01)
+                && close(q[0][1], 9.80, 0.01)
+                && close(q[2][2], 6.70, 0.01),
+            "{q:?}"
+        );
+        let ht = composite(8000.0, 0.49, 10.0, 0.49, 0.5, Micromechanics::HalpinTsai);
+        assert!(close(ht.e2, 39.78, 0.01) && close(ht.g12, 10.03, 0.01), "{ht:?}");
+    }
+
+    /// Rotates a Voigt6 tensor by the rotation R about z by theta.
+    fn rotate_tensor(c: &Voigt6, theta: f64) -> Voigt6 {
+        let (s, co) = theta.sin_cos();
+        let r = [[co, -s, 0.0], [s, co, 0.0], [0.0, 0.0, 1.0]];
+        let full = |i: usize, j: usize, k: usize, l: usize| -> f64 {
+            let p = PAIRS.iter().position(|&(a, b)| (a, b) == (i.min(j), i.max(j))).unwrap();
+            let q = PAIRS.iter().position(|&(a, b)| (a, b) == (k.min(l), k.max(l))).unwrap();
+            c[p][q]
+        };
+        let mut out = [[0.0; 6]; 6];
+        for (p, &(i, j)) in PAIRS.iter().enumerate() {
+            for (q, &(k, l)) in PAIRS.iter().enumerate() {
+                let mut acc = 0.0;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        for cc in 0..3 {
+                            for d in 0..3 {
+                                acc += r[i][a] * r[j][b] * r[k][cc] * r[l][d] * full(a, b, cc, d);
+                            }
+                        }
+                    }
+                }
+                out[p][q] = acc;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn eq7_reproduces_the_tensor_and_its_rotations_and_is_isotropic_at_zero() {
+        let m = dyneema_tpu();
+        let (ct, b) = (m.stiffness(), m.coefficients());
+        let e1 = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]];
+        let cr = rotated(&b, &e1);
+        for i in 0..6 {
+            for j in 0..6 {
+                assert!((cr[i][j] - ct[i][j]).abs() < 1e-9 * ct[0][0], "({i},{j}) {} vs {}", cr[i][j], ct[i][j]);
+            }
+        }
+        for theta in [0.3, 1.0, 2.2, -0.7] {
+            let a = in_plane(&Tensor2::from_angle(theta, 1.0));
+            let cr = rotated(&b, &a);
+            let want = rotate_tensor(&ct, theta);
+            for i in 0..6 {
+                for j in 0..6 {
+                    assert!((cr[i][j] - want[i][j]).abs() < 1e-9 * ct[0][0], "theta {theta} ({i},{j})");
+                }
+            }
+        }
+        let iso = rotated(&b, &[[0.0; 3]; 3]);
+        let (lambda, mu) = (b[3], b[4]);
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = lambda + if i == j { 2.0 * mu } else { 0.0 };
+                assert!((iso[i][j] - want).abs() < 1e-12);
+            }
+            assert!((iso[i + 3][i + 3] - mu).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn plane_stress_of_an_isotropic_solid() {
+        let (e, nu) = (10.0, 0.3);
+        let lambda = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+        let mu = e / (2.0 * (1.0 + nu));
+        let c = rotated(&[0.0, 0.0, 0.0, lambda, mu], &[[0.0; 3]; 3]);
+        let q = plane_stress(&c);
+        let want = isotropic_q(e, nu);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((q[i][j] - want[i][j]).abs() < 1e-12, "{q:?}");
+            }
+        }
+        assert!((directional(&want, (1.0, 0.0)) - want[0][0]).abs() < 1e-12);
+    }
+}

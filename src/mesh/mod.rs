@@ -1,0 +1,250 @@
+//! Triangle meshes for the shell model: the two-face pillow, and the plates and disks the
+//! verification tests use.
+//!
+//! The pillow is the flat sheet meshed twice, top and bottom, with the same triangulation; the
+//! nodes on the outline (the seam) belong to both faces. Top triangles are counter-clockwise seen
+//! from +z and bottom triangles clockwise, so every normal points out of the pillow and the
+//! enclosed volume `V = 1/6 sum x1 . (x2 x x3)` is positive once it inflates.
+//!
+//! The triangulation is a "union jack": every quad is split along a diagonal chosen so the mesh is
+//! mirror-symmetric about both centre lines. (A mesh whose diagonals all run one way makes a
+//! symmetric, isotropic pillow drift sideways by millimetres.) Cell counts are rounded to even
+//! numbers for that symmetry.
+//!
+//! Bending acts at the interior vertices of each face ([`crate::fem`]); the seam folds freely.
+
+use crate::field::Face;
+use crate::scene::RectMm;
+
+/// Where a triangle lies on the sheet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Zone {
+    /// Inside the texture zone: its material comes from the design.
+    Texture,
+    /// Seal band or valve zone: bare soft material.
+    Bare,
+}
+
+/// A triangle: node indices (outward orientation), face and zone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tri {
+    pub n: [usize; 3],
+    pub face: Face,
+    pub zone: Zone,
+}
+
+/// Named node sets.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NodeSets {
+    /// Seam nodes on the end x = 0, by increasing y.
+    pub start_edge: Vec<usize>,
+    /// Seam nodes on the end x = L, by increasing y.
+    pub end_edge: Vec<usize>,
+    /// Seam nodes on the long edge y = 0 and y = W, by increasing x.
+    pub near_edge: Vec<usize>,
+    pub far_edge: Vec<usize>,
+    /// Top and bottom nodes on the centre line y = W / 2, by increasing x (seam nodes at the ends).
+    pub centre_top: Vec<usize>,
+    pub centre_bottom: Vec<usize>,
+}
+
+/// A triangle mesh with its reference (flat) configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    /// Reference positions, mm.
+    pub nodes: Vec<[f64; 3]>,
+    pub tris: Vec<Tri>,
+    pub sets: NodeSets,
+    /// Grid size of structured meshes (cells along x and y), for reports.
+    pub cells: (usize, usize),
+}
+
+impl Mesh {
+    /// The two-face pillow of an `l` x `w` mm sheet with cells of about `h` mm; triangles whose
+    /// centroid lies outside `texture` (the texture zone) or inside `valve` are bare.
+    pub fn pillow(l: f64, w: f64, h: f64, texture: &RectMm, valve: Option<RectMm>) -> Mesh {
+        let even = |n: f64| ((n / 2.0).round() as usize * 2).max(2);
+        let (nx, ny) = (even(l / h), even(w / h));
+        let (dx, dy) = (l / nx as f64, w / ny as f64);
+        let mut nodes = Vec::new();
+        for j in 0..=ny {
+            for i in 0..=nx {
+                nodes.push([i as f64 * dx, j as f64 * dy, 0.0]);
+            }
+        }
+        let top = |i: usize, j: usize| j * (nx + 1) + i;
+        let mut bottom_index = vec![usize::MAX; (nx + 1) * (ny + 1)];
+        for j in 0..=ny {
+            for i in 0..=nx {
+                bottom_index[top(i, j)] = if i == 0 || j == 0 || i == nx || j == ny {
+                    top(i, j)
+                } else {
+                    nodes.push([i as f64 * dx, j as f64 * dy, 0.0]);
+                    nodes.len() - 1
+                };
+            }
+        }
+        let bottom = |i: usize, j: usize| bottom_index[top(i, j)];
+        let zone_of = |c: (f64, f64)| {
+            let in_texture = texture.contains(c.0, c.1) && !valve.is_some_and(|v| v.contains(c.0, c.1));
+            if in_texture { Zone::Texture } else { Zone::Bare }
+        };
+        let mut tris = Vec::new();
+        for face in Face::BOTH {
+            let id = |i: usize, j: usize| if face == Face::Top { top(i, j) } else { bottom(i, j) };
+            for j in 0..ny {
+                for i in 0..nx {
+                    let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                    let diag = (2 * i < nx) == (2 * j < ny);
+                    let pair =
+                        if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] };
+                    for t in pair {
+                        let c = (
+                            (nodes[t[0]][0] + nodes[t[1]][0] + nodes[t[2]][0]) / 3.0,
+                            (nodes[t[0]][1] + nodes[t[1]][1] + nodes[t[2]][1]) / 3.0,
+                        );
+                        let n = if face == Face::Top { t } else { [t[0], t[2], t[1]] };
+                        tris.push(Tri { n, face, zone: zone_of(c) });
+                    }
+                }
+            }
+        }
+        let sets = NodeSets {
+            start_edge: (0..=ny).map(|j| top(0, j)).collect(),
+            end_edge: (0..=ny).map(|j| top(nx, j)).collect(),
+            near_edge: (0..=nx).map(|i| top(i, 0)).collect(),
+            far_edge: (0..=nx).map(|i| top(i, ny)).collect(),
+            centre_top: (0..=nx).map(|i| top(i, ny / 2)).collect(),
+            centre_bottom: (0..=nx).map(|i| bottom(i, ny / 2)).collect(),
+        };
+        Mesh { nodes, tris, sets, cells: (nx, ny) }
+    }
+
+    /// A single flat face (a plate) of `l` x `w` mm, `nx` x `ny` cells (union jack), normals +z.
+    pub fn plate(l: f64, w: f64, nx: usize, ny: usize) -> Mesh {
+        let mut nodes = Vec::new();
+        for j in 0..=ny {
+            for i in 0..=nx {
+                nodes.push([i as f64 * l / nx as f64, j as f64 * w / ny as f64, 0.0]);
+            }
+        }
+        let id = |i: usize, j: usize| j * (nx + 1) + i;
+        let mut tris = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                let diag = (2 * i < nx) == (2 * j < ny);
+                let pair = if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] };
+                for n in pair {
+                    tris.push(Tri { n, face: Face::Top, zone: Zone::Texture });
+                }
+            }
+        }
+        let sets = NodeSets {
+            start_edge: (0..=ny).map(|j| id(0, j)).collect(),
+            end_edge: (0..=ny).map(|j| id(nx, j)).collect(),
+            near_edge: (0..=nx).map(|i| id(i, 0)).collect(),
+            far_edge: (0..=nx).map(|i| id(i, ny)).collect(),
+            centre_top: (0..=nx).map(|i| id(i, ny / 2)).collect(),
+            centre_bottom: Vec::new(),
+        };
+        Mesh { nodes, tris, sets, cells: (nx, ny) }
+    }
+
+    /// A disk of radius `r` from concentric rings (`rings` rings, 6 k nodes on ring k), normals
+    /// +z; `near_edge` holds the rim.
+    pub fn disk(r: f64, rings: usize) -> Mesh {
+        let mut nodes = vec![[0.0, 0.0, 0.0]];
+        let mut ring_start = vec![0usize];
+        for k in 1..=rings {
+            ring_start.push(nodes.len());
+            let n = 6 * k;
+            for m in 0..n {
+                let t = std::f64::consts::TAU * m as f64 / n as f64;
+                let rr = r * k as f64 / rings as f64;
+                nodes.push([rr * t.cos(), rr * t.sin(), 0.0]);
+            }
+        }
+        let ring = |k: usize, m: usize| if k == 0 { 0 } else { ring_start[k] + m % (6 * k) };
+        let mut tris = Vec::new();
+        for k in 1..=rings {
+            // between ring k-1 (6(k-1) nodes) and ring k (6k nodes), sextant by sextant
+            for s in 0..6 {
+                for m in 0..k {
+                    let outer = s * k + m;
+                    let inner = s * (k - 1) + m;
+                    tris.push(Tri {
+                        n: [ring(k - 1, inner), ring(k, outer), ring(k, outer + 1)],
+                        face: Face::Top,
+                        zone: Zone::Texture,
+                    });
+                    if m + 1 < k {
+                        tris.push(Tri {
+                            n: [ring(k - 1, inner), ring(k, outer + 1), ring(k - 1, inner + 1)],
+                            face: Face::Top,
+                            zone: Zone::Texture,
+                        });
+                    }
+                }
+            }
+        }
+        let sets = NodeSets { near_edge: (0..6 * rings).map(|m| ring(rings, m)).collect(), ..Default::default() };
+        Mesh { nodes, tris, sets, cells: (rings, rings) }
+    }
+
+    /// Signed area of triangle `t` in the reference (xy) plane.
+    pub fn ref_area(&self, t: &Tri) -> f64 {
+        let [a, b, c] = t.n.map(|k| self.nodes[k]);
+        0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pillow_shares_the_seam_and_is_symmetric() {
+        let z = RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 25.0 };
+        let m = Mesh::pillow(100.0, 30.0, 5.0, &z, None);
+        let (nx, ny) = m.cells;
+        assert_eq!((nx, ny), (20, 6));
+        assert_eq!(m.nodes.len(), (nx + 1) * (ny + 1) + (nx - 1) * (ny - 1));
+        assert_eq!(m.tris.len(), 4 * nx * ny);
+        // orientation: top areas positive, bottom negative, total zero (two coincident faces)
+        let top: f64 = m.tris.iter().filter(|t| t.face == Face::Top).map(|t| m.ref_area(t)).sum();
+        let bottom: f64 = m.tris.iter().filter(|t| t.face == Face::Bottom).map(|t| m.ref_area(t)).sum();
+        assert!((top - 3000.0).abs() < 1e-9 && (bottom + 3000.0).abs() < 1e-9);
+        // every seam edge is in exactly two triangles (one per face): the surface is closed
+        use std::collections::HashMap;
+        let mut count: HashMap<(usize, usize), usize> = HashMap::new();
+        for t in &m.tris {
+            for k in 0..3 {
+                let (a, b) = (t.n[k], t.n[(k + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        assert!(count.values().all(|&c| c == 2), "closed surface");
+        // mirror symmetry of the diagonals about x = L/2
+        let diag_of = |i: usize, j: usize| {
+            let t = &m.tris[2 * (j * nx + i)];
+            t.n.contains(&(j * (nx + 1) + i)) && t.n.contains(&((j + 1) * (nx + 1) + i + 1))
+        };
+        for j in 0..ny {
+            for i in 0..nx {
+                assert_eq!(diag_of(i, j), !diag_of(nx - 1 - i, j));
+            }
+        }
+        assert!(m.tris.iter().any(|t| t.zone == Zone::Bare) && m.tris.iter().any(|t| t.zone == Zone::Texture));
+    }
+
+    #[test]
+    fn disk_tiles_the_circle() {
+        let m = Mesh::disk(10.0, 8);
+        let a: f64 = m.tris.iter().map(|t| m.ref_area(t)).sum();
+        let exact = std::f64::consts::PI * 100.0;
+        assert!(a > 0.98 * exact && a < exact);
+        assert!(m.tris.iter().all(|t| m.ref_area(t) > 0.0));
+        assert_eq!(m.sets.near_edge.len(), 48);
+    }
+}
