@@ -53,7 +53,7 @@ fn the_stitch_files_match_the_plan_in_pyembroidery() {
 #[test]
 fn inspect_reads_commercial_files_as_pyembroidery_does() {
     for f in ["Hopea.DST", "Hopea.exp"] {
-        let p = root().join("../shared/data/embroidery").join(f);
+        let p = root().join("tests/data/embroidery").join(f);
         let ours: serde_json::Value =
             serde_json::from_str(&ok(fspa(&["-q", "--json", "inspect", p.to_str().unwrap()]))).unwrap();
         let theirs: serde_json::Value = serde_json::from_str(&py("read_stitches.py", &[p.to_str().unwrap()])).unwrap();
