@@ -744,6 +744,53 @@ pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate
     }
 }
 
+/// A face design that owns its field (stripes become a uniform field at their duty).
+pub enum OwnedDesign<'a> {
+    Continuous { field: std::borrow::Cow<'a, FaceField>, vf: f64 },
+    Texture(&'a FacePattern),
+    Bare,
+}
+
+impl OwnedDesign<'_> {
+    pub fn as_design(&self) -> crate::fem::pillow::FaceDesign<'_> {
+        use crate::fem::pillow::FaceDesign;
+        match self {
+            OwnedDesign::Continuous { field, vf } => FaceDesign::Continuous { field: field.as_ref(), vf: *vf },
+            OwnedDesign::Texture(p) => FaceDesign::Texture(p),
+            OwnedDesign::Bare => FaceDesign::Bare,
+        }
+    }
+}
+
+/// What each face is made of for the simulation: the continuous field (stripes homogenised at
+/// their duty), or the binarised texture.
+pub fn face_designs<'a>(
+    plan: &'a Plan,
+    patterns: Option<&'a [FaceOutcome]>,
+    sim: &crate::scene::SimulationSettings,
+) -> Vec<OwnedDesign<'a>> {
+    use crate::scene::SimDesign;
+    use std::borrow::Cow;
+    plan.faces
+        .iter()
+        .enumerate()
+        .map(|(i, f)| match (sim.design, &f.source) {
+            (_, TextureSource::Bare) => OwnedDesign::Bare,
+            (SimDesign::Continuous, TextureSource::Turing(field)) => {
+                OwnedDesign::Continuous { field: Cow::Borrowed(field), vf: plan.scene.materials.stiff_fraction }
+            }
+            (SimDesign::Continuous, TextureSource::Stripes { angle, duty, .. }) => OwnedDesign::Continuous {
+                field: Cow::Owned(FaceField::Uniform(Tensor2::from_angle(*angle, 1.0))),
+                vf: *duty,
+            },
+            (SimDesign::Texture, _) => match patterns {
+                Some(p) => OwnedDesign::Texture(&p[i].pattern),
+                None => OwnedDesign::Bare,
+            },
+        })
+        .collect()
+}
+
 /// Simulates the inflation of the design (continuous or as textured), reusing a cached result
 /// when nothing it depends on changed.
 pub fn run_simulation(
@@ -765,41 +812,8 @@ pub fn run_simulation(
         "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "sheet": s.sheet, "materials": s.materials.resolve(),
         "settings": sim, "faces": design_keys, "zone": plan.zone, "valve": plan.valve,
     }));
-    let designs: Vec<FaceDesign> = plan
-        .faces
-        .iter()
-        .enumerate()
-        .map(|(i, f)| match (sim.design, &f.source) {
-            (_, TextureSource::Bare) => FaceDesign::Bare,
-            (SimDesign::Continuous, TextureSource::Turing(field)) => {
-                FaceDesign::Continuous { field, vf: s.materials.stiff_fraction }
-            }
-            (SimDesign::Continuous, TextureSource::Stripes { .. }) => FaceDesign::Bare,
-            (SimDesign::Texture, _) => match patterns {
-                Some(p) => FaceDesign::Texture(&p[i].pattern),
-                None => FaceDesign::Bare,
-            },
-        })
-        .collect();
-    // stripes, homogenised: a uniform field along the stripes at the duty's stiff fraction
-    let stripe_fields: Vec<Option<(FaceField, f64)>> = plan
-        .faces
-        .iter()
-        .map(|f| match f.source {
-            TextureSource::Stripes { angle, duty, .. } => {
-                Some((FaceField::Uniform(Tensor2::from_angle(angle, 1.0)), duty))
-            }
-            _ => None,
-        })
-        .collect();
-    let designs: Vec<FaceDesign> = designs
-        .into_iter()
-        .zip(&stripe_fields)
-        .map(|(d, sf)| match (sim.design, sf) {
-            (SimDesign::Continuous, Some((field, duty))) => FaceDesign::Continuous { field, vf: *duty },
-            _ => d,
-        })
-        .collect();
+    let owned = face_designs(plan, patterns, sim);
+    let designs: Vec<FaceDesign> = owned.iter().map(|d| d.as_design()).collect();
     let (mut model, start) = build(&spec, &designs[0], &designs[1]).map_err(sim_error)?;
     let stiffness_x = model.stiffness_x();
     let mut targets = sim.pressures_kpa.clone();
@@ -841,6 +855,22 @@ pub fn run_simulation(
         .map(|((x, p), v)| crate::fem::measures::measure(&model.mesh, x, *p, *v))
         .collect();
     Ok(SimOutcome { state, mesh: model.mesh.clone(), measures, stiffness_x, design: sim.design, provenance })
+}
+
+/// Warnings about a simulation (strains past the material law's range).
+pub fn simulation_warnings(sim: &SimOutcome) -> Vec<Warning> {
+    sim.measures
+        .iter()
+        .filter(|m| m.max_strain > 0.3)
+        .map(|m| Warning {
+            message: format!(
+                "at {} kPa the largest strain is {:.0} %, past the range of the St. Venant-Kirchhoff law (about 30 %)",
+                m.p_kpa,
+                100.0 * m.max_strain
+            ),
+            remedy: "treat the shape at this pressure as qualitative, or lower the pressure".into(),
+        })
+        .collect()
 }
 
 fn sim_error(e: crate::fem::SolveError) -> Error {

@@ -70,6 +70,13 @@ pub struct RunArgs {
     pub force: bool,
 }
 
+/// Input-deck formats of `fspa export`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    /// Abaqus / CalculiX .inp
+    Inp,
+}
+
 /// A machine-file target on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TargetArg {
@@ -137,6 +144,21 @@ pub enum Command {
         #[command(flatten)]
         run: RunArgs,
         /// Simulate the binarised texture as fabricated instead of the continuous field.
+        #[arg(long)]
+        texture: bool,
+    },
+    /// Write the simulation model as an input deck for another FE code (`--format inp`:
+    /// Abaqus/CalculiX S6 shells, anisotropic materials, follower pressure, nonlinear steps).
+    Export {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Deck format.
+        #[arg(long, value_enum, default_value_t = ExportFormat::Inp)]
+        format: ExportFormat,
+        /// Top face only, seam held at z = 0 (for designs symmetric about the mid-plane).
+        #[arg(long)]
+        half: bool,
+        /// Export the binarised texture as fabricated instead of the continuous field.
         #[arg(long)]
         texture: bool,
     },
@@ -268,6 +290,9 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip },
         ),
         Command::Inspect { file, trim_after, speed } => inspect(file, *trim_after, *speed, cli.global.json, say),
+        Command::Export { run, format, half, texture } => match format {
+            ExportFormat::Inp => export_inp(run, *half, *texture, &cli.global, say),
+        },
         Command::Simulate { run, texture } => run_stages(
             run,
             &cli.global,
@@ -500,6 +525,65 @@ fn inspect(file: &Path, trim_after: usize, speed: f64, json_out: bool, say: &Say
     Ok(())
 }
 
+/// `fspa export --format inp`: the simulation model as a CalculiX/Abaqus deck.
+fn export_inp(args: &RunArgs, half: bool, texture: bool, global: &GlobalArgs, say: &Say) -> Result<()> {
+    use crate::fem::pillow::{Boundary, FaceDesign, element_materials, supports};
+    let (plan, out) = load_plan(
+        &args.scene,
+        args.out.as_deref(),
+        &Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip },
+    )?;
+    let mut sim = plan.scene.simulation.clone().unwrap_or_default();
+    if texture {
+        sim.design = crate::scene::SimDesign::Texture;
+    }
+    let patterns = if sim.design == crate::scene::SimDesign::Texture {
+        let bars = Bars::new(!global.quiet);
+        Some(pipeline::run_patterns(&plan, &files::DirCache { out: out.clone() }, &bars)?)
+    } else {
+        None
+    };
+    let spec = pipeline::pillow_spec(&plan, &sim);
+    let designs = pipeline::face_designs(&plan, patterns.as_deref(), &sim);
+    let designs: Vec<FaceDesign> = designs.iter().map(|d| d.as_design()).collect();
+    let mesh = crate::mesh::Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
+    let mats = element_materials(&mesh, &spec, &designs[0], &designs[1]);
+    let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
+    if half && plan.faces[0].field_key != plan.faces[1].field_key {
+        say.info("warning: --half models the top face only, but this design's faces differ; the deck is not equivalent to the pillow");
+    }
+    let title = format!(
+        "{} ({}, {})",
+        plan.name,
+        if texture { "texture" } else { "continuous" },
+        if half { "top face, seam at z = 0" } else { "both faces" }
+    );
+    let deck = crate::export::inp::write(&crate::export::inp::InpModel {
+        title,
+        mesh: &mesh,
+        materials: &mats,
+        thickness_mm: spec.materials.soft.thickness_mm,
+        fixed_nodes: &fixed_nodes,
+        fixed_dofs: &fixed_dofs,
+        clamped: matches!(spec.boundary, Boundary::ClampedStart { .. }),
+        pressures_kpa: &sim.pressures_kpa,
+        half,
+    });
+    let rel = format!("export/{}{}.inp", file_stem(&plan.name), if half { "-half" } else { "" });
+    files::write_atomic(&out.join(&rel), &deck)?;
+    say.info(format!(
+        "export   {}: {} nodes, {} S6 shells, pressures {:?} kPa",
+        out.join(&rel).display(),
+        mesh.nodes.len(),
+        mesh.tris.len() / if half { 2 } else { 1 },
+        sim.pressures_kpa
+    ));
+    if global.json {
+        println!("{}", json!({"file": out.join(&rel).display().to_string()}));
+    }
+    Ok(())
+}
+
 /// The simulation's files: state (the cache), measures CSV and plot, shapes, rendering, report.
 fn sim_outputs(
     plan: &Plan,
@@ -517,7 +601,7 @@ fn sim_outputs(
     );
     for m in &sim.measures {
         csv += &format!(
-            "{},{:.6},{:.6},{:.6},{:.6},{},{:.6},{:.3}\n",
+            "{},{:.6},{:.6},{:.6},{:.6},{},{:.6},{:.3},{:.6}\n",
             m.p_kpa,
             m.end_distance_mm,
             m.axial_shortening_mm,
@@ -525,7 +609,8 @@ fn sim_outputs(
             m.twist_deg,
             m.inflection_angle_deg.map(|v| format!("{v:.6}")).unwrap_or_default(),
             m.end_tangent_turn_deg,
-            m.volume_mm3
+            m.volume_mm3,
+            m.max_strain
         );
     }
     files_out.push(("simulate/measures.csv".into(), csv.into_bytes()));
@@ -618,6 +703,7 @@ fn zero_measures(plan: &Plan) -> crate::fem::measures::Measures {
         inflection_angle_deg: None,
         end_tangent_turn_deg: 0.0,
         volume_mm3: 0.0,
+        max_strain: 0.0,
     }
 }
 
@@ -671,6 +757,7 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
             } else {
                 pipeline::run_simulation(&plan, Some(&outcomes), s, &cache, &bars)?
             };
+            late.extend(pipeline::simulation_warnings(&r));
             Some(r)
         }
         None => None,

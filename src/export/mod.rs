@@ -3,6 +3,7 @@
 //! (laser DXF/SVG, heat-press layout) behind one writer trait.
 
 pub mod drawing;
+pub mod inp;
 pub mod pattern_file;
 pub mod plot;
 pub mod png;

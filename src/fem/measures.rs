@@ -27,6 +27,34 @@ pub struct Measures {
     /// Total turning of the centreline between its ends, degrees.
     pub end_tangent_turn_deg: f64,
     pub volume_mm3: f64,
+    /// Largest principal Green-Lagrange strain of any triangle (St. Venant-Kirchhoff is a
+    /// moderate-strain law: above about 0.3 the model's numbers should not be trusted).
+    pub max_strain: f64,
+}
+
+/// Largest principal Green-Lagrange strain over the triangles.
+pub fn max_strain(mesh: &Mesh, x: &[[f64; 3]]) -> f64 {
+    let mut worst = 0.0f64;
+    for t in &mesh.tris {
+        let [a, b, c] = t.n.map(|k| mesh.nodes[k]);
+        let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+        let det = e1[0] * e2[1] - e1[1] * e2[0];
+        if det.abs() < 1e-300 {
+            continue;
+        }
+        let inv = [[e2[1] / det, -e2[0] / det], [-e1[1] / det, e1[0] / det]];
+        let [xa, xb, xc] = t.n.map(|k| x[k]);
+        let (d1, d2) = ([xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]], [xc[0] - xa[0], xc[1] - xa[1], xc[2] - xa[2]]);
+        // F = [d1 d2] Dm^-1: columns f1 = d1 inv00 + d2 inv10, f2 = d1 inv01 + d2 inv11
+        let f1: [f64; 3] = std::array::from_fn(|i| d1[i] * inv[0][0] + d2[i] * inv[1][0]);
+        let f2: [f64; 3] = std::array::from_fn(|i| d1[i] * inv[0][1] + d2[i] * inv[1][1]);
+        let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let (e11, e22, e12) = (0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), 0.5 * dot(f1, f2));
+        let m = 0.5 * (e11 + e22);
+        let r = (0.25 * (e11 - e22).powi(2) + e12 * e12).sqrt();
+        worst = worst.max(m + r);
+    }
+    worst
 }
 
 fn centroid(x: &[[f64; 3]], set: &[usize]) -> [f64; 3] {
@@ -171,5 +199,6 @@ pub fn measure(mesh: &Mesh, x: &[[f64; 3]], p_kpa: f64, volume: f64) -> Measures
         inflection_angle_deg: inflection,
         end_tangent_turn_deg: turn,
         volume_mm3: volume,
+        max_strain: max_strain(mesh, x),
     }
 }

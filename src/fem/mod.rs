@@ -942,4 +942,28 @@ mod tests {
         let hencky = 0.5982 * a * (p_kpa * 1e-3 * a / (e * t)).cbrt();
         assert!((w0 / hencky - 1.0).abs() < 0.02, "centre deflection {w0} vs Hencky {hencky} ({rep:?})");
     }
+
+    #[test]
+    fn hencky_deflection_converges_with_an_observed_order() {
+        // p a / (E t) = 8e-3, inside the Foppl-Hencky range (<= 1e-2)
+        let (a, e, t, nu, p_kpa): (f64, f64, f64, f64, f64) = (50.0, 10.0, 0.3, 0.49, 0.5);
+        let hencky = 0.5982 * a * (p_kpa * 1e-3 * a / (e * t)).cbrt();
+        let mut w = Vec::new();
+        for rings in [4, 8, 16, 32] {
+            let mesh = Mesh::disk(a, rings);
+            let rim = mesh.sets.near_edge.clone();
+            let n = mesh.tris.len();
+            let mut m =
+                Model::new(mesh, &vec![Section { q: isotropic_q(e, nu), thickness: t }; n], &rim, &[], false).unwrap();
+            let s = SolverSettings { initial_step_kpa: 0.125, bending: false, ..Default::default() };
+            let start = m.bumped_start(1e-3 * a, &vec![1; m.mesh.nodes.len()]);
+            let (eq, _) = m.solve(&[p_kpa], &s, &start, &Silent).map_err(|e| e.0).unwrap();
+            w.push(eq[0].x[0][2]);
+        }
+        // self-convergence against the finest mesh, and agreement with Hencky there
+        let errs: Vec<f64> = w[..3].iter().map(|v| (v - w[3]).abs()).collect();
+        let orders: Vec<f64> = errs.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+        assert!(orders.iter().all(|o| *o > 1.5 && *o < 3.0), "observed orders {orders:?} (deflections {w:?})");
+        assert!((w[3] / hencky - 1.0).abs() < 0.01, "finest {} vs Hencky {hencky}", w[3]);
+    }
 }

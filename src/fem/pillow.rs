@@ -63,9 +63,28 @@ fn centroid(mesh: &Mesh, n: [usize; 3]) -> (f64, f64) {
     ((c[0][0] + c[1][0] + c[2][0]) / 3.0, (c[0][1] + c[1][1] + c[2][1]) / 3.0)
 }
 
-/// Per-triangle stiffness of a face design at the sheet point (x, y).
-fn q_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: Zone) -> Q3 {
-    let soft = isotropic_q(m.soft.youngs_modulus_mpa, m.soft.poisson_ratio);
+/// What a triangle is made of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ElementMaterial {
+    /// An isotropic material (the soft base, or the stiff laminate of a textured face).
+    Isotropic { e: f64, nu: f64 },
+    /// The homogenised composite (eq 7 coefficients) at orientation `a`.
+    Composite { b: [f64; 5], a: Tensor2 },
+}
+
+impl ElementMaterial {
+    /// Plane-stress stiffness.
+    pub fn q(&self) -> Q3 {
+        match self {
+            ElementMaterial::Isotropic { e, nu } => isotropic_q(*e, *nu),
+            ElementMaterial::Composite { b, a } => q_of(b, a),
+        }
+    }
+}
+
+/// The material of a face design at the sheet point (x, y).
+pub fn material_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: Zone) -> ElementMaterial {
+    let soft = ElementMaterial::Isotropic { e: m.soft.youngs_modulus_mpa, nu: m.soft.poisson_ratio };
     if zone == Zone::Bare {
         return soft;
     }
@@ -82,14 +101,48 @@ fn q_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: Zone) -> Q3
                 m.micromechanics,
             )
             .coefficients();
-            let a: Tensor2 = field.at(x, y);
-            q_of(&b, &a)
+            ElementMaterial::Composite { b, a: field.at(x, y) }
         }
         FaceDesign::Texture(p) => {
             let g = &p.grid;
             let i = (((x - g.x0) / g.hx).floor().max(0.0) as usize).min(g.nx - 1);
             let j = (((y - g.y0) / g.hy).floor().max(0.0) as usize).min(g.ny - 1);
-            if p.stiff[j * g.nx + i] != 0 { isotropic_q(es, m.stiff.poisson_ratio) } else { soft }
+            if p.stiff[j * g.nx + i] != 0 {
+                ElementMaterial::Isotropic { e: es, nu: m.stiff.poisson_ratio }
+            } else {
+                soft
+            }
+        }
+    }
+}
+
+/// Every triangle's material, in mesh order.
+pub fn element_materials(
+    mesh: &Mesh,
+    spec: &PillowSpec,
+    top: &FaceDesign,
+    bottom: &FaceDesign,
+) -> Vec<ElementMaterial> {
+    mesh.tris
+        .iter()
+        .map(|tr| {
+            let (x, y) = centroid(mesh, tr.n);
+            let design = if tr.face == Face::Top { top } else { bottom };
+            material_at(design, &spec.materials, x, y, tr.zone)
+        })
+        .collect()
+}
+
+/// The supported nodes (all components) and single supported components of a boundary.
+pub fn supports(mesh: &Mesh, boundary: Boundary) -> (Vec<usize>, Vec<(usize, usize)>) {
+    match boundary {
+        Boundary::Free => {
+            let s = &mesh.sets;
+            let (a, b, c) = (s.start_edge[0], s.end_edge[0], *s.start_edge.last().expect("non-empty edge"));
+            (vec![a], vec![(b, 1), (b, 2), (c, 2)])
+        }
+        Boundary::ClampedStart { length_mm } => {
+            ((0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] <= length_mm + 1e-9).collect(), vec![])
         }
     }
 }
@@ -98,26 +151,9 @@ fn q_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: Zone) -> Q3
 pub fn build(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result<(Model, Vec<[f64; 3]>), SolveError> {
     let mesh = Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
     let t = spec.materials.soft.thickness_mm;
-    let sections: Vec<Section> = mesh
-        .tris
-        .iter()
-        .map(|tr| {
-            let (x, y) = centroid(&mesh, tr.n);
-            let design = if tr.face == Face::Top { top } else { bottom };
-            Section { q: q_at(design, &spec.materials, x, y, tr.zone), thickness: t }
-        })
-        .collect();
-    let (fixed_nodes, fixed_dofs): (Vec<usize>, Vec<(usize, usize)>) = match spec.boundary {
-        Boundary::Free => {
-            let s = &mesh.sets;
-            let (a, b, c) = (s.start_edge[0], s.end_edge[0], *s.start_edge.last().expect("non-empty edge"));
-            (vec![a], vec![(b, 1), (b, 2), (c, 2)])
-        }
-        Boundary::ClampedStart { length_mm } => {
-            let nodes = (0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] <= length_mm + 1e-9).collect();
-            (nodes, vec![])
-        }
-    };
+    let sections: Vec<Section> =
+        element_materials(&mesh, spec, top, bottom).iter().map(|m| Section { q: m.q(), thickness: t }).collect();
+    let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
     // which face each node bumps toward: +1 top interior, -1 bottom interior, 0 seam
     let (nx, ny) = mesh.cells;
     let ntop = (nx + 1) * (ny + 1);
@@ -177,5 +213,115 @@ mod tests {
                 && m10.inflation_height_mm > m5.inflation_height_mm,
             "{m10:?}"
         );
+    }
+
+    fn solve(
+        sp: &PillowSpec,
+        top: &FaceDesign,
+        bottom: &FaceDesign,
+        p: &[f64],
+    ) -> (Model, Vec<crate::fem::Equilibrium>) {
+        let (mut m, start) = build(sp, top, bottom).unwrap();
+        let (eq, _) = m.solve(p, &SolverSettings::default(), &start, &Silent).map_err(|e| e.0).unwrap();
+        for e in &eq {
+            assert!(e.x.iter().flatten().all(|v| v.is_finite()));
+        }
+        (m, eq)
+    }
+
+    #[test]
+    fn a_long_pillow_inflates_to_the_circular_section() {
+        // a flat tube of flat width w of (nearly) inextensible sheet inflates to R = w / pi
+        // a thin, stiff sheet: membrane stiffness 300 N/mm (hoop strain 2e-4), little bending
+        let mut sp = spec(200.0, 30.0, 3.0, Boundary::Free);
+        sp.materials.soft.youngs_modulus_mpa = 6000.0;
+        sp.materials.soft.thickness_mm = 0.05;
+        let (m, eq) = solve(&sp, &FaceDesign::Bare, &FaceDesign::Bare, &[5.0]);
+        let x = &eq[0].x;
+        // the cross-section at mid length: every node of both faces at x = L/2
+        let ring: Vec<[f64; 3]> =
+            (0..m.mesh.nodes.len()).filter(|&k| (m.mesh.nodes[k][0] - 100.0).abs() < 1e-9).map(|k| x[k]).collect();
+        let c =
+            ring.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|v| v / ring.len() as f64);
+        let radii: Vec<f64> = ring.iter().map(|p| ((p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()).collect();
+        let r_mean = radii.iter().sum::<f64>() / radii.len() as f64;
+        let r = 30.0 / std::f64::consts::PI;
+        assert!((r_mean / r - 1.0).abs() < 0.02, "mean radius {r_mean} vs {r}");
+        assert!(radii.iter().all(|q| (q / r - 1.0).abs() < 0.06), "{radii:?}");
+    }
+
+    #[test]
+    fn mirrored_helices_twist_in_opposite_directions() {
+        let sp = spec(150.0, 30.0, 5.0, Boundary::ClampedStart { length_mm: 5.0 });
+        let plus = FaceField::Uniform(Tensor2::from_angle(45f64.to_radians(), 1.0));
+        let minus = FaceField::Uniform(Tensor2::from_angle(-45f64.to_radians(), 1.0));
+        let twist = |t: &FaceField, b: &FaceField| {
+            let (m, eq) = solve(
+                &sp,
+                &FaceDesign::Continuous { field: t, vf: 0.5 },
+                &FaceDesign::Continuous { field: b, vf: 0.5 },
+                &[20.0],
+            );
+            measure(&m.mesh, &eq[0].x, 20.0, eq[0].volume).twist_deg
+        };
+        let (a, b) = (twist(&plus, &minus), twist(&minus, &plus));
+        assert!(a.abs() > 10.0, "a +-45 degree helix twists: {a}");
+        assert!((a + b).abs() < 1e-3 * a.abs(), "mirror images twist opposite: {a} vs {b}");
+        // same fibres on both faces (no helix, mirror-symmetric about the mid-plane): no twist
+        let c = twist(&plus, &plus);
+        assert!(c.abs() < 1e-6, "{c}");
+    }
+
+    #[test]
+    fn transverse_fibres_on_one_face_bend_the_pillow_away_from_it() {
+        // The hoop-stiff face cannot balloon and lengthens axially; the bare face, with Poisson's
+        // ratio 0.49, barely lengthens: the fibre face ends up convex.
+        let sp = spec(200.0, 30.0, 5.0, Boundary::Free);
+        let f = FaceField::Uniform(Tensor2::from_angle(std::f64::consts::FRAC_PI_2, 1.0));
+        let (m, eq) = solve(&sp, &FaceDesign::Continuous { field: &f, vf: 0.5 }, &FaceDesign::Bare, &[20.0]);
+        let cl = crate::fem::measures::centreline(&m.mesh, &eq[0].x);
+        let (z0, zm, z1) = (cl[0][2], cl[cl.len() / 2][2], cl[cl.len() - 1][2]);
+        assert!(zm > z0 + 0.1 && zm > z1 + 0.1, "the ends drop below the middle: {z0} {zm} {z1}");
+    }
+
+    #[test]
+    fn extreme_contrast_textures_converge_without_nan() {
+        // Kevlar on spandex (7000:1) and 1e4:1, as a binary stripe texture
+        use crate::pattern::{FaceJob, TextureSource, generate};
+        use crate::scene::PatternSettings;
+        for contrast in [7000.0, 1e4] {
+            let mut sp = spec(150.0, 30.0, 2.5, Boundary::Free);
+            sp.materials.stiff.youngs_modulus_mpa = contrast * sp.materials.soft.youngs_modulus_mpa;
+            sp.materials.stiff.thickness_mm = sp.materials.soft.thickness_mm;
+            let settings = PatternSettings::default();
+            let src =
+                TextureSource::Stripes { angle: std::f64::consts::FRAC_PI_2, pitch_mm: 10.0, duty: 0.5, phase_mm: 0.0 };
+            let job = FaceJob {
+                face: crate::field::Face::Top,
+                source: &src,
+                zone: sp.zone,
+                valve: None,
+                settings: &settings,
+            };
+            let pat = generate(&job, "k", &Silent).unwrap().0;
+            let (m, eq) = solve(&sp, &FaceDesign::Texture(&pat), &FaceDesign::Bare, &[10.0, 20.0]);
+            let ms = measure(&m.mesh, &eq[1].x, 20.0, eq[1].volume);
+            assert!(ms.end_distance_mm.is_finite() && ms.inflation_height_mm > 10.0, "{contrast}: {ms:?}");
+        }
+    }
+
+    #[test]
+    fn a_pressure_past_the_model_fails_with_a_reason_or_reports_its_strain() {
+        let sp = spec(100.0, 20.0, 5.0, Boundary::Free);
+        let (mut m, start) = build(&sp, &FaceDesign::Bare, &FaceDesign::Bare).unwrap();
+        let s = SolverSettings { max_iterations: 60, ..Default::default() };
+        match m.solve(&[2000.0], &s, &start, &Silent) {
+            Ok((eq, _)) => {
+                let ms = measure(&m.mesh, &eq[0].x, 2000.0, eq[0].volume);
+                assert!(ms.max_strain > 0.3, "2 MPa on 10 MPa TPU must strain it far: {ms:?}");
+                assert!(eq[0].x.iter().flatten().all(|v| v.is_finite()));
+            }
+            Err((e, _)) => assert!(e.to_string().contains("did not converge") && e.to_string().contains("Fix"), "{e}"),
+        }
     }
 }

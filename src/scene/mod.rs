@@ -104,6 +104,11 @@ pub enum SimDesign {
     Texture,
 }
 
+/// Most cells per face the simulation accepts.
+pub const MAX_SIM_CELLS: f64 = 40_000.0;
+/// Memory the simulation needs per cell of both faces (matrix pattern, values, factor), bytes.
+pub const SIM_BYTES_PER_CELL: f64 = 50_000.0;
+
 /// Settings of the inflation simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -704,14 +709,16 @@ impl Scene {
             p.push("simulation.max_iterations", format!("is {}", s.max_iterations), "use 50-500");
         }
         let cells = (self.sheet.length_mm / s.mesh_size_mm) * (self.sheet.width_mm / s.mesh_size_mm);
-        if cells > 200_000.0 {
+        if cells > MAX_SIM_CELLS {
             p.push(
                 "simulation.mesh_size_mm",
                 format!(
-                    "({} mm) gives about {:.0} cells per face, more than this solver handles (200 000)",
-                    s.mesh_size_mm, cells
+                    "({} mm) gives about {:.0} cells per face; the solver takes at most {MAX_SIM_CELLS:.0} (about {} GB)",
+                    s.mesh_size_mm,
+                    cells,
+                    (MAX_SIM_CELLS * SIM_BYTES_PER_CELL / 1e9).round()
                 ),
-                "use a larger mesh size",
+                format!("use a mesh size of at least {:.2} mm", ((self.sheet.length_mm * self.sheet.width_mm) / MAX_SIM_CELLS).sqrt()),
             );
         }
     }

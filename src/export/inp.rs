@@ -1,0 +1,206 @@
+//! The pillow model as an Abaqus/CalculiX input deck, so the simulation can be checked with an
+//! independent nonlinear FE code.
+//!
+//! Shells S6 (six-node triangles: our linear triangles with a node added at each edge midpoint;
+//! CalculiX expands them to solids), thickness of the soft base. Materials: isotropic ones as
+//! `*ELASTIC`; the homogenised composite as `*ELASTIC, TYPE=ANISO` with the 21 constants of
+//! eq 7 in the global axes (the sheet's axes; CalculiX keeps them attached to the material under
+//! `NLGEOM`), one material per 2-degree bin of the fibre angle and 0.05 bin of the alignment.
+//! Pressure: `*DLOAD, P` follows the deformed surface under `NLGEOM`; CalculiX 2.20 pushes a
+//! positive `P` on a shell along its normal (checked: a half pillow with P < 0 inflated inward),
+//! and the normals point out of the pillow, so the internal pressure is written positive.
+//! One `*STEP, NLGEOM` per pressure. Supports as in fspa (3-2-1 or clamped end; clamped shell
+//! nodes also lose their rotations).
+//!
+//! CalculiX turns nodes where shell normals differ by more than 20 degrees into rigid knots, which
+//! the seam of a two-face pillow is. For designs symmetric about the mid-plane (both faces alike)
+//! `half` writes the top face only with the seam held at z = 0, the check the CalculiX notes
+//! recommend.
+
+use std::collections::BTreeMap;
+
+use crate::fem::pillow::ElementMaterial;
+use crate::field::Face;
+use crate::material::rotated;
+use crate::mesh::Mesh;
+
+/// What the deck contains.
+pub struct InpModel<'a> {
+    pub title: String,
+    pub mesh: &'a Mesh,
+    pub materials: &'a [ElementMaterial],
+    pub thickness_mm: f64,
+    pub fixed_nodes: &'a [usize],
+    pub fixed_dofs: &'a [(usize, usize)],
+    /// Clamped (rotations fixed too) rather than pinned supports.
+    pub clamped: bool,
+    pub pressures_kpa: &'a [f64],
+    pub half: bool,
+}
+
+/// The material bin of an element: a stable name and the deck's definition.
+fn material_card(m: &ElementMaterial) -> (String, String) {
+    match m {
+        ElementMaterial::Isotropic { e, nu } => {
+            (format!("ISO_{}", (e * 1e3).round() as i64), format!("*ELASTIC\n{e:.6e}, {nu:.6}\n"))
+        }
+        ElementMaterial::Composite { b, a } => {
+            let ang = a.angle().to_degrees();
+            let s = a.trace();
+            let (ab, sb) = ((ang / 2.0).round() * 2.0, (s / 0.05).round() * 0.05);
+            let t = crate::field::Tensor2::from_angle(ab.to_radians(), sb);
+            let c = rotated(b, &crate::material::in_plane(&t));
+            // Voigt index of (i, j) in our order (11, 22, 33, 23, 13, 12)
+            let v = |i: usize, j: usize| match (i.min(j), i.max(j)) {
+                (0, 0) => 0,
+                (1, 1) => 1,
+                (2, 2) => 2,
+                (1, 2) => 3,
+                (0, 2) => 4,
+                _ => 5,
+            };
+            let d = |i: usize, j: usize, k: usize, l: usize| c[v(i, j)][v(k, l)];
+            // CalculiX order: D1111 D1122 D2222 D1133 D2233 D3333 D1112 D2212 / D3312 D1212 D1113
+            // D2213 D3313 D1213 D1313 D1123 / D2223 D3323 D1223 D1323 D2323
+            let vals = [
+                d(0, 0, 0, 0),
+                d(0, 0, 1, 1),
+                d(1, 1, 1, 1),
+                d(0, 0, 2, 2),
+                d(1, 1, 2, 2),
+                d(2, 2, 2, 2),
+                d(0, 0, 0, 1),
+                d(1, 1, 0, 1),
+                d(2, 2, 0, 1),
+                d(0, 1, 0, 1),
+                d(0, 0, 0, 2),
+                d(1, 1, 0, 2),
+                d(2, 2, 0, 2),
+                d(0, 1, 0, 2),
+                d(0, 2, 0, 2),
+                d(0, 0, 1, 2),
+                d(1, 1, 1, 2),
+                d(2, 2, 1, 2),
+                d(0, 1, 1, 2),
+                d(0, 2, 1, 2),
+                d(1, 2, 1, 2),
+            ];
+            let f = |r: &[f64]| r.iter().map(|x| format!("{x:.6e}")).collect::<Vec<_>>().join(", ");
+            (
+                format!("COMP_A{}_S{}", (ab.round() as i64 + 90), (sb * 100.0).round() as i64),
+                format!("*ELASTIC, TYPE=ANISO\n{},\n{},\n{}\n", f(&vals[..8]), f(&vals[8..16]), f(&vals[16..])),
+            )
+        }
+    }
+}
+
+/// Writes the deck.
+pub fn write(m: &InpModel) -> Vec<u8> {
+    let mesh = m.mesh;
+    let keep = |t: &crate::mesh::Tri| !m.half || t.face == Face::Top;
+    // nodes in use, numbered from 1; midside nodes after the corners
+    let mut used = vec![false; mesh.nodes.len()];
+    for t in mesh.tris.iter().filter(|t| keep(t)) {
+        for &n in &t.n {
+            used[n] = true;
+        }
+    }
+    let mut id = vec![0usize; mesh.nodes.len()];
+    let mut next = 1;
+    let mut s = format!(
+        "** {}\n** written by fspa; units mm, N, MPa; pressures in MPa (kPa / 1000)\n*HEADING\n{}\n*NODE, NSET=NALL\n",
+        m.title, m.title
+    );
+    for (k, p) in mesh.nodes.iter().enumerate() {
+        if used[k] {
+            id[k] = next;
+            s += &format!("{next}, {:.9}, {:.9}, {:.9}\n", p[0], p[1], p[2]);
+            next += 1;
+        }
+    }
+    let mut mid: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+    let mut midnodes = String::new();
+    let mut elements: Vec<(usize, [usize; 6], String)> = Vec::new();
+    let mut cards: BTreeMap<String, String> = BTreeMap::new();
+    for (ti, t) in mesh.tris.iter().enumerate() {
+        if !keep(t) {
+            continue;
+        }
+        let mut mids = [0usize; 3];
+        for k in 0..3 {
+            let (a, b) = (t.n[k], t.n[(k + 1) % 3]);
+            let key = (a.min(b), a.max(b));
+            let nid = *mid.entry(key).or_insert_with(|| {
+                let (p, q) = (mesh.nodes[a], mesh.nodes[b]);
+                midnodes += &format!(
+                    "{next}, {:.9}, {:.9}, {:.9}\n",
+                    0.5 * (p[0] + q[0]),
+                    0.5 * (p[1] + q[1]),
+                    0.5 * (p[2] + q[2])
+                );
+                next += 1;
+                next - 1
+            });
+            mids[k] = nid;
+        }
+        let (name, card) = material_card(&m.materials[ti]);
+        cards.entry(name.clone()).or_insert(card);
+        elements.push((elements.len() + 1, [id[t.n[0]], id[t.n[1]], id[t.n[2]], mids[0], mids[1], mids[2]], name));
+    }
+    s += &midnodes;
+    s += "*ELEMENT, TYPE=S6, ELSET=EALL\n";
+    for (e, n, _) in &elements {
+        s += &format!("{e}, {}, {}, {}, {}, {}, {}\n", n[0], n[1], n[2], n[3], n[4], n[5]);
+    }
+    for name in cards.keys() {
+        s += &format!("*ELSET, ELSET=E_{name}\n");
+        let ids: Vec<String> = elements.iter().filter(|e| &e.2 == name).map(|e| e.0.to_string()).collect();
+        for chunk in ids.chunks(16) {
+            s += &chunk.join(", ");
+            s += "\n";
+        }
+    }
+    for (name, card) in &cards {
+        s += &format!(
+            "*MATERIAL, NAME={name}\n{card}*SHELL SECTION, ELSET=E_{name}, MATERIAL={name}\n{:.6}\n",
+            m.thickness_mm
+        );
+    }
+    s += "*BOUNDARY\n";
+    for &n in m.fixed_nodes {
+        if used[n] {
+            s += &format!("{}, 1, {}\n", id[n], if m.clamped { 6 } else { 3 });
+        }
+    }
+    for &(n, c) in m.fixed_dofs {
+        if used[n] {
+            s += &format!("{}, {}, {}\n", id[n], c + 1, c + 1);
+        }
+    }
+    if m.half {
+        // the seam held in the mid-plane
+        let seam: std::collections::BTreeSet<usize> = mesh
+            .sets
+            .start_edge
+            .iter()
+            .chain(&mesh.sets.end_edge)
+            .chain(&mesh.sets.near_edge)
+            .chain(&mesh.sets.far_edge)
+            .copied()
+            .collect();
+        for n in seam {
+            s += &format!("{}, 3, 3\n", id[n]);
+        }
+    }
+    let mut ps: Vec<f64> = m.pressures_kpa.to_vec();
+    ps.sort_by(f64::total_cmp);
+    for (k, p) in ps.iter().enumerate() {
+        s += &format!(
+            "** pressure {p} kPa\n*STEP, NLGEOM, INC=1000\n*STATIC\n0.05, 1.0, 1e-6, 0.25\n*DLOAD{}\nEALL, P, {:.9e}\n",
+            if k == 0 { "" } else { ", OP=NEW" },
+            p * 1e-3
+        );
+        s += "*NODE PRINT, NSET=NALL\nU\n*NODE FILE, OUTPUT=2D\nU\n*END STEP\n";
+    }
+    s.into_bytes()
+}

@@ -1,0 +1,120 @@
+//! End-to-end tests of the inflation simulator through the CLI (issue 5): outputs, caching,
+//! the texture mode, the CalculiX deck, and bad input.
+
+mod common;
+
+use common::*;
+
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path).unwrap().lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect()
+}
+
+#[test]
+fn a_twisting_sample_simulates_and_its_outputs_are_complete_and_cached() {
+    let tmp = TempDir::new("sim");
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "run", "samples/twist-stripes.toml", "--out", out.to_str().unwrap()]));
+    let s = out.join("simulate");
+    let rows = csv_rows(&s.join("measures.csv"));
+    assert_eq!(rows.len(), 3);
+    let twist: Vec<f64> = rows.iter().map(|r| r[4].parse().unwrap()).collect();
+    assert!(twist[0].abs() > 10.0 && twist[2].abs() > twist[0].abs(), "the helix twists more with pressure: {twist:?}");
+    for r in &rows {
+        for v in r.iter().filter(|v| !v.is_empty()) {
+            assert!(v.parse::<f64>().unwrap().is_finite(), "{r:?}");
+        }
+    }
+    for p in ["34", "48", "62"] {
+        let vtk = std::fs::read_to_string(s.join(format!("shape-{p}kPa.vtk"))).unwrap();
+        assert!(
+            vtk.starts_with("# vtk DataFile Version 3.0")
+                && vtk.contains("POLYGONS")
+                && !vtk.contains("NaN")
+                && !vtk.contains("inf")
+        );
+        let obj = std::fs::read_to_string(s.join(format!("shape-{p}kPa.obj"))).unwrap();
+        let (nv, nf) =
+            (obj.lines().filter(|l| l.starts_with("v ")).count(), obj.lines().filter(|l| l.starts_with("f ")).count());
+        assert!(nv > 100 && nf > nv, "{nv} vertices, {nf} faces");
+    }
+    assert_eq!(&std::fs::read(s.join("shape.png")).unwrap()[..4], b"\x89PNG");
+    assert!(std::fs::read_to_string(s.join("measures.svg")).unwrap().contains("<svg"));
+    let sim = json(&s.join("simulation.json"));
+    assert!(sim["solve"]["newton_iterations"].as_u64().unwrap() > 0);
+    let r = json(&out.join("report.json"));
+    assert!(r["stages"]["simulate"]["provenance"]["computed"].is_object(), "{r}");
+    // a rerun, and a change of a CAM setting only, reuse the simulation
+    ok(fspa(&["-q", "run", "samples/twist-stripes.toml", "--out", out.to_str().unwrap()]));
+    assert_eq!(json(&out.join("report.json"))["stages"]["simulate"]["provenance"], "cached");
+    let text = std::fs::read_to_string(root().join("samples/twist-stripes.toml"))
+        .unwrap()
+        .replace("output = \"../out/twist-stripes\"\n", "");
+    let scene = write_scene(tmp.path(), "t.toml", &format!("{text}\n[cam]\nchord_tolerance_mm = 0.01\n"));
+    ok(fspa(&["-q", "run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let r = json(&out.join("report.json"));
+    assert_eq!(r["stages"]["simulate"]["provenance"], "cached", "{r}");
+    assert_eq!(r["stages"]["pattern"]["faces"][0]["provenance"], "cached");
+}
+
+#[test]
+fn the_texture_as_fabricated_can_be_simulated() {
+    let tmp = TempDir::new("sim-texture");
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "simulate", "--texture", "samples/c-bend-stripes.toml", "--out", out.to_str().unwrap()]));
+    let sim = json(&out.join("simulate/simulation.json"));
+    assert_eq!(sim["design"], "texture");
+    assert_eq!(sim["measures"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn the_calculix_deck_holds_the_model() {
+    let tmp = TempDir::new("inp");
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "export", "--format", "inp", "samples/twist-stripes.toml", "--out", out.to_str().unwrap()]));
+    let deck = std::fs::read_to_string(out.join("export/twist-stripes.inp")).unwrap();
+    let section = |name: &str| {
+        deck.split(name)
+            .nth(1)
+            .unwrap_or("")
+            .split('*')
+            .next()
+            .unwrap_or("")
+            .lines()
+            .filter(|l| !l.trim().is_empty())
+            .count()
+    };
+    let nodes = section("*NODE, NSET=NALL\n");
+    let elements = section("*ELEMENT, TYPE=S6, ELSET=EALL\n");
+    assert!(elements > 1000, "{elements}");
+    // six-node triangles: every element line has an id and six nodes
+    let first = deck.split("*ELEMENT, TYPE=S6, ELSET=EALL\n").nth(1).unwrap().lines().next().unwrap();
+    assert_eq!(first.split(',').count(), 7, "{first}");
+    assert!(nodes > elements / 2, "{nodes} nodes");
+    assert!(deck.matches("*MATERIAL").count() >= 3, "stripes at +45 and -45 and the soft base");
+    assert!(deck.contains("TYPE=ANISO") && deck.contains("*BOUNDARY") && deck.contains("*SHELL SECTION"));
+    assert_eq!(deck.matches("*STEP, NLGEOM").count(), 3);
+    assert!(deck.contains("EALL, P, 6.200000000e-2"), "62 kPa as 0.062 MPa along the outward normal");
+    ok(fspa(&["-q", "export", "samples/c-bend-stripes.toml", "--half", "--out", out.to_str().unwrap()]));
+    let half = std::fs::read_to_string(out.join("export/c-bend-stripes-half.inp")).unwrap();
+    assert!(half.contains(", 3, 3"), "the seam is held at z = 0");
+}
+
+#[test]
+fn bad_simulation_settings_are_refused() {
+    let tmp = TempDir::new("sim-bad");
+    let base = "version = 1\n[sheet]\nlength_mm = 200\nwidth_mm = 40\n[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n[simulation]\n";
+    for (extra, field) in [
+        ("mesh_size_mm = 30\n", "simulation.mesh_size_mm"),
+        ("pressures_kpa = [-5]\n", "simulation.pressures_kpa[0]"),
+        ("pressures_kpa = []\n", "simulation.pressures_kpa"),
+        ("mesh_size_mm = 0.3\n", "simulation.mesh_size_mm"),
+        ("boundary = \"pinned\"\n", "boundary"),
+    ] {
+        let scene = write_scene(tmp.path(), "s.toml", &format!("{base}{extra}"));
+        let out = tmp.path().join("out");
+        let o = fspa(&["simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{extra}: {}", stderr(&o));
+        assert!(stderr(&o).contains(field), "{extra}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+}
