@@ -85,45 +85,32 @@ pub fn centreline(mesh: &Mesh, x: &[[f64; 3]]) -> Vec<[f64; 3]> {
 fn plane_angles(pts: &[[f64; 3]]) -> Vec<f64> {
     let n = pts.len();
     let c = centroid(pts, &(0..n).collect::<Vec<_>>());
-    // principal directions by power iteration on the covariance
-    let mut cov = [[0.0; 3]; 3];
+    // the best-fit plane: the two principal directions of the covariance
+    let mut cov = nalgebra::Matrix3::<f64>::zeros();
     for p in pts {
-        let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-        for i in 0..3 {
-            for j in 0..3 {
-                cov[i][j] += d[i] * d[j];
-            }
-        }
+        let d = nalgebra::Vector3::new(p[0] - c[0], p[1] - c[1], p[2] - c[2]);
+        cov += d * d.transpose();
     }
-    let power = |m: &[[f64; 3]; 3], mut v: [f64; 3]| {
-        for _ in 0..200 {
-            let w = [
-                m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
-                m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-                m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
-            ];
-            let l = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt().max(1e-300);
-            v = w.map(|x| x / l);
-        }
-        v
-    };
-    let e1 = power(&cov, [1.0, 0.1, 0.05]);
-    // deflate
-    let l1 = (0..3).map(|i| (0..3).map(|j| e1[i] * cov[i][j] * e1[j]).sum::<f64>()).sum::<f64>();
-    let mut c2 = cov;
-    for i in 0..3 {
-        for j in 0..3 {
-            c2[i][j] -= l1 * e1[i] * e1[j];
-        }
-    }
-    let mut e2 = power(&c2, [0.05, 1.0, 0.3]);
-    let d = e2[0] * e1[0] + e2[1] * e1[1] + e2[2] * e1[2];
-    e2 = [e2[0] - d * e1[0], e2[1] - d * e1[1], e2[2] - d * e1[2]];
-    let l2 = (e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]).sqrt();
-    if l2 < 1e-12 {
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    if eig.eigenvalues[idx[1]] <= 1e-18 * eig.eigenvalues[idx[0]].max(1e-300) {
+        // a straight centreline: no plane, no turning
         return vec![0.0; n.saturating_sub(1)];
     }
-    e2 = e2.map(|v| v / l2);
+    let col = |k: usize| [eig.eigenvectors[(0, k)], eig.eigenvectors[(1, k)], eig.eigenvectors[(2, k)]];
+    let mut e1 = col(idx[0]);
+    // orient e1 along +x so angles are measured consistently
+    if e1[0] < 0.0 {
+        e1 = e1.map(|v| -v);
+    }
+    let mut e2 = col(idx[1]);
+    // a fixed sign: the bending plane's second axis points up (+z), or across (+y) for an
+    // in-plane bend
+    let key = if e2[2].abs() > e2[1].abs() { e2[2] } else { e2[1] };
+    if key < 0.0 {
+        e2 = e2.map(|v| -v);
+    }
     let mut out = Vec::new();
     let mut prev: Option<f64> = None;
     for w in pts.windows(2) {

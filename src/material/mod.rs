@@ -57,18 +57,13 @@ pub type Voigt6 = [[f64; 6]; 6];
 
 const PAIRS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1)];
 
-fn solve3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    let mut inv = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            let (a, b) = ((j + 1) % 3, (j + 2) % 3);
-            let (c, d) = ((i + 1) % 3, (i + 2) % 3);
-            inv[i][j] = (m[a][c] * m[b][d] - m[a][d] * m[b][c]) / det;
-        }
-    }
-    inv
+/// Inverse of a 3x3 matrix (the compliance of a physical material is always invertible; a
+/// singular one here means the constants are not physical and yields non-finite values, which
+/// the scene validation prevents).
+fn inverse3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let a = nalgebra::Matrix3::from_fn(|i, j| m[i][j]);
+    let inv = a.try_inverse().unwrap_or_else(|| nalgebra::Matrix3::from_element(f64::NAN));
+    std::array::from_fn(|i| std::array::from_fn(|j| inv[(i, j)]))
 }
 
 impl TransverselyIsotropic {
@@ -80,7 +75,7 @@ impl TransverselyIsotropic {
             [-nu12 / e1, 1.0 / e2, -nu23 / e2],
             [-nu12 / e1, -nu23 / e2, 1.0 / e2],
         ];
-        let c = solve3(s);
+        let c = inverse3(s);
         let g23 = e2 / (2.0 * (1.0 + nu23));
         let mut out = [[0.0; 6]; 6];
         for i in 0..3 {
