@@ -36,6 +36,7 @@ pub mod material;
 pub mod mesh;
 pub mod numerics;
 pub mod offset;
+pub mod optimize;
 pub mod pattern;
 pub mod pipeline;
 pub mod progress;

@@ -157,6 +157,10 @@ struct HingeRef {
     n: Vec<usize>,
     k: Vec<f64>,
     c: f64,
+    /// The vertex's barycentric area and the triangles around it with their area shares (the
+    /// vertex's stiffness is the area-weighted mean of theirs).
+    area: f64,
+    tris: Vec<(usize, f64)>,
 }
 
 /// The discretised model: mesh, sections, constraints.
@@ -175,6 +179,13 @@ pub struct Model {
     symbolic_llt: Option<SymbolicLlt<usize>>,
     /// Tension-field (relaxed) membrane: compression wrinkles instead of buckling.
     relax: bool,
+}
+
+/// The isotropic plate bending stiffness of a section: t^3/12 times the directional plate
+/// stiffness averaged over directions.
+pub fn bending_stiffness(s: &Section) -> f64 {
+    let q = &s.q;
+    s.thickness.powi(3) / 12.0 * (3.0 * q[0][0] + 3.0 * q[1][1] + 2.0 * q[0][1] + 4.0 * q[2][2]) / 8.0
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -266,6 +277,7 @@ impl Model {
                 let mut w: BTreeMap<usize, BTreeMap<usize, f64>> = BTreeMap::new();
                 let mut area: HashMap<usize, f64> = HashMap::new();
                 let mut stiff: HashMap<usize, (f64, f64)> = HashMap::new();
+                let mut around: HashMap<usize, Vec<(usize, f64)>> = HashMap::new();
                 for &t in &tris_f {
                     let tr = &tris[t];
                     let p = tr.n.map(|k| mesh.nodes[k]);
@@ -286,6 +298,7 @@ impl Model {
                         let e = stiff.entry(tr.n[k]).or_default();
                         e.0 += d * tr.area;
                         e.1 += tr.area;
+                        around.entry(tr.n[k]).or_default().push((t, tr.area));
                     }
                 }
                 for (&i, nb) in &w {
@@ -301,7 +314,8 @@ impl Model {
                         n.push(j);
                         k.push(wij);
                     }
-                    hinges.push(HingeRef { n, k, c: 0.5 * d / a });
+                    let tris_i: Vec<(usize, f64)> = around[&i].iter().map(|&(t, ar)| (t, ar / aa)).collect();
+                    hinges.push(HingeRef { n, k, c: 0.5 * d / a, area: a, tris: tris_i });
                 }
             }
         }
@@ -341,6 +355,97 @@ impl Model {
 
     pub fn dofs(&self) -> usize {
         self.nfree
+    }
+
+    /// Replaces every triangle's section (a new design on the same mesh): the sparse pattern and
+    /// its symbolic factorisation are kept.
+    pub fn set_sections(&mut self, sections: &[Section]) {
+        for (t, s) in self.tris.iter_mut().zip(sections) {
+            t.section = *s;
+        }
+        for h in self.hinges.iter_mut() {
+            let d: f64 = h.tris.iter().map(|&(t, w)| w * bending_stiffness(&self.tris[t].section)).sum();
+            h.c = 0.5 * d / h.area;
+        }
+    }
+
+    /// Solves `K lambda = rhs` with the (undamped) tangent at `x`: the adjoint system. Cholesky
+    /// when K is positive definite (a stable equilibrium), LU otherwise.
+    pub fn adjoint(&mut self, x: &[[f64; 3]], p_kpa: f64, rhs: &[f64]) -> Result<Vec<f64>, SolveError> {
+        let (_, _, mut vals, _) = self.evaluate(x, p_kpa * 1e-3, true);
+        let neg: Vec<f64> = rhs.iter().map(|v| -v).collect();
+        let mut rep = SolveReport::default();
+        let mut v2 = vals.clone();
+        match self.damped_solve(&mut vals, &neg, 0.0, true, &mut rep) {
+            Ok(l) => Ok(l),
+            Err(_) => self.damped_solve(&mut v2, &neg, 0.0, false, &mut rep).map_err(SolveError::Linear),
+        }
+    }
+
+    /// The design sensitivity of `lambda^T R` at state `x`: for each triangle the 3x3 matrix G
+    /// with `d(lambda^T R)/dQ_ij = G_ij` (membrane) and the scalar g with
+    /// `d(lambda^T R)/dD = g` for its bending stiffness D (through the vertices around it).
+    /// `lambda` is over free dofs.
+    pub fn section_sensitivity(&self, x: &[[f64; 3]], lambda: &[f64]) -> (Vec<[[f64; 3]; 3]>, Vec<f64>) {
+        let lam = |node: usize, i: usize| self.free[3 * node + i].map(|k| lambda[k]).unwrap_or(0.0);
+        let mut g_mem = Vec::with_capacity(self.tris.len());
+        for t in &self.tris {
+            let xs = t.n.map(|k| x[k]);
+            let mut f1 = [0.0; 3];
+            let mut f2 = [0.0; 3];
+            let mut d1 = [0.0; 3];
+            let mut d2 = [0.0; 3];
+            for a in 0..3 {
+                for i in 0..3 {
+                    f1[i] += xs[a][i] * t.g[a][0];
+                    f2[i] += xs[a][i] * t.g[a][1];
+                    d1[i] += lam(t.n[a], i) * t.g[a][0];
+                    d2[i] += lam(t.n[a], i) * t.g[a][1];
+                }
+            }
+            let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+            let b = [dot(f1, d1), dot(f2, d2), dot(f1, d2) + dot(f2, d1)];
+            let q = &t.section.q;
+            let w = t.area * t.section.thickness;
+            let mut g = [[0.0; 3]; 3];
+            let mut add = |u: &[f64; 3], v: &[f64; 3], k: f64| {
+                for i in 0..3 {
+                    for j in 0..3 {
+                        g[i][j] += k * 0.5 * (u[i] * v[j] + v[i] * u[j]);
+                    }
+                }
+            };
+            if self.relax {
+                let (_, sr, tr, _) = tension::relaxed(q, &e);
+                let qi =
+                    nalgebra::Matrix3::from_fn(|i, j| q[i][j]).try_inverse().unwrap_or_else(nalgebra::Matrix3::zeros);
+                let sv = nalgebra::Vector3::new(sr[0], sr[1], sr[2]);
+                let tb = nalgebra::Matrix3::from_fn(|i, j| tr[i][j]) * nalgebra::Vector3::new(b[0], b[1], b[2]);
+                let (eel, dd) = (qi * sv, qi * tb);
+                add(&[dd[0], dd[1], dd[2]], &[eel[0], eel[1], eel[2]], w);
+                add(&b, &e, w * tension::RESIDUAL);
+            } else {
+                add(&b, &e, w);
+            }
+            g_mem.push(g);
+        }
+        let mut g_bend = vec![0.0; self.tris.len()];
+        for h in &self.hinges {
+            let mut jx = [0.0; 3];
+            let mut jl = [0.0; 3];
+            for m in 0..h.n.len() {
+                for i in 0..3 {
+                    jx[i] += h.k[m] * x[h.n[m]][i];
+                    jl[i] += h.k[m] * lam(h.n[m], i);
+                }
+            }
+            // lambda^T dR/dc = 2 (L lambda) . (L x); c = D / (2 A), D = sum_T w_T D_T
+            let dc = 2.0 * dot(jx, jl) * 0.5 / h.area;
+            for &(t, wt) in &h.tris {
+                g_bend[t] += dc * wt;
+            }
+        }
+        (g_mem, g_bend)
     }
 
     /// Chooses the membrane law: tension-field relaxed (the default) or plain St. Venant-Kirchhoff.

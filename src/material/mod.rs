@@ -151,6 +151,49 @@ pub fn q_of(b: &[f64; 5], a: &Tensor2) -> Q3 {
     plane_stress(&rotated(b, &in_plane(a)))
 }
 
+/// Q and its derivatives with respect to the in-plane orientation components (a11, a12, a22),
+/// exactly (eq 7 is quadratic in a; the plane-stress reduction is differentiated by the quotient
+/// rule). `a12` stands for both off-diagonal entries.
+pub fn q_and_dq(b: &[f64; 5], a: &Tensor2) -> (Q3, [Q3; 3]) {
+    let a3 = in_plane(a);
+    let c = rotated(b, &a3);
+    let d = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+    // dC/da for the three in-plane components: derivative of eq 7 with respect to a_mn (and a_nm)
+    let dc = |comp: usize| -> Voigt6 {
+        let mut da = [[0.0; 3]; 3];
+        match comp {
+            0 => da[0][0] = 1.0,
+            1 => {
+                da[0][1] = 1.0;
+                da[1][0] = 1.0;
+            }
+            _ => da[1][1] = 1.0,
+        }
+        let mut out = [[0.0; 6]; 6];
+        for (p, &(i, j)) in PAIRS.iter().enumerate() {
+            for (q, &(k, l)) in PAIRS.iter().enumerate() {
+                out[p][q] = b[0] * (da[i][j] * a3[k][l] + a3[i][j] * da[k][l])
+                    + b[1] * (da[i][j] * d(k, l) + da[k][l] * d(i, j))
+                    + b[2] * (da[i][k] * d(j, l) + da[i][l] * d(j, k) + da[j][k] * d(i, l) + da[j][l] * d(i, k));
+            }
+        }
+        out
+    };
+    let idx = [0usize, 1, 5];
+    let q = plane_stress(&c);
+    let mut dq = [[[0.0; 3]; 3]; 3];
+    for (comp, slot) in dq.iter_mut().enumerate() {
+        let g = dc(comp);
+        for (x, &i) in idx.iter().enumerate() {
+            for (y, &j) in idx.iter().enumerate() {
+                slot[x][y] = g[i][j] - (g[i][2] * c[2][j] + c[i][2] * g[2][j]) / c[2][2]
+                    + c[i][2] * c[2][j] * g[2][2] / (c[2][2] * c[2][2]);
+            }
+        }
+    }
+    (q, dq)
+}
+
 /// `e^T Q e` for the unit uniaxial strain along the in-plane unit vector n: the stiffness in that
 /// direction (used for direction-dependent bending).
 pub fn directional(q: &Q3, n: (f64, f64)) -> f64 {
@@ -259,6 +302,40 @@ mod tests {
                 assert!((iso[i][j] - want).abs() < 1e-12);
             }
             assert!((iso[i + 3][i + 3] - mu).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn dq_matches_finite_differences() {
+        let b = dyneema_tpu().coefficients();
+        for a in
+            [Tensor2::from_angle(0.3, 1.0), Tensor2::from_angle(-1.1, 0.55), Tensor2 { a11: 0.2, a12: 0.05, a22: 0.3 }]
+        {
+            let (q, dq) = q_and_dq(&b, &a);
+            assert_eq!(q, q_of(&b, &a));
+            let h = 1e-6;
+            for comp in 0..3 {
+                let bump = |s: f64| {
+                    let mut t = a;
+                    match comp {
+                        0 => t.a11 += s,
+                        1 => t.a12 += s,
+                        _ => t.a22 += s,
+                    }
+                    q_of(&b, &t)
+                };
+                let (qp, qm) = (bump(h), bump(-h));
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let fd = (qp[i][j] - qm[i][j]) / (2.0 * h);
+                        assert!(
+                            (fd - dq[comp][i][j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                            "comp {comp} ({i},{j}): {fd} vs {}",
+                            dq[comp][i][j]
+                        );
+                    }
+                }
+            }
         }
     }
 
