@@ -106,6 +106,8 @@ pub enum Error {
     #[error(transparent)]
     Simulation(#[from] crate::fem::SolveError),
     #[error(transparent)]
+    Optimisation(#[from] crate::optimize::OptimiseError),
+    #[error(transparent)]
     Io(#[from] IoError),
     /// The scene asks for a stage this version of fspa does not contain.
     #[error("{what} is not available in this version of fspa. Fix: {fix}")]
@@ -123,7 +125,7 @@ impl Error {
             Error::Pattern(_) => 3,
             Error::Cam(_) => 2,
             Error::StitchFile(_) => 2,
-            Error::Simulation(_) => 3,
+            Error::Simulation(_) | Error::Optimisation(_) => 3,
             Error::Unavailable { .. } => 4,
         }
     }

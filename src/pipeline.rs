@@ -53,6 +53,8 @@ pub struct FacePlan {
     pub field_key: String,
     /// Where the source came from, for reports ("uniform 45 deg", "file samples/x.csv", ...).
     pub origin: String,
+    /// The face's field is the optimiser's (a placeholder until [`apply_optimised`]).
+    pub optimised: bool,
 }
 
 /// A checked, ready-to-run job.
@@ -99,6 +101,20 @@ fn invalid(path: &Path, problems: Problems) -> Error {
     Error::Scene(SceneError::Invalid { path: path.into(), problems })
 }
 
+/// The key description of a Turing texture grown along the field described by `field`.
+fn turing_desc(scene: &Scene, field: serde_json::Value) -> serde_json::Value {
+    let s = &scene.pattern;
+    let grid = json!({"zone": scene.sheet.texture_zone(), "valve": scene.sheet.valve_zone(), "h": s.pitch_mm / s.cells_per_pitch});
+    json!({
+        "stage": "pattern", "algorithm": PATTERN_ALGORITHM, "method": "turing", "field": field, "grid": grid,
+        "pitch_mm": s.pitch_mm, "cfl": s.cfl, "seed": s.seed, "noise": s.noise, "settle": s.settle, "model": s.model,
+    })
+}
+
+fn field_key_of(desc: &serde_json::Value) -> String {
+    key_of(&json!({"method": desc["method"], "field": desc.get("field"), "stripes": desc.get("stripes")}))
+}
+
 /// Resolves one face's source into a texture source and its key description.
 fn resolve_face(
     scene: &Scene,
@@ -116,12 +132,7 @@ fn resolve_face(
     let s = &scene.pattern;
     let zone = scene.sheet.texture_zone();
     let grid = json!({"zone": zone, "valve": scene.sheet.valve_zone(), "h": s.pitch_mm / s.cells_per_pitch});
-    let turing = |desc: serde_json::Value| {
-        json!({
-            "stage": "pattern", "algorithm": PATTERN_ALGORITHM, "method": "turing", "field": desc, "grid": grid,
-            "pitch_mm": s.pitch_mm, "cfl": s.cfl, "seed": s.seed, "noise": s.noise, "settle": s.settle, "model": s.model,
-        })
-    };
+    let turing = |desc: serde_json::Value| turing_desc(scene, desc);
     Ok(match src {
         FaceSource::Uniform { angle_deg, strength } => (
             TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(angle_deg.to_radians(), *strength))),
@@ -147,12 +158,12 @@ fn resolve_face(
             json!({"stage": "pattern", "algorithm": PATTERN_ALGORITHM, "method": "bare", "grid": grid}),
             "bare (no texture)".to_string(),
         ),
-        FaceSource::Optimise => {
-            return Err(Error::Unavailable {
-                what: format!("{}: orientation source `optimise` (orientation.{}.kind)", scene_path.display(), face.name()),
-                fix: "this build has no orientation optimiser; give `uniform`, `stripes`, `bare` or `file` with an orientation field".into(),
-            });
-        }
+        // A placeholder until the optimiser's result is applied ([`apply_optimised`]).
+        FaceSource::Optimise => (
+            TextureSource::Turing(FaceField::Uniform(Tensor2::ZERO)),
+            json!({"stage": "pattern", "pending": "optimise"}),
+            "optimised orientation (pending)".to_string(),
+        ),
         FaceSource::SameAsTop => unreachable!("validated: the top face has its own source"),
         FaceSource::File { path, face: which } => {
             let full = scene_path.parent().unwrap_or(Path::new(".")).join(path);
@@ -326,9 +337,9 @@ pub fn plan(
     let mut faces = Vec::new();
     for face in Face::BOTH {
         let (source, desc, origin) = resolve_face(&scene, scene_path, face, files, &mut warnings)?;
-        let field_key =
-            key_of(&json!({"method": desc["method"], "field": desc.get("field"), "stripes": desc.get("stripes")}));
-        faces.push(FacePlan { face, source, key: key_of(&desc), field_key, origin });
+        let field_key = field_key_of(&desc);
+        let optimised = desc.get("pending").is_some();
+        faces.push(FacePlan { face, source, key: key_of(&desc), field_key, origin, optimised });
     }
     let mut problems = Problems::default();
     let mut all_targets = scene.fabrication.targets.clone();
@@ -875,4 +886,159 @@ pub fn simulation_warnings(sim: &SimOutcome) -> Vec<Warning> {
 
 fn sim_error(e: crate::fem::SolveError) -> Error {
     Error::Simulation(e)
+}
+
+/// Version of the optimiser; part of its cache key.
+pub const OPTIMISATION_ALGORITHM: u32 = 2;
+
+/// A stored optimisation result.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct OptState {
+    pub key: String,
+    pub result: crate::optimize::Optimised,
+}
+
+/// Earlier optimisation results the run may reuse.
+pub trait OptCache {
+    fn lookup(&self, key: &str) -> Option<OptState>;
+}
+
+/// An optimisation cache that holds nothing (`--force`).
+pub struct NoOptCache;
+
+impl OptCache for NoOptCache {
+    fn lookup(&self, _: &str) -> Option<OptState> {
+        None
+    }
+}
+
+/// The optimisation's result with what is needed to report it.
+#[derive(Debug, Clone)]
+pub struct OptOutcome {
+    pub state: OptState,
+    pub mesh: crate::mesh::Mesh,
+    /// The paper's measures of the optimised design at each design pressure.
+    pub measures: Vec<crate::fem::measures::Measures>,
+    pub stiffness_x: Vec<f64>,
+    pub settings: crate::scene::OptimisationSettings,
+    pub provenance: Provenance,
+}
+
+/// The shell model settings the optimiser uses: the scene's `[simulation]` (defaults when absent).
+pub fn optimisation_model(scene: &Scene) -> crate::scene::SimulationSettings {
+    scene.simulation.clone().unwrap_or_default()
+}
+
+/// Runs the orientation optimisation when a face's orientation is `optimise` (None otherwise),
+/// reusing a cached result when nothing it depends on changed: the sheet, materials, the
+/// optimisation and model settings, and the designs of the faces that are not optimised. The
+/// pattern, CAM and embroidery settings are not among them.
+pub fn run_optimisation(plan: &Plan, cache: &dyn OptCache, progress: &dyn Progress) -> Result<Option<OptOutcome>> {
+    use crate::fem::pillow::{Boundary, build};
+    use crate::optimize::{OptimisationProblem, Role, optimise};
+    if !plan.faces.iter().any(|f| f.optimised) {
+        return Ok(None);
+    }
+    let s = &plan.scene;
+    let settings = s.optimisation.clone().expect("validated: an optimised face has [optimisation]");
+    let sim = optimisation_model(s);
+    let mut pillow = pillow_spec(plan, &sim);
+    if settings.objective == crate::scene::ObjectiveKind::Twist {
+        pillow.boundary = Boundary::ClampedStart { length_mm: s.sheet.seal_band_mm.max(sim.mesh_size_mm) };
+    }
+    let continuous = crate::scene::SimulationSettings { design: crate::scene::SimDesign::Continuous, ..sim.clone() };
+    let owned = face_designs(plan, None, &continuous);
+    let tied = s.orientation.bottom == FaceSource::SameAsTop;
+    let roles: Vec<Role> = plan
+        .faces
+        .iter()
+        .zip(&owned)
+        .map(|(f, d)| match (f.face, f.optimised) {
+            (Face::Bottom, true) if tied => Role::Tied,
+            (_, true) => Role::Designed,
+            (_, false) => Role::Fixed(d.as_design()),
+        })
+        .collect();
+    let roles: [Role; 2] = [roles[0].clone(), roles[1].clone()];
+    let filter_radius_mm = settings.filter_radius_mm.unwrap_or(s.pattern.pitch_mm);
+    let spacing_mm = settings.design_spacing_mm.unwrap_or(sim.mesh_size_mm);
+    let fixed: Vec<Option<&str>> = plan.faces.iter().map(|f| (!f.optimised).then_some(f.field_key.as_str())).collect();
+    let key = key_of(&json!({
+        "stage": "optimise", "algorithm": OPTIMISATION_ALGORITHM, "simulation": SIMULATION_ALGORITHM,
+        "sheet": s.sheet, "materials": s.materials.resolve(), "settings": settings, "model": sim,
+        "clamped": matches!(pillow.boundary, Boundary::ClampedStart { .. }), "tied": tied, "fixed": fixed,
+        "filter_radius_mm": filter_radius_mm, "spacing_mm": spacing_mm, "zone": plan.zone, "valve": plan.valve,
+    }));
+    let solver = crate::fem::SolverSettings {
+        tol: sim.tolerance,
+        max_iterations: sim.max_iterations,
+        initial_step_kpa: sim.initial_step_kpa,
+        max_step_kpa: sim.max_step_kpa,
+        bending: sim.bending,
+        ..Default::default()
+    };
+    let problem = OptimisationProblem {
+        pillow: pillow.clone(),
+        solver,
+        settings: settings.clone(),
+        roles,
+        filter_radius_mm,
+        spacing_mm,
+    };
+    let (state, provenance) = match cache.lookup(&key) {
+        Some(st) => (st, Provenance::Cached),
+        None => {
+            let t0 = Instant::now();
+            let result = optimise(&problem, progress)?;
+            (OptState { key, result }, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() })
+        }
+    };
+    // the optimised design's model, for the measures and shapes
+    let fields: Vec<Option<FaceField>> = state.result.fields.iter().map(|f| f.clone().map(FaceField::Grid)).collect();
+    let vf = s.materials.stiff_fraction;
+    let designs: Vec<crate::fem::pillow::FaceDesign> = (0..2)
+        .map(|i| match (&fields[i], &problem.roles[i]) {
+            (Some(f), _) => crate::fem::pillow::FaceDesign::Continuous { field: f, vf },
+            (None, Role::Fixed(d)) => d.clone(),
+            (None, _) => crate::fem::pillow::FaceDesign::Bare,
+        })
+        .collect();
+    let (model, _) = build(&pillow, &designs[0], &designs[1]).map_err(sim_error)?;
+    let r = &state.result;
+    let measures = r
+        .positions
+        .iter()
+        .zip(&r.pressures_kpa)
+        .zip(&r.volumes)
+        .map(|((x, p), v)| crate::fem::measures::measure(&model.mesh, x, *p, *v))
+        .collect();
+    Ok(Some(OptOutcome {
+        stiffness_x: model.stiffness_x(),
+        mesh: model.mesh.clone(),
+        measures,
+        settings,
+        state,
+        provenance,
+    }))
+}
+
+/// Puts the optimised fields into the plan: each optimised face's texture grows along its field
+/// (a tied bottom face shares the top face's field, key and texture).
+pub fn apply_optimised(plan: &mut Plan, o: &OptOutcome) {
+    for f in plan.faces.iter_mut().filter(|f| f.optimised) {
+        let Some(grid) = o.state.result.field(f.face) else { continue };
+        let same_as_top = f.face == Face::Bottom && plan.scene.orientation.bottom == FaceSource::SameAsTop;
+        let slot = if same_as_top { Face::Top } else { f.face };
+        let desc = turing_desc(&plan.scene, json!({"optimised": o.state.key, "face": slot}));
+        f.source = TextureSource::Turing(FaceField::Grid(grid.clone()));
+        f.key = key_of(&desc);
+        f.field_key = field_key_of(&desc);
+        f.origin = format!(
+            "optimised for {} ({} iterations, objective {:.3e} from {:.3e})",
+            o.settings.objective.name(),
+            o.state.result.report.iterations,
+            o.state.result.report.final_objective,
+            o.state.result.report.initial_objective
+        );
+    }
 }

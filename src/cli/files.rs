@@ -110,3 +110,16 @@ impl crate::pipeline::SimCache for DirSimCache {
         (st.key == key).then_some(st)
     }
 }
+
+/// The output folder's optimisation state, used as the optimiser's cache.
+pub struct DirOptCache {
+    pub out: PathBuf,
+}
+
+impl crate::pipeline::OptCache for DirOptCache {
+    fn lookup(&self, key: &str) -> Option<crate::pipeline::OptState> {
+        let bytes = fs::read(self.out.join("optimise").join("state.json")).ok()?;
+        let st: crate::pipeline::OptState = serde_json::from_slice(&bytes).ok()?;
+        (st.key == key).then_some(st)
+    }
+}

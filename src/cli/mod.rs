@@ -104,6 +104,8 @@ struct Targets {
     list: Option<Vec<Target>>,
     machine: Option<String>,
     simulate: SimMode,
+    /// Whether the texture stage (and so every machine-file target) runs.
+    patterns: bool,
 }
 
 /// Whether a command simulates.
@@ -124,6 +126,10 @@ pub enum Command {
     Run(RunArgs),
     /// Grow the Turing-pattern texture of both faces and write previews and data files.
     Pattern(RunArgs),
+    /// Optimise the orientation field of the faces whose orientation is `optimise` (adjoint
+    /// sensitivities, MMA) and write the field, its history and the optimised shape.
+    #[command(alias = "optimise")]
+    Optimize(RunArgs),
     /// Make machine files: polygonise the texture (reused when unchanged) and write the target's
     /// files (`--target laser`: cut DXF/SVG; `--target heatpress`: layout and process record;
     /// `--target embroidery`: DST/EXP stitch files, preview and worksheet).
@@ -261,7 +267,11 @@ pub fn main() -> i32 {
 fn run(cli: &Cli, say: &Say) -> Result<()> {
     match &cli.command {
         Command::Check { scene } => {
-            let (plan, _) = load_plan(scene, None, &Targets { list: None, machine: None, simulate: SimMode::Scene })?;
+            let (plan, _) = load_plan(
+                scene,
+                None,
+                &Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true },
+            )?;
             say.info(format!("{}: valid scene `{}`", scene.display(), plan.name));
             for f in &plan.faces {
                 say.info(format!("  {:6} {} ({})", f.face.name(), f.source.method(), f.origin));
@@ -279,15 +289,26 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             }
             Ok(())
         }
-        Command::Run(args) => {
-            run_stages(args, &cli.global, say, "run", Targets { list: None, machine: None, simulate: SimMode::Scene })
-        }
+        Command::Run(args) => run_stages(
+            args,
+            &cli.global,
+            say,
+            "run",
+            Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true },
+        ),
         Command::Pattern(args) => run_stages(
             args,
             &cli.global,
             say,
             "pattern",
-            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip },
+            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true },
+        ),
+        Command::Optimize(args) => run_stages(
+            args,
+            &cli.global,
+            say,
+            "optimize",
+            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: false },
         ),
         Command::Inspect { file, trim_after, speed } => inspect(file, *trim_after, *speed, cli.global.json, say),
         Command::Export { run, format, half, texture } => match format {
@@ -298,7 +319,12 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             &cli.global,
             say,
             "simulate",
-            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Force { texture: *texture } },
+            Targets {
+                list: Some(vec![]),
+                machine: None,
+                simulate: SimMode::Force { texture: *texture },
+                patterns: true,
+            },
         ),
         Command::Cam { run, target, machine } => {
             let list: Vec<Target> = target.iter().map(|t| t.target()).collect();
@@ -307,7 +333,7 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
                 &cli.global,
                 say,
                 "cam",
-                Targets { list: Some(list), machine: machine.clone(), simulate: SimMode::Skip },
+                Targets { list: Some(list), machine: machine.clone(), simulate: SimMode::Skip, patterns: true },
             )
         }
     }
@@ -531,14 +557,20 @@ fn export_inp(args: &RunArgs, half: bool, texture: bool, global: &GlobalArgs, sa
     let (plan, out) = load_plan(
         &args.scene,
         args.out.as_deref(),
-        &Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip },
+        &Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true },
     )?;
+    let (mut plan, out) = (plan, out);
+    let bars = Bars::new(!global.quiet);
+    let mut opt_files = Vec::new();
+    optimise_stage(&mut plan, &out, args.force, &bars, say, &mut opt_files, &mut json!({}))?;
+    for (rel, bytes) in &opt_files {
+        files::write_atomic(&out.join(rel), bytes)?;
+    }
     let mut sim = plan.scene.simulation.clone().unwrap_or_default();
     if texture {
         sim.design = crate::scene::SimDesign::Texture;
     }
     let patterns = if sim.design == crate::scene::SimDesign::Texture {
-        let bars = Bars::new(!global.quiet);
         Some(pipeline::run_patterns(&plan, &files::DirCache { out: out.clone() }, &bars)?)
     } else {
         None
@@ -582,6 +614,159 @@ fn export_inp(args: &RunArgs, half: bool, texture: bool, global: &GlobalArgs, sa
         println!("{}", json!({"file": out.join(&rel).display().to_string()}));
     }
     Ok(())
+}
+
+/// A quantity of an optimisation iteration, for the history plot.
+type IterationMeasure = Box<dyn Fn(&crate::optimize::Iteration) -> Option<f64>>;
+
+/// Runs (or reuses) the orientation optimisation when the scene asks for it, puts its fields
+/// into the plan and collects its files: state (the cache), the field (JSON, the format the
+/// pattern stage reads, and PNG previews), the history (CSV, SVG), the optimised shape and the
+/// report.
+fn optimise_stage(
+    plan: &mut Plan,
+    out: &Path,
+    force: bool,
+    bars: &Bars,
+    say: &Say,
+    files_out: &mut Vec<(String, Vec<u8>)>,
+    stages: &mut serde_json::Value,
+) -> Result<Option<pipeline::OptOutcome>> {
+    use crate::export::plot::{Panel, Series, panels_svg};
+    use crate::export::shape;
+    let cache = files::DirOptCache { out: out.to_path_buf() };
+    let o = if force {
+        pipeline::run_optimisation(plan, &pipeline::NoOptCache, bars)?
+    } else {
+        pipeline::run_optimisation(plan, &cache, bars)?
+    };
+    let Some(o) = o else { return Ok(None) };
+    pipeline::apply_optimised(plan, &o);
+    let r = &o.state.result;
+    let rep = &r.report;
+    files_out.push(("optimise/state.json".into(), serde_json::to_vec(&o.state).expect("serialises")));
+    let faces: Vec<(crate::field::Face, &crate::field::GridField)> =
+        crate::field::Face::BOTH.iter().filter_map(|&f| r.field(f).map(|g| (f, g))).collect();
+    files_out.push(("optimise/orientation.json".into(), crate::field::grid_to_json(&faces).into_bytes()));
+    for (f, g) in &faces {
+        files_out
+            .push((format!("optimise/{}-orientation.png", f.name()), png::field_png(g, plan.scene.pattern.pitch_mm)));
+    }
+    let mut csv = String::from(
+        "iteration,objective,constraint,change,end_distance_mm,twist_deg,inflection_angle_deg,inflation_height_mm,newton_iterations,backtracks\n",
+    );
+    for h in &r.history {
+        let m = &h.measures;
+        csv += &format!(
+            "{},{:.9e},{},{:.6},{:.6},{:.6},{},{:.6},{},{}\n",
+            h.iteration,
+            h.objective,
+            h.constraint,
+            h.change,
+            m.end_distance_mm,
+            m.twist_deg,
+            m.inflection_angle_deg.map(|v| format!("{v:.6}")).unwrap_or_default(),
+            m.inflation_height_mm,
+            h.newton_iterations,
+            h.backtracks
+        );
+    }
+    files_out.push(("optimise/history.csv".into(), csv.into_bytes()));
+    let series = |label: &str, f: &dyn Fn(&crate::optimize::Iteration) -> Option<f64>| Series {
+        label: label.into(),
+        points: r.history.iter().map(|h| (h.iteration as f64, f(h).unwrap_or(f64::NAN))).collect(),
+    };
+    let pmax = r.pressures_kpa.last().copied().unwrap_or(0.0);
+    let objective = o.settings.objective;
+    let (measure_title, measure): (String, IterationMeasure) = match objective {
+        crate::scene::ObjectiveKind::Twist => {
+            (format!("Twist at {pmax} kPa, degrees"), Box::new(|h| Some(h.measures.twist_deg)))
+        }
+        crate::scene::ObjectiveKind::SBend => {
+            (format!("Bending angle at the inflection, {pmax} kPa"), Box::new(|h| h.measures.inflection_angle_deg))
+        }
+        _ => (format!("End distance at {pmax} kPa, mm"), Box::new(|h| Some(h.measures.end_distance_mm))),
+    };
+    let panels = vec![
+        Panel {
+            title: "Objective J".into(),
+            x_label: "iteration".into(),
+            y_label: "J".into(),
+            series: vec![series(objective.name(), &|h| Some(h.objective))],
+        },
+        Panel {
+            title: "Largest change of a variable".into(),
+            x_label: "iteration".into(),
+            y_label: "change".into(),
+            series: vec![series("max |dx|", &|h| (h.iteration > 0).then_some(h.change))],
+        },
+        Panel {
+            title: measure_title,
+            x_label: "iteration".into(),
+            y_label: "".into(),
+            series: vec![series(objective.name(), &*measure)],
+        },
+        Panel {
+            title: "Inflation height, mm".into(),
+            x_label: "iteration".into(),
+            y_label: "mm".into(),
+            series: vec![series(objective.name(), &|h| Some(h.measures.inflation_height_mm))],
+        },
+    ];
+    files_out.push((
+        "optimise/history.svg".into(),
+        panels_svg(&format!("{}: optimisation for {}", plan.name, objective.name()), &panels),
+    ));
+    for (x, p) in r.positions.iter().zip(&r.pressures_kpa) {
+        let title = format!("{} optimised for {} at {p} kPa", plan.name, objective.name());
+        files_out.push((format!("optimise/shape-{p}kPa.vtk"), shape::vtk(&o.mesh, x, &title, &o.stiffness_x)));
+        files_out.push((format!("optimise/shape-{p}kPa.obj"), shape::obj(&o.mesh, x, &title)));
+    }
+    if let Some(x) = r.positions.last() {
+        files_out.push(("optimise/shape.png".into(), shape::render_png(&o.mesh, x, 1200)));
+    }
+    let report = json!({
+        "scene": plan.name, "objective": objective.name(), "key": o.state.key, "pressures_kpa": r.pressures_kpa,
+        "report": rep, "initial_measures": r.history.first().map(|h| &h.measures), "measures": o.measures,
+        "settings": o.settings,
+    });
+    files_out.push((
+        "optimise/optimisation.json".into(),
+        serde_json::to_string_pretty(&report).expect("serialises").into_bytes(),
+    ));
+    let prov = match o.provenance {
+        Provenance::Computed { seconds } => format!("computed in {seconds:.1} s"),
+        _ => "reused (inputs unchanged)".into(),
+    };
+    say.info(format!(
+        "optimise {}: {} variables, {prov}: {} iterations ({}), objective {:.4e} -> {:.4e} ({:.1} %)",
+        objective.name(),
+        rep.variables,
+        rep.iterations,
+        if rep.converged { "converged" } else { "iteration limit" },
+        rep.initial_objective,
+        rep.final_objective,
+        100.0 * rep.final_objective / rep.initial_objective.max(1e-300)
+    ));
+    say.detail(format!(
+        "         {} forward solves ({} cold), {:.2} s forward, {:.2} s adjoint",
+        rep.forward_solves, rep.cold_restarts, rep.forward_seconds, rep.adjoint_seconds
+    ));
+    if let (Some(first), Some(m)) = (r.history.first(), o.measures.last()) {
+        let f = &first.measures;
+        say.info(format!(
+            "         at {:.1} kPa: end distance {:.2} -> {:.2} mm, twist {:+.2} -> {:+.2} deg, inflection angle {} -> {}",
+            m.p_kpa,
+            f.end_distance_mm,
+            m.end_distance_mm,
+            f.twist_deg,
+            m.twist_deg,
+            f.inflection_angle_deg.map(|v| format!("{v:+.1} deg")).unwrap_or_else(|| "-".into()),
+            m.inflection_angle_deg.map(|v| format!("{v:+.1} deg")).unwrap_or_else(|| "-".into()),
+        ));
+    }
+    stages["optimise"] = json!({"provenance": o.provenance, "report": rep, "measures": o.measures});
+    Ok(Some(o))
 }
 
 /// The simulation's files: state (the cache), measures CSV and plot, shapes, rendering, report.
@@ -716,14 +901,30 @@ fn file_stem(name: &str) -> String {
 
 fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, targets: Targets) -> Result<()> {
     let t0 = Instant::now();
-    let (plan, out) = load_plan(&args.scene, args.out.as_deref(), &targets)?;
+    let (mut plan, out) = load_plan(&args.scene, args.out.as_deref(), &targets)?;
     say.info(format!("fspa {command}: scene `{}` -> {}", plan.name, out.display()));
     for w in &plan.warnings {
         say.info(format!("warning: {} ({})", w.message, w.remedy));
     }
+    if !targets.patterns && !plan.faces.iter().any(|f| f.optimised) {
+        return Err(Error::Scene(SceneError::Invalid {
+            path: args.scene.clone(),
+            problems: crate::error::Problems(vec![crate::error::Problem::new(
+                "orientation.top.kind",
+                "is not `optimise` (nor is the bottom face's), so there is nothing to optimise",
+                "set `kind = \"optimise\"` and add an [optimisation] section (see samples/c-bend.toml)",
+            )]),
+        }));
+    }
     let bars = Bars::new(!global.quiet);
+    // Files are collected here and written only when every stage has succeeded.
+    let mut files_out: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut stages = json!({});
+    optimise_stage(&mut plan, &out, args.force, &bars, say, &mut files_out, &mut stages)?;
     let cache = files::DirCache { out: out.clone() };
-    let outcomes = if args.force {
+    let outcomes = if !targets.patterns {
+        Vec::new()
+    } else if args.force {
         pipeline::run_patterns(&plan, &pipeline::NoCache, &bars)?
     } else {
         pipeline::run_patterns(&plan, &cache, &bars)?
@@ -768,7 +969,6 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
     warnings.extend(late);
 
     // Everything is computed; only now are files written.
-    let mut files_out: Vec<(String, Vec<u8>)> = Vec::new();
     let mut summaries = Vec::new();
     let mut stage_faces = Vec::new();
     for o in &outcomes {
@@ -817,10 +1017,12 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
         stage_faces
             .push(json!({"face": face, "provenance": o.provenance, "key": p.key, "metrics": p.metrics, "run": p.run}));
     }
-    let pattern_json =
-        serde_json::to_string_pretty(&json!({"scene": plan.name, "faces": summaries})).expect("serialises");
-    files_out.push(("pattern/pattern.json".into(), pattern_json.into_bytes()));
-    let mut stages = json!({"pattern": {"faces": stage_faces}});
+    if !outcomes.is_empty() {
+        let pattern_json =
+            serde_json::to_string_pretty(&json!({"scene": plan.name, "faces": summaries})).expect("serialises");
+        files_out.push(("pattern/pattern.json".into(), pattern_json.into_bytes()));
+        stages["pattern"] = json!({"faces": stage_faces});
+    }
     let stem = file_stem(&plan.name);
     if let Some(c) = &cam {
         for f in &c.faces {

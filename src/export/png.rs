@@ -118,3 +118,47 @@ pub fn orientation_png(p: &FacePattern, pitch_mm: f64) -> Vec<u8> {
     }
     encode(&pm)
 }
+
+/// The orientation field of a grid (the optimiser's result) over its extent, coloured as
+/// [`orientation_png`] with a glyph every `pitch_mm`.
+pub fn field_png(g: &crate::field::GridField, pitch_mm: f64) -> Vec<u8> {
+    let (wmm, hmm) = (((g.nx - 1) as f64 * g.dx).max(1.0), ((g.ny - 1) as f64 * g.dy).max(1.0));
+    let s = MAX_PX_PER_MM.min(MAX_SIDE / wmm.max(hmm));
+    let (w, h) = ((wmm * s).ceil().max(1.0) as u32, (hmm * s).ceil().max(1.0) as u32);
+    let mut pm = Pixmap::new(w, h).expect("non-empty image");
+    let at = |x: f64, y: f64| g.at(g.x0 + x, g.y0 + y);
+    {
+        let px = pm.pixels_mut();
+        for py in 0..h {
+            for qx in 0..w {
+                let t = at((qx as f64 + 0.5) / s, ((h - 1 - py) as f64 + 0.5) / s);
+                let (r, gg, b) = hsv(2.0 * t.angle().to_degrees(), t.anisotropy().clamp(0.0, 1.0), 0.95);
+                px[(py * w + qx) as usize] = PremultipliedColorU8::from_rgba(r, gg, b, 255).expect("opaque");
+            }
+        }
+    }
+    let mut paint = Paint::default();
+    paint.set_color_rgba8(0, 0, 0, 255);
+    paint.anti_alias = true;
+    let stroke = Stroke { width: (0.12 * pitch_mm * s).clamp(1.0, 4.0) as f32, ..Stroke::default() };
+    let mut pb = PathBuilder::new();
+    let mut y = 0.5 * pitch_mm.min(hmm);
+    while y < hmm {
+        let mut x = 0.5 * pitch_mm.min(wmm);
+        while x < wmm {
+            let t = at(x, y);
+            let len = 0.4 * pitch_mm * t.anisotropy().clamp(0.0, 1.0);
+            if len > 0.02 * pitch_mm {
+                let (sn, cs) = t.angle().sin_cos();
+                pb.move_to(((x - len * cs) * s) as f32, (h as f64 - (y - len * sn) * s) as f32);
+                pb.line_to(((x + len * cs) * s) as f32, (h as f64 - (y + len * sn) * s) as f32);
+            }
+            x += pitch_mm;
+        }
+        y += pitch_mm;
+    }
+    if let Some(path) = pb.finish() {
+        pm.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    }
+    encode(&pm)
+}

@@ -15,7 +15,7 @@ use serde::Serialize;
 use crate::mesh::Mesh;
 
 /// The measures of one state.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Measures {
     pub p_kpa: f64,
     pub end_distance_mm: f64,

@@ -781,6 +781,20 @@ impl Model {
         )
     }
 
+    /// Re-solves at pressure `p_kpa` by Newton from a nearby state (a warm start after a small
+    /// change of design). Returns the equilibrium (`None` when Newton does not converge from
+    /// there) and the Newton iterations spent.
+    pub fn resolve(&mut self, x0: &[[f64; 3]], p_kpa: f64, s: &SolverSettings) -> (Option<Vec<[f64; 3]>>, usize) {
+        let mut report = SolveReport::default();
+        let (x, step) = self.newton(x0, p_kpa * 1e-3, 1e-8, s, &mut report);
+        (x, step.iterations)
+    }
+
+    /// The index among the unknowns of component `comp` of `node` (None when it is supported).
+    pub fn free_index(&self, node: usize, comp: usize) -> Option<usize> {
+        self.free[3 * node + comp]
+    }
+
     /// Inflates from the reference state through every pressure in `targets_kpa` (ascending),
     /// returning the equilibrium at each.
     pub fn solve(

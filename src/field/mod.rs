@@ -119,7 +119,7 @@ impl Tensor2 {
 }
 
 /// A regular grid of tensors (bilinear interpolation, clamped to the edge outside).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GridField {
     pub nx: usize,
     pub ny: usize,
@@ -132,18 +132,25 @@ pub struct GridField {
 }
 
 impl GridField {
-    pub fn at(&self, x: f64, y: f64) -> Tensor2 {
+    /// The bilinear interpolation weights at (x, y): four (value index, weight) pairs summing to 1
+    /// (clamped to the edge outside the grid).
+    pub fn weights(&self, x: f64, y: f64) -> [(usize, f64); 4] {
         let fx = if self.nx > 1 { ((x - self.x0) / self.dx).clamp(0.0, (self.nx - 1) as f64) } else { 0.0 };
         let fy = if self.ny > 1 { ((y - self.y0) / self.dy).clamp(0.0, (self.ny - 1) as f64) } else { 0.0 };
         let i = (fx.floor() as usize).min(self.nx.saturating_sub(2));
         let j = (fy.floor() as usize).min(self.ny.saturating_sub(2));
         let (tx, ty) = (fx - i as f64, fy - j as f64);
-        let g = |i: usize, j: usize| self.values[j.min(self.ny - 1) * self.nx + i.min(self.nx - 1)];
-        let (a, b, c, d) = (g(i, j), g(i + 1, j), g(i, j + 1), g(i + 1, j + 1));
-        a.scale((1.0 - tx) * (1.0 - ty))
-            .add(&b.scale(tx * (1.0 - ty)))
-            .add(&c.scale((1.0 - tx) * ty))
-            .add(&d.scale(tx * ty))
+        let k = |i: usize, j: usize| j.min(self.ny - 1) * self.nx + i.min(self.nx - 1);
+        [
+            (k(i, j), (1.0 - tx) * (1.0 - ty)),
+            (k(i + 1, j), tx * (1.0 - ty)),
+            (k(i, j + 1), (1.0 - tx) * ty),
+            (k(i + 1, j + 1), tx * ty),
+        ]
+    }
+
+    pub fn at(&self, x: f64, y: f64) -> Tensor2 {
+        self.weights(x, y).iter().fold(Tensor2::ZERO, |acc, &(k, w)| acc.add(&self.values[k].scale(w)))
     }
 }
 

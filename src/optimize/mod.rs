@@ -1,4 +1,695 @@
 //! Orientation optimisation: the orientation field of each face that makes the pillow inflate
 //! into the target shape (the seed paper's Theory section).
+//!
+//! The design is the field of in-plane orientation tensors of each designed face, held at the
+//! nodes of a regular grid over the texture zone ([`design`]: box-bounded variables, a hat
+//! filter, a map that meets the rank-one and trace constraints exactly). A triangle of a designed
+//! face is the homogenised composite of eq 7 at the interpolated tensor (the *continuous* model
+//! of [`crate::fem::pillow`]); faces that are not designed keep their scene design; a bottom face
+//! that is `same-as-top` shares the top face's variables (the symmetric C- and S-bend designs).
+//!
+//! Each evaluation:
+//! 1. filters and maps the variables, sets every designed triangle's stiffness `Q(a_T)` and its
+//!    exact derivative `dQ/da` ([`crate::material::q_and_dq`]);
+//! 2. solves the inflation at each design pressure by Newton, warm-started from the previous
+//!    design's equilibrium (a full load-stepped solve from the flat sheet only when that fails);
+//! 3. evaluates the least-squares objective ([`objective`]) and, per pressure, solves the adjoint
+//!    system `K lambda = dJ/du` with the equilibrium tangent;
+//! 4. assembles `dJ/dQ_T = -d(lambda^T R)/dQ_T` and `dJ/dD_T` (bending) per triangle
+//!    ([`crate::fem::Model::section_sensitivity`]) and takes them back through `dQ/da`, the
+//!    interpolation, the map and the filter (all linear or differentiated exactly).
+//!
+//! The design is updated by MMA ([`mma`], generic, with one inactive constraint) inside the box
+//! `[-1, 1]` and a move limit. A design whose inflation does not converge, or that raises the
+//! objective (an overshoot, or a jump of the warm-started equilibrium to another branch — the
+//! twisting pillow has several), is not taken: the step is halved toward the last good design,
+//! from its equilibrium, up to five times, and the move limit halved for the iterations after.
+//! A step that still fails stops the run (with the solver's reason, or as "no descent"). The stopping rule: the objective changed by less than `tolerance` (relative)
+//! over the last five iterations, or `max_iterations` reached. The design change is recorded but
+//! not part of the rule: the optimum has flat directions (fibre angles where the objective hardly
+//! depends on them) along which MMA keeps moving at its move limit.
 
+pub mod design;
 pub mod mma;
+pub mod objective;
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::fem::measures::{Measures, measure};
+use crate::fem::pillow::{FaceDesign, PillowSpec, build, element_materials, stiff_modulus};
+use crate::fem::{Model, Section, SolveError, SolverSettings, bending_stiffness};
+use crate::field::{Face, FaceField, GridField, Tensor2};
+use crate::material::{Q3, composite, q_and_dq};
+use crate::mesh::Zone;
+use crate::progress::{Progress, Silent};
+use crate::scene::OptimisationSettings;
+
+use design::{DesignGrid, Filter};
+use mma::{Evaluation, Mma, MmaSettings};
+use objective::Objective;
+
+/// Iterations over which the stopping rule compares the objective.
+pub const WINDOW: usize = 5;
+/// Halvings of a step that fails (inflation not converged, or objective raised) before giving up.
+pub const MAX_BACKTRACKS: usize = 5;
+
+/// What a face is in the optimisation.
+#[derive(Debug, Clone)]
+pub enum Role<'a> {
+    /// Its field is designed (its own variables).
+    Designed,
+    /// It shares the top face's variables (bottom face only).
+    Tied,
+    /// It keeps this design.
+    Fixed(FaceDesign<'a>),
+}
+
+/// A ready-to-run orientation optimisation.
+#[derive(Debug, Clone)]
+pub struct OptimisationProblem<'a> {
+    pub pillow: PillowSpec,
+    pub solver: SolverSettings,
+    pub settings: OptimisationSettings,
+    /// Roles of the top and bottom faces.
+    pub roles: [Role<'a>; 2],
+    /// Hat filter radius, mm.
+    pub filter_radius_mm: f64,
+    /// Design grid spacing, mm.
+    pub spacing_mm: f64,
+}
+
+/// The optimisation failed.
+#[derive(Debug, thiserror::Error)]
+pub enum OptimiseError {
+    #[error("the initial design's inflation failed: {0}")]
+    Initial(SolveError),
+    #[error(
+        "at design iteration {iteration} the inflation failed for the new design and for {backtracks} smaller steps toward the last good one ({source}). \
+         The last good design (objective {objective:.4e}) is not written. Fix: lower optimisation.move_limit, widen optimisation.filter_radius_mm, or lower the pressure"
+    )]
+    Stalled { iteration: usize, backtracks: usize, objective: f64, source: SolveError },
+    #[error(
+        "no triangle of the mesh is designed (the texture zone is empty?). Fix: check sheet.seal_band_mm and the valve size"
+    )]
+    NothingToDesign,
+    #[error(
+        "the optimisation produced a value that is not a finite number at iteration {0}. Fix: lower optimisation.move_limit"
+    )]
+    NonFinite(usize),
+}
+
+/// One design iteration's record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Iteration {
+    pub iteration: usize,
+    /// Objective J (sum over the design pressures).
+    pub objective: f64,
+    /// The (inactive) constraint's value as MMA saw it.
+    pub constraint: f64,
+    /// Largest change of a design variable from the previous iteration.
+    pub change: f64,
+    /// Newton iterations of the forward solves.
+    pub newton_iterations: usize,
+    /// Steps halved because the inflation did not converge.
+    pub backtracks: usize,
+    pub forward_seconds: f64,
+    pub adjoint_seconds: f64,
+    /// The paper's measures at the highest design pressure.
+    pub measures: Measures,
+}
+
+/// How the run went.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimisationReport {
+    pub variables: usize,
+    pub designed_triangles: usize,
+    pub dofs: usize,
+    pub iterations: usize,
+    pub converged: bool,
+    pub stop_reason: String,
+    pub initial_objective: f64,
+    pub final_objective: f64,
+    pub forward_solves: usize,
+    /// Forward solves that needed a full load-stepped solve (the warm start failed).
+    pub cold_restarts: usize,
+    pub adjoint_solves: usize,
+    pub forward_seconds: f64,
+    pub adjoint_seconds: f64,
+    pub total_seconds: f64,
+}
+
+/// The optimised design and its inflation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Optimised {
+    /// The optimised field of each face (None for a face that was not designed).
+    pub fields: [Option<GridField>; 2],
+    pub history: Vec<Iteration>,
+    pub report: OptimisationReport,
+    pub pressures_kpa: Vec<f64>,
+    /// Equilibria of the optimised design at each pressure.
+    pub positions: Vec<Vec<[f64; 3]>>,
+    pub volumes: Vec<f64>,
+}
+
+impl Optimised {
+    pub fn field(&self, face: Face) -> Option<&GridField> {
+        self.fields[if face == Face::Top { 0 } else { 1 }].as_ref()
+    }
+}
+
+/// One designed triangle: its index, variable slot and interpolation weights on the grid.
+struct DesignedTri {
+    tri: usize,
+    slot: usize,
+    weights: [(usize, f64); 4],
+}
+
+/// The result of one evaluation.
+pub struct Evaluated {
+    pub objective: f64,
+    pub gradient: Vec<f64>,
+    pub positions: Vec<Vec<[f64; 3]>>,
+    pub newton_iterations: usize,
+    pub cold_restart: bool,
+    pub forward_seconds: f64,
+    pub adjoint_seconds: f64,
+}
+
+/// The model, the objective and the design maps: evaluates J and dJ/dx.
+pub struct Evaluator {
+    pub model: Model,
+    start: Vec<[f64; 3]>,
+    pub objective: Objective,
+    pub grid: DesignGrid,
+    filter: Filter,
+    slots: usize,
+    tris: Vec<DesignedTri>,
+    base: Vec<Section>,
+    coefficients: [f64; 5],
+    thickness: f64,
+    pressures: Vec<f64>,
+    solver: SolverSettings,
+    /// Equilibria of the last evaluated design (warm starts).
+    warm: Option<Vec<Vec<[f64; 3]>>>,
+}
+
+fn ddot(a: &Q3, b: &Q3) -> f64 {
+    (0..3).flat_map(|i| (0..3).map(move |j| (i, j))).map(|(i, j)| a[i][j] * b[i][j]).sum()
+}
+
+impl Evaluator {
+    /// Builds the model of `problem` (designed faces start as a uniform placeholder).
+    pub fn new(problem: &OptimisationProblem) -> Result<Self, OptimiseError> {
+        let placeholder = FaceField::Uniform(Tensor2::from_angle(0.0, 0.5));
+        let m = &problem.pillow.materials;
+        let vf = m.stiff_fraction;
+        let design_of = |r: usize| match &problem.roles[r] {
+            Role::Fixed(d) => d.clone(),
+            _ => FaceDesign::Continuous { field: &placeholder, vf },
+        };
+        let (top, bottom) = (design_of(0), design_of(1));
+        let (model, start) = build(&problem.pillow, &top, &bottom).map_err(OptimiseError::Initial)?;
+        let thickness = m.soft.thickness_mm;
+        let base: Vec<Section> = element_materials(&model.mesh, &problem.pillow, &top, &bottom)
+            .iter()
+            .map(|e| Section { q: e.q(), thickness })
+            .collect();
+        let coefficients = composite(
+            stiff_modulus(m),
+            m.stiff.poisson_ratio,
+            m.soft.youngs_modulus_mpa,
+            m.soft.poisson_ratio,
+            vf,
+            m.micromechanics,
+        )
+        .coefficients();
+        let grid = DesignGrid::over(&problem.pillow.zone, problem.spacing_mm);
+        let lookup = grid.field(vec![Tensor2::ZERO; grid.len()]);
+        let slot_of = |face: Face| -> Option<usize> {
+            match (face, &problem.roles[0], &problem.roles[1]) {
+                (Face::Top, Role::Designed, _) => Some(0),
+                (Face::Bottom, _, Role::Tied) => Some(0),
+                (Face::Bottom, Role::Designed, Role::Designed) => Some(1),
+                (Face::Bottom, _, Role::Designed) => Some(0),
+                _ => None,
+            }
+        };
+        let slots = [Face::Top, Face::Bottom].iter().filter_map(|&f| slot_of(f)).max().map_or(0, |s| s + 1);
+        let tris: Vec<DesignedTri> = model
+            .mesh
+            .tris
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.zone == Zone::Texture)
+            .filter_map(|(i, t)| {
+                let slot = slot_of(t.face)?;
+                let c = t.n.map(|k| model.mesh.nodes[k]);
+                let (x, y) = ((c[0][0] + c[1][0] + c[2][0]) / 3.0, (c[0][1] + c[1][1] + c[2][1]) / 3.0);
+                Some(DesignedTri { tri: i, slot, weights: lookup.weights(x, y) })
+            })
+            .collect();
+        if tris.is_empty() {
+            return Err(OptimiseError::NothingToDesign);
+        }
+        let ntop = (model.mesh.cells.0 + 1) * (model.mesh.cells.1 + 1);
+        let objective =
+            Objective::of(&problem.settings, &model.mesh, problem.pillow.length_mm, problem.pillow.width_mm, ntop);
+        let mut pressures = problem.settings.pressures_kpa.clone();
+        pressures.sort_by(f64::total_cmp);
+        pressures.dedup();
+        Ok(Self {
+            model,
+            start,
+            objective,
+            filter: Filter::new(&grid, problem.filter_radius_mm),
+            grid,
+            slots,
+            tris,
+            base,
+            coefficients,
+            thickness,
+            pressures,
+            solver: problem.solver.clone(),
+            warm: None,
+        })
+    }
+
+    /// Number of design variables.
+    pub fn variables(&self) -> usize {
+        2 * self.grid.len() * self.slots
+    }
+
+    pub fn designed_triangles(&self) -> usize {
+        self.tris.len()
+    }
+
+    pub fn pressures(&self) -> &[f64] {
+        &self.pressures
+    }
+
+    /// The uniform design at `angles_deg` (top, bottom slot) and alignment `strength`.
+    pub fn uniform(&self, angles_deg: [f64; 2], strength: f64) -> Vec<f64> {
+        let n = self.grid.len();
+        let mut x = Vec::with_capacity(self.variables());
+        for s in 0..self.slots {
+            let [a, b] = design::variables_of(angles_deg[s.min(1)].to_radians(), strength);
+            for _ in 0..n {
+                x.push(a);
+                x.push(b);
+            }
+        }
+        x
+    }
+
+    /// Filtered variables and nodal tensors (with their derivatives) of each slot.
+    fn nodal(&self, x: &[f64]) -> Vec<(Vec<Tensor2>, Vec<[[f64; 3]; 2]>)> {
+        let n2 = 2 * self.grid.len();
+        (0..self.slots)
+            .map(|s| {
+                let xt = self.filter.apply(&x[s * n2..(s + 1) * n2]);
+                xt.chunks(2).map(|p| design::tensor(p[0], p[1])).unzip()
+            })
+            .collect()
+    }
+
+    /// The optimised field of each slot at `x`.
+    pub fn fields(&self, x: &[f64]) -> Vec<GridField> {
+        self.nodal(x).into_iter().map(|(a, _)| self.grid.field(a)).collect()
+    }
+
+    /// Solves the inflation of design `x` at every pressure: warm-started Newton from the last
+    /// design's equilibria, else a load-stepped solve from the flat sheet.
+    fn forward(&mut self) -> Result<(Vec<Vec<[f64; 3]>>, usize, bool), SolveError> {
+        if let Some(warm) = &self.warm {
+            let mut out = Vec::with_capacity(self.pressures.len());
+            let mut iters = 0;
+            for (p, x0) in self.pressures.clone().iter().zip(warm.clone()) {
+                let (x, it) = self.model.resolve(&x0, *p, &self.solver);
+                iters += it;
+                match x {
+                    Some(x) => out.push(x),
+                    None => break,
+                }
+            }
+            if out.len() == self.pressures.len() {
+                return Ok((out, iters, false));
+            }
+        }
+        let (eqs, report) =
+            self.model.solve(&self.pressures, &self.solver, &self.start, &Silent).map_err(|(e, _)| e)?;
+        Ok((eqs.into_iter().map(|e| e.x).collect(), report.newton_iterations, true))
+    }
+
+    /// J and dJ/dx at design `x`. On success the equilibria become the next warm start.
+    pub fn evaluate(&mut self, x: &[f64]) -> Result<Evaluated, SolveError> {
+        let nodal = self.nodal(x);
+        let mut sections = self.base.clone();
+        let mut dq = Vec::with_capacity(self.tris.len());
+        for d in &self.tris {
+            let a = d.weights.iter().fold(Tensor2::ZERO, |acc, &(k, w)| acc.add(&nodal[d.slot].0[k].scale(w)));
+            let (q, dqa) = q_and_dq(&self.coefficients, &a);
+            sections[d.tri].q = q;
+            dq.push(dqa);
+        }
+        self.model.set_sections(&sections);
+        let t0 = Instant::now();
+        let (positions, newton_iterations, cold_restart) = self.forward()?;
+        let forward_seconds = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let mut objective = 0.0;
+        // dJ/da_T (a11, a12, a22) of every designed triangle
+        let mut dja = vec![[0.0; 3]; self.tris.len()];
+        for (xp, p) in positions.iter().zip(&self.pressures) {
+            objective += self.objective.value(xp);
+            let g = self.objective.gradient(xp);
+            let mut rhs = vec![0.0; self.model.dofs()];
+            for (n, gn) in g.iter().enumerate() {
+                for (c, v) in gn.iter().enumerate() {
+                    if let Some(i) = self.model.free_index(n, c) {
+                        rhs[i] += v;
+                    }
+                }
+            }
+            let lambda = self.model.adjoint(xp, *p, &rhs)?;
+            let (gm, gb) = self.model.section_sensitivity(xp, &lambda);
+            for (e, d) in self.tris.iter().enumerate() {
+                for c in 0..3 {
+                    let dd = bending_stiffness(&Section { q: dq[e][c], thickness: self.thickness });
+                    dja[e][c] -= ddot(&gm[d.tri], &dq[e][c]) + gb[d.tri] * dd;
+                }
+            }
+        }
+        // back through the interpolation, the map and the filter
+        let n = self.grid.len();
+        let mut gradient = vec![0.0; self.variables()];
+        for s in 0..self.slots {
+            let mut djn = vec![[0.0; 3]; n];
+            for (e, d) in self.tris.iter().enumerate().filter(|(_, d)| d.slot == s) {
+                for &(k, w) in &d.weights {
+                    for c in 0..3 {
+                        djn[k][c] += w * dja[e][c];
+                    }
+                }
+            }
+            let mut gt = vec![0.0; 2 * n];
+            for k in 0..n {
+                let da = &nodal[s].1[k];
+                for v in 0..2 {
+                    gt[2 * k + v] = (0..3).map(|c| da[v][c] * djn[k][c]).sum();
+                }
+            }
+            gradient[s * 2 * n..(s + 1) * 2 * n].copy_from_slice(&self.filter.apply_transpose(&gt));
+        }
+        let adjoint_seconds = t1.elapsed().as_secs_f64();
+        self.warm = Some(positions.clone());
+        Ok(Evaluated {
+            objective,
+            gradient,
+            positions,
+            newton_iterations,
+            cold_restart,
+            forward_seconds,
+            adjoint_seconds,
+        })
+    }
+
+    /// Sets the states the next evaluation starts from.
+    pub fn set_warm(&mut self, positions: Vec<Vec<[f64; 3]>>) {
+        self.warm = Some(positions);
+    }
+
+    /// The measures of state `x` at pressure `p`.
+    pub fn measures(&self, x: &[[f64; 3]], p: f64) -> Measures {
+        measure(&self.model.mesh, x, p, self.model.volume(x))
+    }
+}
+
+/// Runs the optimisation.
+pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Result<Optimised, OptimiseError> {
+    let t_all = Instant::now();
+    let s = &problem.settings;
+    let mut ev = Evaluator::new(problem)?;
+    let nvar = ev.variables();
+    let mut x = ev.uniform(s.initial_angles(), s.initial_strength);
+    let mut report = OptimisationReport {
+        variables: nvar,
+        designed_triangles: ev.designed_triangles(),
+        dofs: ev.model.dofs(),
+        iterations: 0,
+        converged: false,
+        stop_reason: String::new(),
+        initial_objective: 0.0,
+        final_objective: 0.0,
+        forward_solves: 0,
+        cold_restarts: 0,
+        adjoint_solves: 0,
+        forward_seconds: 0.0,
+        adjoint_seconds: 0.0,
+        total_seconds: 0.0,
+    };
+    let pmax = *ev.pressures().last().expect("validated: at least one pressure");
+    let npress = ev.pressures().len();
+    let tally = |r: &mut OptimisationReport, e: &Evaluated| {
+        r.forward_solves += npress;
+        r.adjoint_solves += npress;
+        r.cold_restarts += e.cold_restart as usize;
+        r.forward_seconds += e.forward_seconds;
+        r.adjoint_seconds += e.adjoint_seconds;
+    };
+    progress.begin("optimisation", s.max_iterations as u64);
+    let mut cur = ev.evaluate(&x).map_err(|e| {
+        progress.finish();
+        OptimiseError::Initial(e)
+    })?;
+    tally(&mut report, &cur);
+    let j0 = cur.objective.max(1e-300);
+    report.initial_objective = cur.objective;
+    let record = |it: usize, e: &Evaluated, change: f64, backtracks: usize, ev: &Evaluator| Iteration {
+        iteration: it,
+        objective: e.objective,
+        constraint: -1.0,
+        change,
+        newton_iterations: e.newton_iterations,
+        backtracks,
+        forward_seconds: e.forward_seconds,
+        adjoint_seconds: e.adjoint_seconds,
+        measures: ev.measures(e.positions.last().expect("one pressure"), pmax),
+    };
+    let mut history = vec![record(0, &cur, 0.0, 0, &ev)];
+    let (lo, hi) = (vec![-1.0; nvar], vec![1.0; nvar]);
+    let mut mma = Mma::new(lo, hi, &x, MmaSettings { move_limit: s.move_limit, ..Default::default() });
+    // MMA sees J scaled to 10 at the start and one inactive constraint
+    let scale = 10.0 / j0;
+    for it in 1..=s.max_iterations {
+        let evaluation = Evaluation {
+            f0: scale * cur.objective,
+            df0: cur.gradient.iter().map(|g| scale * g).collect(),
+            f: vec![-1.0],
+            df: vec![vec![0.0; nvar]],
+        };
+        let mut xn = mma.step(&x, &evaluation);
+        if xn.iter().any(|v| !v.is_finite()) {
+            progress.finish();
+            return Err(OptimiseError::NonFinite(it));
+        }
+        let mut backtracks = 0;
+        let next = loop {
+            let last = backtracks >= MAX_BACKTRACKS;
+            match ev.evaluate(&xn) {
+                Ok(e) if e.objective.is_finite() && e.gradient.iter().all(|g| g.is_finite()) => {
+                    // a step that raises the objective overshot (or jumped to another equilibrium
+                    // branch): halve it, from the last good state
+                    if e.objective <= cur.objective * (1.0 + 1e-9) || last {
+                        break e;
+                    }
+                }
+                Ok(_) if last => {
+                    progress.finish();
+                    return Err(OptimiseError::NonFinite(it));
+                }
+                Err(e) if last => {
+                    progress.finish();
+                    return Err(OptimiseError::Stalled {
+                        iteration: it,
+                        backtracks,
+                        objective: cur.objective,
+                        source: e,
+                    });
+                }
+                _ => {}
+            }
+            backtracks += 1;
+            ev.set_warm(cur.positions.clone());
+            xn.iter_mut().zip(&x).for_each(|(a, b)| *a = 0.5 * (*a + b));
+        };
+        if backtracks > 0 {
+            // the move limit was too long for this stretch of the design space
+            mma.settings.move_limit = (0.5 * mma.settings.move_limit).max(0.01 * s.move_limit);
+        }
+        if next.objective > cur.objective * (1.0 + 1e-9) {
+            tally(&mut report, &next);
+            // no step along MMA's direction lowers the objective: stay at the last good design
+            ev.set_warm(cur.positions.clone());
+            report.iterations = it;
+            report.converged = true;
+            report.stop_reason = format!(
+                "no descent: {MAX_BACKTRACKS} halvings of MMA's step did not lower the objective (a local optimum to within the solver's accuracy)"
+            );
+            break;
+        }
+        tally(&mut report, &next);
+        let change = xn.iter().zip(&x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        x = xn;
+        cur = next;
+        history.push(record(it, &cur, change, backtracks, &ev));
+        report.iterations = it;
+        progress
+            .set(it as u64, &format!("J = {:.4e} ({:.1} % of the start)", cur.objective, 100.0 * cur.objective / j0));
+        if it >= WINDOW {
+            let back = history[it - WINDOW].objective;
+            if (back - cur.objective).abs() <= s.tolerance * cur.objective.abs().max(1e-12 * j0) {
+                report.converged = true;
+                report.stop_reason = format!(
+                    "converged: the objective changed by less than {} (relative) over {WINDOW} iterations",
+                    s.tolerance
+                );
+                break;
+            }
+        }
+    }
+    progress.finish();
+    if !report.converged {
+        report.stop_reason = format!("iteration limit ({} iterations)", s.max_iterations);
+    }
+    report.final_objective = cur.objective;
+    report.total_seconds = t_all.elapsed().as_secs_f64();
+    let fields = ev.fields(&x);
+    let field_of = |face: Face| -> Option<GridField> {
+        match (face, &problem.roles[0], &problem.roles[1]) {
+            (Face::Top, Role::Designed, _) => Some(fields[0].clone()),
+            (Face::Bottom, _, Role::Tied) => Some(fields[0].clone()),
+            (Face::Bottom, Role::Designed, Role::Designed) => Some(fields[1].clone()),
+            (Face::Bottom, _, Role::Designed) => Some(fields[0].clone()),
+            _ => None,
+        }
+    };
+    let volumes = cur.positions.iter().map(|x| ev.model.volume(x)).collect();
+    Ok(Optimised {
+        fields: [field_of(Face::Top), field_of(Face::Bottom)],
+        history,
+        report,
+        pressures_kpa: ev.pressures().to_vec(),
+        positions: cur.positions,
+        volumes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::pillow::Boundary;
+    use crate::scene::{MaterialPair, MaterialPreset, ObjectiveKind, RectMm, TargetPoint};
+
+    fn problem(kind: ObjectiveKind, boundary: Boundary, tied: bool) -> OptimisationProblem<'static> {
+        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+        let (l, w) = (60.0, 20.0);
+        let mut settings =
+            OptimisationSettings { objective: kind, pressures_kpa: vec![8.0, 12.0], ..Default::default() };
+        settings.twist_deg = 30.0;
+        settings.deflection_mm = Some(3.0);
+        settings.targets.push(TargetPoint {
+            at_mm: [40.0, 10.0],
+            face: Face::Top,
+            displacement_mm: [0.0, 1.0, 4.0],
+            weights: [1.0, 1.0, 1.0],
+        });
+        OptimisationProblem {
+            pillow: PillowSpec {
+                length_mm: l,
+                width_mm: w,
+                mesh_size_mm: 5.0,
+                zone: RectMm { x0: 5.0, y0: 5.0, x1: l - 5.0, y1: w - 5.0 },
+                valve: None,
+                materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
+                boundary,
+                bending: true,
+            },
+            solver: SolverSettings { tol: 1e-13, ..Default::default() },
+            settings,
+            roles: [Role::Designed, if tied { Role::Tied } else { Role::Designed }],
+            filter_radius_mm: 8.0,
+            spacing_mm: 5.0,
+        }
+    }
+
+    /// A design with variation everywhere (no symmetry to hide an error).
+    fn varied(ev: &Evaluator) -> Vec<f64> {
+        (0..ev.variables()).map(|i| 0.6 * ((i as f64 * 0.77).sin()) + 0.1).collect()
+    }
+
+    /// The adjoint gradient against central differences of the objective, for a few variables.
+    fn check_gradient(p: &OptimisationProblem) -> f64 {
+        let mut ev = Evaluator::new(p).unwrap();
+        let x = varied(&ev);
+        let base = ev.evaluate(&x).unwrap();
+        let n = ev.variables();
+        let gmax = base.gradient.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        // the largest components and a few others
+        let mut idx: Vec<usize> = (0..n).collect();
+        idx.sort_by(|&a, &b| base.gradient[b].abs().total_cmp(&base.gradient[a].abs()));
+        let mut pick: Vec<usize> = idx[..4].to_vec();
+        pick.extend([n / 3, n / 2 + 1]);
+        // equilibria converged to 1e-13 (relative residual): the step 1e-4 balances truncation
+        // (h^2) against the solve's noise (1/h)
+        let h = 1e-4;
+        let mut worst: f64 = 0.0;
+        for &i in &pick {
+            let mut xp = x.clone();
+            xp[i] += h;
+            let jp = ev.evaluate(&xp).unwrap().objective;
+            let mut xm = x.clone();
+            xm[i] -= h;
+            let jm = ev.evaluate(&xm).unwrap().objective;
+            ev.evaluate(&x).unwrap();
+            let fd = (jp - jm) / (2.0 * h);
+            let err = (fd - base.gradient[i]).abs() / gmax;
+            worst = worst.max(err);
+            assert!(
+                err < 1e-5,
+                "variable {i}: adjoint {} vs central difference {fd} (max |g| {gmax})",
+                base.gradient[i]
+            );
+        }
+        worst
+    }
+
+    #[test]
+    fn adjoint_gradients_match_central_differences_for_every_objective() {
+        for (kind, boundary, tied) in [
+            (ObjectiveKind::CBend, Boundary::Free, false),
+            (ObjectiveKind::SBend, Boundary::Free, false),
+            (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 }, false),
+            (ObjectiveKind::Targets, Boundary::Free, true),
+        ] {
+            let worst = check_gradient(&problem(kind, boundary, tied));
+            eprintln!("{kind:?}: largest relative gradient error {worst:.2e}");
+        }
+    }
+
+    #[test]
+    fn a_short_c_bend_run_lowers_the_objective() {
+        let mut p = problem(ObjectiveKind::CBend, Boundary::Free, false);
+        p.settings.max_iterations = 6;
+        p.settings.pressures_kpa = vec![12.0];
+        p.solver.tol = 1e-8;
+        let o = optimise(&p, &Silent).unwrap();
+        assert!(o.report.final_objective < 0.98 * o.report.initial_objective, "{:?}", o.report);
+        assert!(o.fields[0].is_some() && o.fields[1].is_some());
+        for f in o.fields.iter().flatten() {
+            assert!(f.values.iter().all(|t| t.check(1e-9).is_ok()));
+        }
+        assert_eq!(o.history.len(), o.report.iterations + 1);
+    }
+}

@@ -80,6 +80,148 @@ pub struct Scene {
     /// The inflation simulation; when present, `fspa run` simulates the design too.
     #[serde(default)]
     pub simulation: Option<SimulationSettings>,
+    /// The orientation optimisation; needed when a face's orientation is `optimise`.
+    #[serde(default, alias = "optimization")]
+    pub optimisation: Option<OptimisationSettings>,
+}
+
+/// What the optimiser asks of the inflated pillow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObjectiveKind {
+    /// Bring the two end edges together (the paper's C-bend).
+    #[default]
+    CBend,
+    /// Deflect the points at one and two thirds of the length to opposite sides, keeping the
+    /// free end on the axis (the paper's S-bend).
+    SBend,
+    /// Turn the free end about the axis, the start end clamped (the paper's twisting case).
+    Twist,
+    /// Move chosen points to chosen displacements (`optimisation.targets`).
+    Targets,
+}
+
+impl ObjectiveKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ObjectiveKind::CBend => "c-bend",
+            ObjectiveKind::SBend => "s-bend",
+            ObjectiveKind::Twist => "twist",
+            ObjectiveKind::Targets => "targets",
+        }
+    }
+}
+
+/// An axis of the sheet's frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Axis {
+    X,
+    Y,
+    #[default]
+    Z,
+}
+
+impl Axis {
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// One point of the target-points objective.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetPoint {
+    /// Where the point is on the flat sheet, mm from the sheet corner (the nearest mesh node is used).
+    pub at_mm: [f64; 2],
+    /// Which face the point is on. Default top.
+    #[serde(default = "top_face")]
+    pub face: crate::field::Face,
+    /// The wanted displacement after inflation, mm.
+    pub displacement_mm: [f64; 3],
+    /// Weight of each component (0 leaves that component free). Default [1, 1, 1].
+    #[serde(default = "unit_weights")]
+    pub weights: [f64; 3],
+}
+
+fn top_face() -> crate::field::Face {
+    crate::field::Face::Top
+}
+fn unit_weights() -> [f64; 3] {
+    [1.0, 1.0, 1.0]
+}
+
+/// Settings of the orientation optimisation. The shell model (mesh, bending, tolerances, and
+/// the support for the C- and S-bend) comes from `[simulation]` (its defaults when absent); the
+/// twist is always optimised with the start end clamped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimisationSettings {
+    /// What to optimise for. Default `c-bend`.
+    pub objective: ObjectiveKind,
+    /// Pressures the objective is evaluated at (summed), kPa. Default [41].
+    pub pressures_kpa: Vec<f64>,
+    /// The S-bend's deflection direction: `z` (out of the sheet's plane) or `y` (in it, for
+    /// faces tied by symmetry). Default `z`.
+    pub deflection_axis: Axis,
+    /// The S-bend's wanted deflection of the third points, mm. Default: a tenth of the length.
+    pub deflection_mm: Option<f64>,
+    /// The wanted twist of the free end, degrees (positive: counter-clockwise seen from the free
+    /// end). Default 90.
+    pub twist_deg: f64,
+    /// The points of the `targets` objective.
+    pub targets: Vec<TargetPoint>,
+    /// Radius of the linear (hat) smoothing filter of the design, mm. Default: `pattern.pitch_mm`.
+    pub filter_radius_mm: Option<f64>,
+    /// Spacing of the design grid, mm. Default: `simulation.mesh_size_mm`.
+    pub design_spacing_mm: Option<f64>,
+    /// Starting fibre angle of the top and bottom faces, degrees. Default by objective:
+    /// c-bend and s-bend [60, 30], twist [20, -20], targets [0, 0].
+    pub initial_angle_deg: Option<[f64; 2]>,
+    /// Starting alignment |v|^2 (the trace of the orientation tensor), 0..1. Default 0.5.
+    pub initial_strength: f64,
+    /// Most design iterations. Default 40.
+    pub max_iterations: usize,
+    /// MMA move limit, a share of each variable's range [-1, 1]. Default 0.1.
+    pub move_limit: f64,
+    /// Stop when the objective changed by less than this share over the last five iterations.
+    /// Default 1e-3.
+    pub tolerance: f64,
+}
+
+impl Default for OptimisationSettings {
+    fn default() -> Self {
+        Self {
+            objective: ObjectiveKind::CBend,
+            pressures_kpa: vec![41.0],
+            deflection_axis: Axis::Z,
+            deflection_mm: None,
+            twist_deg: 90.0,
+            targets: Vec::new(),
+            filter_radius_mm: None,
+            design_spacing_mm: None,
+            initial_angle_deg: None,
+            initial_strength: 0.5,
+            max_iterations: 40,
+            move_limit: 0.1,
+            tolerance: 1e-3,
+        }
+    }
+}
+
+impl OptimisationSettings {
+    /// The starting angles of the top and bottom faces, degrees.
+    pub fn initial_angles(&self) -> [f64; 2] {
+        self.initial_angle_deg.unwrap_or(match self.objective {
+            ObjectiveKind::CBend | ObjectiveKind::SBend => [60.0, 30.0],
+            ObjectiveKind::Twist => [20.0, -20.0],
+            ObjectiveKind::Targets => [0.0, 0.0],
+        })
+    }
 }
 
 /// How the simulated pillow is held.
@@ -667,7 +809,128 @@ impl Scene {
         if let Some(sim) = &self.simulation {
             self.validate_simulation(sim, &mut p);
         }
+        self.validate_optimisation(&mut p);
         p
+    }
+
+    /// Whether a face's orientation is the optimiser's.
+    pub fn optimises(&self) -> bool {
+        self.orientation.top == FaceSource::Optimise || self.orientation.bottom == FaceSource::Optimise
+    }
+
+    fn validate_optimisation(&self, p: &mut Problems) {
+        let Some(o) = &self.optimisation else {
+            if self.optimises() {
+                p.push(
+                    "optimisation",
+                    "is missing, but a face's orientation is `optimise`",
+                    "add an [optimisation] section with at least `objective = \"c-bend\"` (or s-bend, twist, targets)",
+                );
+            }
+            return;
+        };
+        if !self.optimises() {
+            p.push(
+                "orientation.top.kind",
+                "is not `optimise`, so the [optimisation] section would not be used",
+                "set `kind = \"optimise\"` for the faces to design, or remove the [optimisation] section",
+            );
+        }
+        if o.pressures_kpa.is_empty() {
+            p.push("optimisation.pressures_kpa", "is empty", "give the design pressure in kPa, e.g. [41]");
+        }
+        for (i, v) in o.pressures_kpa.iter().enumerate() {
+            check_range(
+                p,
+                &format!("optimisation.pressures_kpa[{i}]"),
+                *v,
+                1e-3,
+                2000.0,
+                " kPa",
+                "give pressures in kPa (the paper uses 27-62)",
+            );
+        }
+        if let Some(d) = o.deflection_mm {
+            check_range(p, "optimisation.deflection_mm", d, 1e-3, 1e4, " mm", "give the wanted deflection in mm");
+        }
+        check_range(
+            p,
+            "optimisation.twist_deg",
+            o.twist_deg,
+            -720.0,
+            720.0,
+            " deg",
+            "give the wanted twist in degrees",
+        );
+        if o.twist_deg.abs() < 1e-6 && o.objective == ObjectiveKind::Twist {
+            p.push("optimisation.twist_deg", "is 0", "give the wanted twist of the free end in degrees, e.g. 90");
+        }
+        if o.objective == ObjectiveKind::Targets && o.targets.is_empty() {
+            p.push(
+                "optimisation.targets",
+                "is empty, but the objective is `targets`",
+                "add [[optimisation.targets]] entries with `at_mm` and `displacement_mm`",
+            );
+        }
+        for (i, t) in o.targets.iter().enumerate() {
+            let f = |k: &str| format!("optimisation.targets[{i}].{k}");
+            let (l, w) = (self.sheet.length_mm, self.sheet.width_mm);
+            if !(0.0..=l).contains(&t.at_mm[0]) || !(0.0..=w).contains(&t.at_mm[1]) {
+                p.push(
+                    f("at_mm"),
+                    format!("({}, {}) is off the {l} x {w} mm sheet", t.at_mm[0], t.at_mm[1]),
+                    "give a point on the sheet, mm from its corner",
+                );
+            }
+            if t.displacement_mm.iter().chain(&t.weights).any(|v| !v.is_finite()) {
+                p.push(f("displacement_mm"), "has a value that is not a finite number", "give finite numbers");
+            }
+            if t.weights.iter().any(|v| *v < 0.0) || t.weights.iter().all(|v| *v == 0.0) {
+                p.push(f("weights"), format!("is {:?}", t.weights), "give weights >= 0, not all zero");
+            }
+        }
+        if let Some(r) = o.filter_radius_mm {
+            check_range(p, "optimisation.filter_radius_mm", r, 0.0, 1e4, " mm", "use about the texture pitch, e.g. 10");
+        }
+        if let Some(h) = o.design_spacing_mm {
+            let small = self.sheet.length_mm.min(self.sheet.width_mm);
+            if check_range(p, "optimisation.design_spacing_mm", h, 0.2, 1e4, " mm", "use about the mesh size, e.g. 5")
+                && h > 0.5 * small
+            {
+                p.push(
+                    "optimisation.design_spacing_mm",
+                    format!("({h} mm) leaves fewer than two design points across the {small} mm sheet"),
+                    format!("use at most {:.1} mm", 0.25 * small),
+                );
+            }
+        }
+        if let Some(a) = o.initial_angle_deg {
+            for (i, v) in a.iter().enumerate() {
+                check_range(
+                    p,
+                    &format!("optimisation.initial_angle_deg[{i}]"),
+                    *v,
+                    -360.0,
+                    360.0,
+                    " deg",
+                    "give angles in degrees",
+                );
+            }
+        }
+        check_range(
+            p,
+            "optimisation.initial_strength",
+            o.initial_strength,
+            0.01,
+            0.99,
+            "",
+            "use about 0.5 (the optimiser needs room to move both ways)",
+        );
+        if !(1..=10_000).contains(&o.max_iterations) {
+            p.push("optimisation.max_iterations", format!("is {}", o.max_iterations), "use 20-100");
+        }
+        check_range(p, "optimisation.move_limit", o.move_limit, 1e-4, 1.0, "", "use about 0.1");
+        check_range(p, "optimisation.tolerance", o.tolerance, 1e-9, 0.5, "", "use about 1e-3");
     }
 
     fn validate_simulation(&self, s: &SimulationSettings, p: &mut Problems) {

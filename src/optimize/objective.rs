@@ -1,0 +1,212 @@
+//! Objectives as sums of squares of linear functionals of the inflated positions.
+//!
+//! Every objective of the paper is (or is written here as) a least-squares distance
+//!
+//! ```text
+//! J(x) = 1/2 sum_i w_i (l_i . x - t_i)^2 / s^2
+//! ```
+//!
+//! where each `l_i` is a sparse combination of nodal coordinates, `t_i` its target and `s` a
+//! length scale of the objective (so that J is dimensionless and about 1 for an unmet target):
+//!
+//! * **C-bend**: the three components of `c_end - c_start` (the centroids of the two end seams)
+//!   with target 0, scale L: the end edges brought together. The half square is used instead of
+//!   the paper's plain norm, which is not differentiable at zero.
+//! * **S-bend**: along the deflection axis n, the centreline points at L/3 and 2L/3 deflected by
+//!   `+delta` and `-delta` from the start centroid, the end centroid by 0; scale `delta`.
+//! * **Twist**: the two corners of the free end's seam moved, in the y-z plane, to their
+//!   positions turned by the wanted angle about the axis through the end's centre
+//!   (x is left free: the end shortens as it likes); scale W / 2.
+//! * **Targets**: each chosen node's displacement components, weighted; scale 1 mm.
+//!
+//! Because each term is linear in x, `dJ/dx = sum_i w_i r_i l_i / s^2` is exact and cheap.
+
+use crate::mesh::Mesh;
+use crate::scene::{ObjectiveKind, OptimisationSettings};
+
+/// One linear functional `l . x` with its target and weight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    /// (node, component, coefficient).
+    pub coefficients: Vec<(usize, usize, f64)>,
+    pub target: f64,
+    pub weight: f64,
+    /// What the term measures, for reports.
+    pub label: String,
+}
+
+/// A least-squares objective.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Objective {
+    pub terms: Vec<Term>,
+    /// Length scale s, mm.
+    pub scale: f64,
+}
+
+fn mean_of(nodes: &[usize], comp: usize, sign: f64) -> Vec<(usize, usize, f64)> {
+    let w = sign / nodes.len() as f64;
+    nodes.iter().map(|&n| (n, comp, w)).collect()
+}
+
+/// The node nearest to the sheet point (x, y) among `candidates`.
+fn nearest(mesh: &Mesh, candidates: impl Iterator<Item = usize>, x: f64, y: f64) -> Option<usize> {
+    candidates.min_by(|&a, &b| {
+        let d = |k: usize| (mesh.nodes[k][0] - x).powi(2) + (mesh.nodes[k][1] - y).powi(2);
+        d(a).total_cmp(&d(b))
+    })
+}
+
+/// The centreline point nearest to `x_mm`: the mean of the top and bottom centre nodes.
+fn centre_point(mesh: &Mesh, x_mm: f64) -> Vec<usize> {
+    let s = &mesh.sets;
+    let pick = |set: &[usize]| nearest(mesh, set.iter().copied(), x_mm, mesh.nodes[set[0]][1]);
+    let mut out: Vec<usize> = [pick(&s.centre_top), pick(&s.centre_bottom)].into_iter().flatten().collect();
+    out.dedup();
+    out
+}
+
+impl Objective {
+    /// The scene's objective on the pillow mesh. `top_nodes` tells which nodes belong to the top
+    /// face (seam nodes belong to both).
+    pub fn of(settings: &OptimisationSettings, mesh: &Mesh, length: f64, width: f64, top_nodes: usize) -> Self {
+        let s = &mesh.sets;
+        let term = |coefficients, target, label: String| Term { coefficients, target, weight: 1.0, label };
+        match settings.objective {
+            ObjectiveKind::CBend => Objective {
+                terms: (0..3)
+                    .map(|c| {
+                        let mut l = mean_of(&s.end_edge, c, 1.0);
+                        l.extend(mean_of(&s.start_edge, c, -1.0));
+                        term(l, 0.0, format!("end gap {}", ["x", "y", "z"][c]))
+                    })
+                    .collect(),
+                scale: length,
+            },
+            ObjectiveKind::SBend => {
+                let delta = settings.deflection_mm.unwrap_or(0.1 * length);
+                let c = settings.deflection_axis.index();
+                let defl = |nodes: &[usize], target: f64, label: &str| {
+                    let mut l = mean_of(nodes, c, 1.0);
+                    l.extend(mean_of(&s.start_edge, c, -1.0));
+                    term(l, target, label.to_string())
+                };
+                Objective {
+                    terms: vec![
+                        defl(&centre_point(mesh, length / 3.0), delta, "deflection at L/3"),
+                        defl(&centre_point(mesh, 2.0 * length / 3.0), -delta, "deflection at 2L/3"),
+                        defl(&s.end_edge, 0.0, "deflection of the end"),
+                    ],
+                    scale: delta,
+                }
+            }
+            ObjectiveKind::Twist => {
+                let phi = settings.twist_deg.to_radians();
+                let (a, b) = (s.end_edge[0], *s.end_edge.last().expect("non-empty edge"));
+                let half = 0.5 * width;
+                // corner a at y = 0 turns to (W/2 - W/2 cos phi, -W/2 sin phi), b symmetrically
+                let mut terms = Vec::new();
+                for (node, sign, name) in [(a, -1.0, "near"), (b, 1.0, "far")] {
+                    terms.push(term(vec![(node, 1, 1.0)], half + sign * half * phi.cos(), format!("{name} corner y")));
+                    terms.push(term(vec![(node, 2, 1.0)], sign * half * phi.sin(), format!("{name} corner z")));
+                }
+                Objective { terms, scale: half }
+            }
+            ObjectiveKind::Targets => {
+                let mut terms = Vec::new();
+                for (i, t) in settings.targets.iter().enumerate() {
+                    let candidates: Vec<usize> = match t.face {
+                        crate::field::Face::Top => (0..top_nodes).collect(),
+                        crate::field::Face::Bottom => {
+                            (top_nodes..mesh.nodes.len()).chain(seam_nodes(mesh, top_nodes)).collect()
+                        }
+                    };
+                    let Some(n) = nearest(mesh, candidates.into_iter(), t.at_mm[0], t.at_mm[1]) else { continue };
+                    for c in 0..3 {
+                        if t.weights[c] > 0.0 {
+                            terms.push(Term {
+                                coefficients: vec![(n, c, 1.0)],
+                                target: mesh.nodes[n][c] + t.displacement_mm[c],
+                                weight: t.weights[c],
+                                label: format!("target {i} {}", ["x", "y", "z"][c]),
+                            });
+                        }
+                    }
+                }
+                Objective { terms, scale: 1.0 }
+            }
+        }
+    }
+
+    /// The value of each term's functional at `x`.
+    pub fn functionals(&self, x: &[[f64; 3]]) -> Vec<f64> {
+        self.terms.iter().map(|t| t.coefficients.iter().map(|&(n, c, k)| k * x[n][c]).sum()).collect()
+    }
+
+    /// J at `x`.
+    pub fn value(&self, x: &[[f64; 3]]) -> f64 {
+        let s2 = self.scale * self.scale;
+        self.terms.iter().zip(self.functionals(x)).map(|(t, l)| 0.5 * t.weight * (l - t.target).powi(2) / s2).sum()
+    }
+
+    /// dJ/dx per node and component.
+    pub fn gradient(&self, x: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let s2 = self.scale * self.scale;
+        let mut g = vec![[0.0; 3]; x.len()];
+        for (t, l) in self.terms.iter().zip(self.functionals(x)) {
+            let r = t.weight * (l - t.target) / s2;
+            for &(n, c, k) in &t.coefficients {
+                g[n][c] += r * k;
+            }
+        }
+        g
+    }
+}
+
+/// Seam nodes of the pillow (shared by both faces): the top grid's boundary.
+fn seam_nodes(mesh: &Mesh, top_nodes: usize) -> impl Iterator<Item = usize> + '_ {
+    let (nx, ny) = mesh.cells;
+    (0..top_nodes).filter(move |&k| {
+        let (i, j) = (k % (nx + 1), k / (nx + 1));
+        i == 0 || j == 0 || i == nx || j == ny
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::RectMm;
+
+    #[test]
+    fn the_gradient_matches_finite_differences_and_the_c_bend_measures_the_gap() {
+        let mesh = Mesh::pillow(100.0, 20.0, 5.0, &RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 15.0 }, None);
+        let ntop = (mesh.cells.0 + 1) * (mesh.cells.1 + 1);
+        for kind in [ObjectiveKind::CBend, ObjectiveKind::SBend, ObjectiveKind::Twist, ObjectiveKind::Targets] {
+            let mut s = OptimisationSettings { objective: kind, ..Default::default() };
+            s.targets.push(crate::scene::TargetPoint {
+                at_mm: [50.0, 10.0],
+                face: crate::field::Face::Bottom,
+                displacement_mm: [0.0, 0.0, -5.0],
+                weights: [0.0, 1.0, 1.0],
+            });
+            let o = Objective::of(&s, &mesh, 100.0, 20.0, ntop);
+            assert!(!o.terms.is_empty(), "{kind:?}");
+            let x: Vec<[f64; 3]> =
+                mesh.nodes.iter().map(|p| [p[0] * 0.9, p[1] + 0.01 * p[0], 3.0 * (p[0] / 30.0).sin()]).collect();
+            let g = o.gradient(&x);
+            let h = 1e-5;
+            for n in [0, 7, mesh.nodes.len() - 1, mesh.sets.end_edge[0]] {
+                for c in 0..3 {
+                    let mut xp = x.clone();
+                    xp[n][c] += h;
+                    let mut xm = x.clone();
+                    xm[n][c] -= h;
+                    let fd = (o.value(&xp) - o.value(&xm)) / (2.0 * h);
+                    assert!((fd - g[n][c]).abs() < 1e-8 * (1.0 + fd.abs()), "{kind:?} {n} {c}: {fd} vs {}", g[n][c]);
+                }
+            }
+        }
+        let o = Objective::of(&OptimisationSettings::default(), &mesh, 100.0, 20.0, ntop);
+        // the flat sheet: the gap is the length, J = 1/2
+        assert!((o.value(&mesh.nodes) - 0.5).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,188 @@
+//! End-to-end tests of the orientation optimiser through the CLI (issue 6): the paper's three
+//! samples meet their intent in simulation and beat (or match) the classical stripe designs at
+//! the same pressure; the written field is the one simulated; caching; bad input.
+
+mod common;
+
+use common::*;
+
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path).unwrap().lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect()
+}
+
+fn column(rows: &[Vec<String>], i: usize) -> Vec<f64> {
+    rows.iter().map(|r| r[i].parse().unwrap_or(f64::NAN)).collect()
+}
+
+/// A sample's text without its `output` line, with `extra` appended.
+fn sample_text(name: &str, extra: &str) -> String {
+    let text = std::fs::read_to_string(root().join("samples").join(name)).unwrap();
+    let kept: Vec<&str> = text.lines().filter(|l| !l.starts_with("output =")).collect();
+    format!("{}\n{extra}", kept.join("\n"))
+}
+
+/// The history: objective never rises (rejected steps are not taken), and falls overall.
+fn check_history(out: &std::path::Path) -> Vec<Vec<String>> {
+    let rows = csv_rows(&out.join("optimise/history.csv"));
+    let j = column(&rows, 1);
+    assert!(rows.len() >= 3, "{rows:?}");
+    for w in j.windows(2) {
+        assert!(w[1] <= w[0] * (1.0 + 1e-9), "the objective rose: {j:?}");
+    }
+    assert!(j.iter().all(|v| v.is_finite()));
+    rows
+}
+
+/// End distance (column 1) at a pressure from a simulation's measures.csv.
+fn measure_at(out: &std::path::Path, p: &str, col: usize) -> f64 {
+    let rows = csv_rows(&out.join("simulate/measures.csv"));
+    rows.iter().find(|r| r[0] == p).unwrap_or_else(|| panic!("no row for {p} kPa: {rows:?}"))[col].parse().unwrap()
+}
+
+#[test]
+fn the_c_bend_sample_runs_from_targets_to_machine_files_and_beats_the_stripes() {
+    let tmp = TempDir::new("opt-c");
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "run", "samples/c-bend.toml", "--out", out.to_str().unwrap()]));
+    let r = json(&out.join("report.json"));
+    assert!(r["stages"]["optimise"]["provenance"]["computed"].is_object(), "{r}");
+    let rows = check_history(&out);
+    let d = column(&rows, 4);
+    let (d0, d1) = (d[0], *d.last().unwrap());
+    // the ends come closer: the shortening from the flat 300 mm at least doubles
+    assert!(300.0 - d1 > 2.0 * (300.0 - d0), "end distance {d0} -> {d1}");
+    // every fabrication target ran on the optimised texture
+    for f in ["laser/c-bend-cut.dxf", "heatpress/c-bend-layout.dxf", "pattern/top.fspat", "pattern/bottom.fspat"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    for f in ["top-orientation.png", "bottom-orientation.png", "shape.png"] {
+        assert_eq!(&std::fs::read(out.join("optimise").join(f)).unwrap()[..4], b"\x89PNG", "{f}");
+    }
+    assert!(std::fs::read_to_string(out.join("optimise/history.svg")).unwrap().contains("<polyline"));
+    // the scene's simulation of the continuous design is the optimiser's own result
+    let sim_d = measure_at(&out, "41", 1);
+    assert!((sim_d - d1).abs() < 1e-3, "simulated {sim_d} vs optimised {d1}");
+    // the classical design (transverse stripes, same materials) at the same pressure
+    let base = tmp.path().join("stripes");
+    ok(fspa(&["-q", "simulate", "samples/c-bend-stripes.toml", "--out", base.to_str().unwrap()]));
+    let stripes = measure_at(&base, "41", 1);
+    assert!(d1 < stripes, "optimised {d1} mm vs stripes {stripes} mm");
+
+    // a rerun with only a CAM setting changed reuses the optimisation and the simulation
+    let scene = write_scene(tmp.path(), "c.toml", &sample_text("c-bend.toml", "[cam]\nchord_tolerance_mm = 0.02\n"));
+    ok(fspa(&["-q", "run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let r = json(&out.join("report.json"));
+    assert_eq!(r["stages"]["optimise"]["provenance"], "cached", "{r}");
+    assert_eq!(r["stages"]["simulate"]["provenance"], "cached", "{r}");
+}
+
+#[test]
+fn the_twist_sample_turns_the_free_end_as_far_as_the_diagonal_stripes_and_its_field_file_is_the_design() {
+    let tmp = TempDir::new("opt-t");
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "optimize", "samples/twist.toml", "--out", out.to_str().unwrap()]));
+    let rows = check_history(&out);
+    let t = column(&rows, 5);
+    let (t0, t1) = (t[0], *t.last().unwrap());
+    assert!(t1 > t0 + 20.0, "twist {t0} -> {t1} deg");
+    // `optimize` runs no other stage
+    assert!(!out.join("pattern").exists() && !out.join("laser").exists());
+    // the classical design: diagonal stripes at +-45 degrees
+    let base = tmp.path().join("stripes");
+    ok(fspa(&["-q", "simulate", "samples/twist-stripes.toml", "--out", base.to_str().unwrap()]));
+    let stripes = measure_at(&base, "48", 4);
+    assert!(t1 >= 0.95 * stripes, "optimised {t1} deg vs stripes {stripes} deg");
+    // the written orientation file, read back as a `file` source, simulates to the same twist
+    let field = out.join("optimise/orientation.json");
+    let doc = json(&field);
+    assert_eq!(doc["format"], "fspa-orientation");
+    for face in ["top", "bottom"] {
+        let g = &doc["faces"][face]["grid"];
+        let (a11, a12, a22) =
+            (g["a11"].as_array().unwrap(), g["a12"].as_array().unwrap(), g["a22"].as_array().unwrap());
+        for k in 0..a11.len() {
+            let (p, q, r) = (a11[k].as_f64().unwrap(), a12[k].as_f64().unwrap(), a22[k].as_f64().unwrap());
+            assert!(p + r <= 1.0 + 1e-9 && (p * r - q * q).abs() < 1e-9, "rank one, trace <= 1 at {face} {k}");
+        }
+    }
+    let text = sample_text("twist.toml", "")
+        .replace(
+            "[orientation.top]\nkind = \"optimise\"",
+            &format!("[orientation.top]\nkind = \"file\"\npath = {:?}", field),
+        )
+        .replace(
+            "[orientation.bottom]\nkind = \"optimise\"",
+            &format!("[orientation.bottom]\nkind = \"file\"\npath = {:?}", field),
+        );
+    let text: String = text.split("[optimisation]").next().unwrap().to_string()
+        + "[pattern]"
+        + text.split("[pattern]").nth(1).unwrap();
+    let scene = write_scene(tmp.path(), "from-file.toml", &text);
+    let again = tmp.path().join("again");
+    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", again.to_str().unwrap()]));
+    let replay = measure_at(&again, "48", 4);
+    assert!((replay - t1).abs() < 1e-3, "replayed {replay} vs optimised {t1}");
+}
+
+/// Deflection of the deformed centreline (mean z of the vertices in slices along x) from the chord
+/// of its ends, at a share `f` of the length.
+fn deflection(obj: &str, f: f64) -> f64 {
+    let v: Vec<[f64; 3]> = obj
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let c: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [c[0], c[1], c[2]]
+        })
+        .collect();
+    let (x0, x1) = v.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+    let slice = |t: f64| {
+        let (c, w) = (x0 + t * (x1 - x0), 0.02 * (x1 - x0));
+        let s: Vec<f64> = v.iter().filter(|p| (p[0] - c).abs() <= w).map(|p| p[2]).collect();
+        s.iter().sum::<f64>() / s.len() as f64
+    };
+    let (a, b) = (slice(0.02), slice(0.98));
+    slice(f) - (a + (b - a) * (f - 0.02) / 0.96)
+}
+
+#[test]
+fn the_s_bend_sample_has_two_opposite_curvatures() {
+    let tmp = TempDir::new("opt-s");
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "optimize", "samples/s-bend.toml", "--out", out.to_str().unwrap()]));
+    let rows = check_history(&out);
+    let j = column(&rows, 1);
+    assert!(*j.last().unwrap() < 0.3 * j[0], "{j:?}");
+    let obj = std::fs::read_to_string(out.join("optimise/shape-41kPa.obj")).unwrap();
+    let (d1, d2) = (deflection(&obj, 1.0 / 3.0), deflection(&obj, 2.0 / 3.0));
+    assert!(d1 * d2 < 0.0 && d1.abs() > 3.0 && d2.abs() > 3.0, "deflections at L/3 and 2L/3: {d1} {d2}");
+    let inflection = column(&rows, 6);
+    assert!(inflection.last().unwrap().abs() > 5.0, "{inflection:?}");
+}
+
+#[test]
+fn bad_optimisation_input_is_named_with_its_fix() {
+    let tmp = TempDir::new("opt-bad");
+    let base = sample_text("twist.toml", "");
+    let cases = [
+        (base.split("[optimisation]").next().unwrap().to_string() + "[pattern]\npitch_mm = 10\n", "`optimisation`"),
+        (base.replace("twist_deg = 90", "twist_deg = 0"), "optimisation.twist_deg"),
+        (base.replace("pressures_kpa = [48]", "pressures_kpa = []"), "optimisation.pressures_kpa"),
+        (base.replace("objective = \"twist\"", "objective = \"targets\""), "optimisation.targets"),
+        (base.replace("max_iterations = 40", "max_iterations = 40\nmove_limit = 3"), "optimisation.move_limit"),
+        (base.replace("objective = \"twist\"", "objective = \"wiggle\""), "wiggle"),
+    ];
+    for (i, (text, want)) in cases.iter().enumerate() {
+        let scene = write_scene(tmp.path(), &format!("bad{i}.toml"), text);
+        let out = tmp.path().join(format!("out{i}"));
+        let o = fspa(&["optimize", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "case {i}: {}", stderr(&o));
+        assert!(i == 5 || stderr(&o).contains("Fix"), "case {i}: {}", stderr(&o));
+        assert!(!out.exists(), "case {i}: nothing is written");
+    }
+    // a scene with nothing to optimise
+    let o = fspa(&["optimize", "samples/c-bend-stripes.toml", "--out", tmp.path().join("x").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nothing to optimise"), "{}", stderr(&o));
+}
