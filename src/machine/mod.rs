@@ -217,6 +217,25 @@ pub struct Machines {
     pub thread: ThreadProfile,
 }
 
+impl Machines {
+    /// The built-in profiles a scene's `[fabrication]` names by default.
+    pub fn defaults() -> Machines {
+        let get =
+            |name: &str| parse(builtin(name).expect("built-in profile"), name).expect("built-in profiles are valid");
+        let f = crate::scene::Fabrication::default();
+        match (get(&f.laser), get(&f.heat_press), get(&f.sealer), get(&f.embroidery_machine), get(&f.thread)) {
+            (
+                Profile::Laser(laser),
+                Profile::HeatPress(heat_press),
+                Profile::Sealer(sealer),
+                Profile::EmbroideryMachine(embroidery),
+                Profile::Thread(thread),
+            ) => Machines { laser, heat_press, sealer, embroidery, thread },
+            _ => unreachable!("the default profiles are of the kinds their fields name"),
+        }
+    }
+}
+
 /// Picks the variant a field needs, or says which kind was found.
 pub fn expect_kind<T>(
     profile: Profile,
@@ -236,6 +255,11 @@ pub fn expect_kind<T>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_profiles_load() {
+        assert_eq!(Machines::defaults().laser.name, "generic-co2-laser");
+    }
 
     #[test]
     fn every_builtin_profile_parses() {
