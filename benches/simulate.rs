@@ -116,4 +116,72 @@ fn main() {
         }
         println!();
     }
+
+    load_steps(&materials);
+}
+
+/// The load-stepping knobs (largest increment, residual tolerance) against the error of the
+/// result, on the helix at the default 5 mm mesh; reference: increments of 1 kPa, tolerance 1e-12.
+fn load_steps(materials: &MaterialPair) {
+    let spec = PillowSpec {
+        length_mm: 300.0,
+        width_mm: 40.0,
+        mesh_size_mm: 5.0,
+        zone: RectMm { x0: 5.0, y0: 5.0, x1: 295.0, y1: 35.0 },
+        valve: None,
+        materials: materials.clone(),
+        boundary: Boundary::ClampedStart { length_mm: 5.0 },
+        bending: true,
+    };
+    let (ft, fb) = (
+        FaceField::Uniform(Tensor2::from_angle(45f64.to_radians(), 1.0)),
+        FaceField::Uniform(Tensor2::from_angle(-45f64.to_radians(), 1.0)),
+    );
+    let (dt, db) = (FaceDesign::Continuous { field: &ft, vf: 0.5 }, FaceDesign::Continuous { field: &fb, vf: 0.5 });
+    let p = 48.0;
+    let run = |max_step: f64, tol: f64| {
+        let t0 = Instant::now();
+        let (mut m, start) = build(&spec, &dt, &db).expect("model");
+        let s = SolverSettings { max_step_kpa: max_step, tol, ..Default::default() };
+        let r = m.solve(&[p], &s, &start, &Silent);
+        let secs = t0.elapsed().as_secs_f64();
+        match r {
+            Ok((eq, rep)) => {
+                let ms = measure(&m.mesh, &eq[0].x, p, eq[0].volume);
+                Some((secs, rep.steps.len(), rep.cutbacks, rep.newton_iterations, ms.twist_deg, ms.inflation_height_mm))
+            }
+            Err(_) => None,
+        }
+    };
+    let reference = run(1.0, 1e-12).expect("reference converges");
+    println!(
+        "### Load stepping: +-45 deg helix, 300 x 40, 5 mm mesh, 48 kPa (reference: 1 kPa increments, tolerance 1e-12: twist {:+.4} deg, height {:.4} mm)\n",
+        reference.4, reference.5
+    );
+    println!(
+        "| max increment kPa | tolerance | increments | cut back | Newton its | total s | twist error deg | height error mm |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    for (dp, tol) in [
+        (1.0, 1e-8),
+        (2.0, 1e-8),
+        (5.0, 1e-8),
+        (10.0, 1e-8),
+        (20.0, 1e-8),
+        (48.0, 1e-8),
+        (5.0, 1e-4),
+        (5.0, 1e-6),
+        (5.0, 1e-10),
+    ] {
+        let mark = if dp == 5.0 && tol == 1e-8 { " (default)" } else { "" };
+        match run(dp, tol) {
+            Some((secs, incs, cuts, its, tw, ht)) => println!(
+                "| {dp}{mark} | {tol:.0e} | {incs} | {cuts} | {its} | {secs:.2} | {:.1e} | {:.1e} |",
+                (tw - reference.4).abs(),
+                (ht - reference.5).abs()
+            ),
+            None => println!("| {dp}{mark} | {tol:.0e} | - | - | - | - | failed | failed |"),
+        }
+    }
+    println!();
 }

@@ -43,5 +43,6 @@ pub mod progress;
 pub mod scene;
 pub mod stitch;
 pub mod units;
+pub mod verify;
 
 pub use error::{Error, Result};

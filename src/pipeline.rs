@@ -28,7 +28,7 @@ use crate::progress::Progress;
 use crate::scene::{FaceSource, RectMm, Scene, SceneError, Target};
 
 /// A warning that does not stop the run, with what to do about it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Warning {
     pub message: String,
     pub remedy: String,

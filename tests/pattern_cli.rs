@@ -185,10 +185,10 @@ fn bad_scenes_are_refused_with_the_field_and_the_fix_and_nothing_is_written() {
     refuse("printed-parameters", &format!("{GOOD}[pattern.model]\nb_u = 0.08\n"), 2, &["pattern.model", "Turing"]);
     refuse("unknown-machine", &format!("{GOOD}[fabrication]\nlaser = \"nope\"\n"), 2, &["nope", "generic-co2-laser"]);
     refuse(
-        "optimise-unavailable",
+        "optimise-without-settings",
         &GOOD.replace("kind = \"uniform\"\nangle_deg = 30", "kind = \"optimise\""),
-        4,
-        &["optimise"],
+        2,
+        &["`optimisation`", "is missing", "objective = \"c-bend\""],
     );
 }
 

@@ -123,3 +123,16 @@ impl crate::pipeline::OptCache for DirOptCache {
         (st.key == key).then_some(st)
     }
 }
+
+/// Reuses `verify/verification.json` when its key matches.
+pub struct DirVerifyCache {
+    pub out: PathBuf,
+}
+
+impl crate::verify::VerifyCache for DirVerifyCache {
+    fn lookup(&self, key: &str) -> Option<crate::verify::Verification> {
+        let text = std::fs::read_to_string(self.out.join("verify").join("verification.json")).ok()?;
+        let v: crate::verify::Verification = serde_json::from_str(&text).ok()?;
+        (v.key == key).then_some(v)
+    }
+}

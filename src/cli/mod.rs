@@ -106,6 +106,8 @@ struct Targets {
     simulate: SimMode,
     /// Whether the texture stage (and so every machine-file target) runs.
     patterns: bool,
+    /// Whether the verification (texture against design and stripes) runs.
+    verify: bool,
 }
 
 /// Whether a command simulates.
@@ -153,6 +155,11 @@ pub enum Command {
         #[arg(long)]
         texture: bool,
     },
+    /// Check the texture as fabricated against the design it came from: simulate the continuous
+    /// design, the binarised texture (on two meshes, to show it is resolved) and the paper's
+    /// classical stripes at the paper's pressures; report the measures, the share of the design's
+    /// performance the texture keeps, and warn when it loses too much.
+    Verify(RunArgs),
     /// Write the simulation model as an input deck for another FE code (`--format inp`:
     /// Abaqus/CalculiX S6 shells, anisotropic materials, follower pressure, nonlinear steps).
     Export {
@@ -270,7 +277,7 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             let (plan, _) = load_plan(
                 scene,
                 None,
-                &Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true },
+                &Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true, verify: false },
             )?;
             say.info(format!("{}: valid scene `{}`", scene.display(), plan.name));
             for f in &plan.faces {
@@ -294,21 +301,28 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             &cli.global,
             say,
             "run",
-            Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true },
+            Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true, verify: false },
         ),
         Command::Pattern(args) => run_stages(
             args,
             &cli.global,
             say,
             "pattern",
-            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true },
+            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true, verify: false },
         ),
         Command::Optimize(args) => run_stages(
             args,
             &cli.global,
             say,
             "optimize",
-            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: false },
+            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: false, verify: false },
+        ),
+        Command::Verify(args) => run_stages(
+            args,
+            &cli.global,
+            say,
+            "verify",
+            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true, verify: true },
         ),
         Command::Inspect { file, trim_after, speed } => inspect(file, *trim_after, *speed, cli.global.json, say),
         Command::Export { run, format, half, texture } => match format {
@@ -324,6 +338,7 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
                 machine: None,
                 simulate: SimMode::Force { texture: *texture },
                 patterns: true,
+                verify: false,
             },
         ),
         Command::Cam { run, target, machine } => {
@@ -333,7 +348,13 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
                 &cli.global,
                 say,
                 "cam",
-                Targets { list: Some(list), machine: machine.clone(), simulate: SimMode::Skip, patterns: true },
+                Targets {
+                    list: Some(list),
+                    machine: machine.clone(),
+                    simulate: SimMode::Skip,
+                    patterns: true,
+                    verify: false,
+                },
             )
         }
     }
@@ -557,7 +578,7 @@ fn export_inp(args: &RunArgs, half: bool, texture: bool, global: &GlobalArgs, sa
     let (plan, out) = load_plan(
         &args.scene,
         args.out.as_deref(),
-        &Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true },
+        &Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true, verify: false },
     )?;
     let (mut plan, out) = (plan, out);
     let bars = Bars::new(!global.quiet);
@@ -877,6 +898,107 @@ fn sim_outputs(
     stages["simulate"] = json!({"provenance": sim.provenance, "measures": sim.measures, "dofs": r.dofs, "newton_iterations": r.newton_iterations});
 }
 
+/// The verification's files (verify/verification.json, .csv, .svg) and summary.
+fn verify_outputs(
+    plan: &Plan,
+    v: &crate::verify::Verification,
+    provenance: Provenance,
+    say: &Say,
+    files_out: &mut Vec<(String, Vec<u8>)>,
+    stages: &mut serde_json::Value,
+) {
+    use crate::export::plot::{Panel, Series, panels_svg};
+    files_out
+        .push(("verify/verification.json".into(), serde_json::to_string_pretty(v).expect("serialises").into_bytes()));
+    let mut csv = String::from(
+        "case,mesh_mm,p_kpa,performance,objective,end_distance_mm,end_tangent_turn_deg,twist_deg,inflection_angle_deg,inflation_height_mm,max_strain\n",
+    );
+    for c in &v.cases {
+        for (i, m) in c.measures.iter().enumerate() {
+            csv += &format!(
+                "{:?},{},{},{:.6},{},{:.6},{:.6},{:.6},{},{:.6},{:.6}\n",
+                c.kind,
+                c.mesh_mm,
+                m.p_kpa,
+                c.performance[i],
+                c.objective.as_ref().map(|o| format!("{:.6e}", o[i])).unwrap_or_default(),
+                m.end_distance_mm,
+                m.end_tangent_turn_deg,
+                m.twist_deg,
+                m.inflection_angle_deg.map(|a| format!("{a:.6}")).unwrap_or_default(),
+                m.inflation_height_mm,
+                m.max_strain
+            );
+        }
+    }
+    files_out.push(("verify/verification.csv".into(), csv.into_bytes()));
+    let series = |f: &dyn Fn(&crate::verify::Case, usize) -> f64| -> Vec<Series> {
+        v.cases
+            .iter()
+            .map(|c| Series {
+                label: c.label.clone(),
+                points: c.measures.iter().enumerate().map(|(i, m)| (m.p_kpa, f(c, i))).collect(),
+            })
+            .collect()
+    };
+    let mut panels = vec![Panel {
+        title: v.performance.label().to_string(),
+        x_label: "pressure, kPa".into(),
+        y_label: String::new(),
+        series: series(&|c, i| c.performance[i]),
+    }];
+    if v.cases.iter().any(|c| c.objective.is_some()) {
+        panels.push(Panel {
+            title: "objective J".into(),
+            x_label: "pressure, kPa".into(),
+            y_label: String::new(),
+            series: series(&|c, i| c.objective.as_ref().map(|o| o[i]).unwrap_or(f64::NAN)),
+        });
+    }
+    panels.push(Panel {
+        title: "end distance".into(),
+        x_label: "pressure, kPa".into(),
+        y_label: "mm".into(),
+        series: series(&|c, i| c.measures[i].end_distance_mm),
+    });
+    panels.push(Panel {
+        title: "twist of the free end".into(),
+        x_label: "pressure, kPa".into(),
+        y_label: "degrees".into(),
+        series: series(&|c, i| c.measures[i].twist_deg),
+    });
+    files_out.push((
+        "verify/verification.svg".into(),
+        panels_svg(&format!("{}: design, texture and classical stripes", plan.name), &panels),
+    ));
+    let prov = match provenance {
+        Provenance::Computed { seconds } => format!("computed in {seconds:.1} s"),
+        _ => "reused (inputs unchanged)".into(),
+    };
+    say.info(format!("verify   {prov}; {} against pressure ({:?} baseline):", v.performance.label(), v.baseline));
+    let head: String = v.pressures_kpa.iter().map(|p| format!("{:>10}", format!("{p} kPa"))).collect();
+    say.info(format!("         {:36} {:>7} {:>7} {head}", "case", "mesh mm", "s"));
+    for c in &v.cases {
+        let vals: String = v
+            .pressures_kpa
+            .iter()
+            .map(|p| {
+                let k = c.measures.iter().position(|m| (m.p_kpa - p).abs() < 1e-9);
+                format!("{:>10}", k.map(|k| format!("{:.2}", c.performance[k])).unwrap_or_else(|| "failed".into()))
+            })
+            .collect();
+        say.info(format!("         {:36} {:>7} {:>7.1} {vals}", c.label, c.mesh_mm, c.seconds));
+    }
+    let pct = |xs: &[f64]| xs.iter().map(|r| format!("{:.0} %", 100.0 * r)).collect::<Vec<_>>().join(", ");
+    say.info(format!("         texture keeps {} of the continuous design's performance", pct(&v.retention)));
+    if !v.baseline_ratio.is_empty() {
+        say.info(format!("         stripes reach {} of it", pct(&v.baseline_ratio)));
+    }
+    say.info(format!("         texture result change between meshes: {}", pct(&v.mesh_change)));
+    stages["verify"] = json!({"provenance": provenance, "key": v.key, "performance": v.performance, "retention": v.retention,
+        "baseline_ratio": v.baseline_ratio, "mesh_change": v.mesh_change});
+}
+
 /// The measures of the flat sheet (pressure 0).
 fn zero_measures(plan: &Plan) -> crate::fem::measures::Measures {
     crate::fem::measures::Measures {
@@ -962,6 +1084,17 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
             Some(r)
         }
         None => None,
+    };
+    let verification = if targets.verify {
+        let v = if args.force {
+            crate::verify::verify(&plan, &outcomes, &crate::verify::NoVerifyCache, &bars)?
+        } else {
+            crate::verify::verify(&plan, &outcomes, &files::DirVerifyCache { out: out.clone() }, &bars)?
+        };
+        late.extend(v.0.warnings.iter().cloned());
+        Some(v)
+    } else {
+        None
     };
     for w in &late {
         say.info(format!("warning: {} ({})", w.message, w.remedy));
@@ -1135,6 +1268,9 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
 
     if let Some(sim) = &simulation {
         sim_outputs(&plan, sim, say, &mut files_out, &mut stages);
+    }
+    if let Some((v, provenance)) = &verification {
+        verify_outputs(&plan, v, *provenance, say, &mut files_out, &mut stages);
     }
 
     let mut wr = Writer { out: out.clone(), written: Vec::new(), unchanged: Vec::new() };

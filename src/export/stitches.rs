@@ -269,7 +269,7 @@ pub fn read_dst(bytes: &[u8], file: &str) -> Result<StitchFile, StitchFileError>
     }
     let body = &bytes[512..];
     let mut records = Vec::new();
-    let (mut x, mut y) = (0, 0);
+    let (mut x, mut y) = (0i32, 0i32);
     let mut has_end = false;
     let mut used = 0;
     for r in body.chunks(3) {
@@ -283,8 +283,8 @@ pub fn read_dst(bytes: &[u8], file: &str) -> Result<StitchFile, StitchFileError>
             break;
         }
         let (dx, dy) = unternary(r[0], r[1], r[2]);
-        x += dx;
-        y += dy;
+        x = x.saturating_add(dx);
+        y = y.saturating_add(dy);
         let cmd = if r[2] & 0xC3 == 0xC3 {
             DecodedCmd::ColourChange
         } else if r[2] & 0x80 != 0 {
@@ -300,7 +300,7 @@ pub fn read_dst(bytes: &[u8], file: &str) -> Result<StitchFile, StitchFileError>
 /// Reads an EXP file.
 pub fn read_exp(bytes: &[u8], file: &str) -> Result<StitchFile, StitchFileError> {
     let mut records = Vec::new();
-    let (mut x, mut y) = (0, 0);
+    let (mut x, mut y) = (0i32, 0i32);
     let mut i = 0;
     while i + 1 < bytes.len() {
         if bytes[i] == 0x80 {
@@ -311,8 +311,8 @@ pub fn read_exp(bytes: &[u8], file: &str) -> Result<StitchFile, StitchFileError>
             let (a, b) = (bytes.get(i + 2).copied().unwrap_or(0), bytes.get(i + 3).copied().unwrap_or(0));
             match code {
                 0x04 => {
-                    x += a as i8 as i32;
-                    y += b as i8 as i32;
+                    x = x.saturating_add(a as i8 as i32);
+                    y = y.saturating_add(b as i8 as i32);
                     records.push(Decoded { cmd: DecodedCmd::Jump, x, y });
                 }
                 0x80 => records.push(Decoded { cmd: DecodedCmd::Trim, x, y }),
@@ -327,8 +327,8 @@ pub fn read_exp(bytes: &[u8], file: &str) -> Result<StitchFile, StitchFileError>
             }
             i += 4;
         } else {
-            x += bytes[i] as i8 as i32;
-            y += bytes[i + 1] as i8 as i32;
+            x = x.saturating_add(bytes[i] as i8 as i32);
+            y = y.saturating_add(bytes[i + 1] as i8 as i32);
             records.push(Decoded { cmd: DecodedCmd::Stitch, x, y });
             i += 2;
         }

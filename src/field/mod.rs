@@ -181,8 +181,8 @@ impl ScatteredField {
         }
         let area = ((x1 - x0) * (y1 - y0)).max(1e-9);
         let bucket = (2.0 * (area / points.len().max(1) as f64).sqrt()).max(1e-6);
-        let bnx = (((x1 - x0) / bucket).floor() as usize + 1).min(4096);
-        let bny = (((y1 - y0) / bucket).floor() as usize + 1).min(4096);
+        let cells = |span: f64| (span / bucket).floor().clamp(0.0, 4095.0) as usize + 1;
+        let (bnx, bny) = (cells(x1 - x0), cells(y1 - y0));
         let bucket = bucket.max((x1 - x0) / bnx as f64).max((y1 - y0) / bny as f64);
         let mut buckets = vec![Vec::new(); bnx * bny];
         for (k, (x, y, _)) in points.iter().enumerate() {
@@ -194,32 +194,59 @@ impl ScatteredField {
     }
 
     pub fn at(&self, x: f64, y: f64) -> Tensor2 {
-        let ci = ((x - self.bx0) / self.bucket).floor() as i64;
-        let cj = ((y - self.by0) / self.bucket).floor() as i64;
         let mut best: Vec<(f64, u32)> = Vec::with_capacity(4 * IDW_NEIGHBOURS);
-        let max_ring = self.bnx.max(self.bny) as i64 + 1;
-        for ring in 0..=max_ring {
-            for j in (cj - ring)..=(cj + ring) {
-                for i in (ci - ring)..=(ci + ring) {
-                    if (i - ci).abs() != ring && (j - cj).abs() != ring {
-                        continue;
-                    }
-                    if i < 0 || j < 0 || i >= self.bnx as i64 || j >= self.bny as i64 {
-                        continue;
-                    }
-                    for &k in &self.buckets[j as usize * self.bnx + i as usize] {
-                        let (px, py, _) = self.points[k as usize];
-                        best.push(((px - x).powi(2) + (py - y).powi(2), k));
+        let d2 = |k: usize| {
+            let (px, py, _) = self.points[k];
+            (px - x).powi(2) + (py - y).powi(2)
+        };
+        if self.points.len() <= 4 * IDW_NEIGHBOURS {
+            best.extend((0..self.points.len()).map(|k| (d2(k), k as u32)));
+        } else {
+            // Rings of buckets around the query's bucket, only those that overlap the bucket
+            // grid: from the first ring that reaches it to the last one it has (a query far
+            // outside the data, or a set of collinear points, costs no more than the grid).
+            let ci = ((x - self.bx0) / self.bucket).floor() as i64;
+            let cj = ((y - self.by0) / self.bucket).floor() as i64;
+            let (nx, ny) = (self.bnx as i64, self.bny as i64);
+            let gap = |c: i64, n: i64| {
+                if c < 0 {
+                    -c
+                } else if c >= n {
+                    c - (n - 1)
+                } else {
+                    0
+                }
+            };
+            let first = gap(ci, nx).max(gap(cj, ny));
+            let last = ci.abs().max((ci - (nx - 1)).abs()).max(cj.abs()).max((cj - (ny - 1)).abs());
+            for ring in first..=last {
+                let (jlo, jhi) = ((cj - ring).max(0), (cj + ring).min(ny - 1));
+                for j in jlo..=jhi {
+                    let edge_row = (j - cj).abs() == ring;
+                    let (ilo, ihi) = ((ci - ring).max(0), (ci + ring).min(nx - 1));
+                    let mut visit = |i: i64| {
+                        for &k in &self.buckets[j as usize * self.bnx + i as usize] {
+                            best.push((d2(k as usize), k));
+                        }
+                    };
+                    if edge_row {
+                        (ilo..=ihi).for_each(&mut visit);
+                    } else {
+                        for i in [ci - ring, ci + ring] {
+                            if (0..nx).contains(&i) {
+                                visit(i);
+                            }
+                        }
                     }
                 }
-            }
-            if best.len() >= IDW_NEIGHBOURS {
-                best.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                best.truncate(IDW_NEIGHBOURS);
-                // Points in unvisited rings are at least `ring * bucket` away.
-                let reach = (ring as f64 * self.bucket).powi(2);
-                if best[best.len() - 1].0 <= reach {
-                    break;
+                if best.len() >= IDW_NEIGHBOURS {
+                    best.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    best.truncate(IDW_NEIGHBOURS);
+                    // Points in unvisited rings are at least `ring * bucket` away.
+                    let reach = (ring as f64 * self.bucket).powi(2);
+                    if best[best.len() - 1].0 <= reach {
+                        break;
+                    }
                 }
             }
         }
@@ -343,6 +370,26 @@ fn format_err(
     FieldError::Format { path: path.into(), line, message: message.into(), fix: fix.into() }
 }
 
+/// Largest coordinate a field file may use, mm (a kilometre: far beyond any sheet, small enough
+/// that distances and bucket sizes stay finite).
+pub const MAX_COORDINATE_MM: f64 = 1e6;
+
+fn check_extent(out: FieldFile, path: &std::path::Path) -> Result<FieldFile, FieldError> {
+    for (face, pts) in &out {
+        if let Some((x, y, _)) =
+            pts.points.iter().find(|(x, y, _)| !(x.abs() <= MAX_COORDINATE_MM && y.abs() <= MAX_COORDINATE_MM))
+        {
+            return Err(format_err(
+                path,
+                None,
+                format!("face {face}: the point ({x}, {y}) lies more than {MAX_COORDINATE_MM} mm from the origin"),
+                "give positions in millimetres on the sheet",
+            ));
+        }
+    }
+    Ok(out)
+}
+
 /// Parses fspa's CSV orientation format (docs/formats.md).
 ///
 /// Lines starting with `#` are comments. The header names the columns: `x_mm`, `y_mm`, and either
@@ -459,7 +506,7 @@ pub fn parse_csv(text: &str, path: &std::path::Path) -> Result<FieldFile, FieldE
     if out.is_empty() {
         return Err(format_err(path, None, "the file has a header but no points", "add one line per point"));
     }
-    Ok(out)
+    check_extent(out, path)
 }
 
 /// JSON form of the orientation format: `{"format": "fspa-orientation", "version": 1, "faces": {...}}`.
@@ -595,7 +642,7 @@ pub fn parse_json(text: &str, path: &std::path::Path) -> Result<FieldFile, Field
     if out.is_empty() {
         return Err(format_err(path, None, "no faces", "add a `top` (and optionally `bottom`) face"));
     }
-    Ok(out)
+    check_extent(out, path)
 }
 
 /// Writes a face field sampled on a regular grid as the JSON orientation format.
@@ -694,6 +741,42 @@ mod tests {
         }
         let q = s.at(13.3, 7.7);
         assert!((q.a11 - t.a11).abs() < 1e-12 && (q.a12 - t.a12).abs() < 1e-12);
+    }
+
+    /// The bucket search equals a brute-force search for the nearest points, also for queries
+    /// far outside the data and for collinear points (once a hang: the ring search scanned
+    /// empty rings up to the grid's size cubed).
+    #[test]
+    fn scattered_search_matches_brute_force_and_is_bounded() {
+        let mut rng = crate::numerics::rng::SplitMix64::new(7);
+        let mut u = || 0.5 * (rng.next_signed() + 1.0);
+        let pts: Vec<_> = (0..300).map(|_| (100.0 * u(), 40.0 * u(), Tensor2::from_angle(3.0 * u(), u()))).collect();
+        let s = ScatteredField::new(pts.clone());
+        let brute = |x: f64, y: f64| {
+            let mut d: Vec<(f64, usize)> =
+                pts.iter().enumerate().map(|(k, p)| ((p.0 - x).powi(2) + (p.1 - y).powi(2), k)).collect();
+            d.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let (mut acc, mut w) = (Tensor2::ZERO, 0.0);
+            for &(d2, k) in &d[..IDW_NEIGHBOURS] {
+                acc = acc.add(&pts[k].2.scale(1.0 / d2));
+                w += 1.0 / d2;
+            }
+            acc.scale(1.0 / w)
+        };
+        for (x, y) in [(13.3, 7.7), (-500.0, 20.0), (50.0, 1e5), (1e9, -1e9), (99.9, 0.1)] {
+            let (a, b) = (s.at(x, y), brute(x, y));
+            assert!((a.a11 - b.a11).abs() < 1e-9 && (a.a12 - b.a12).abs() < 1e-9, "{x} {y}: {a:?} {b:?}");
+        }
+        // collinear points, few and many, queried far away: quick and finite
+        for n in [3usize, 40] {
+            let line: Vec<_> = (0..n).map(|k| (k as f64, 0.0, Tensor2::from_angle(0.1 * k as f64, 1.0))).collect();
+            let s = ScatteredField::new(line);
+            let t0 = std::time::Instant::now();
+            for (x, y) in [(-1e3, 5.0), (55.5, 1e4), (0.5, 0.0)] {
+                assert!(s.at(x, y).a11.is_finite());
+            }
+            assert!(t0.elapsed().as_secs_f64() < 0.5, "{n} collinear points: {:?}", t0.elapsed());
+        }
     }
 
     #[test]

@@ -258,7 +258,10 @@ mod tests {
 
     #[test]
     fn the_default_profiles_load() {
-        assert_eq!(Machines::defaults().laser.name, "generic-co2-laser");
+        let m = Machines::defaults();
+        assert_eq!(m.laser.name, "Generic CO2 laser cutter");
+        assert_eq!(m.embroidery.name, "ZSK Sprint");
+        assert!(m.laser.kerf_mm > 0.0 && m.thread.name.contains("Kevlar"));
     }
 
     #[test]

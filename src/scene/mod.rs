@@ -83,6 +83,58 @@ pub struct Scene {
     /// The orientation optimisation; needed when a face's orientation is `optimise`.
     #[serde(default, alias = "optimization")]
     pub optimisation: Option<OptimisationSettings>,
+    /// Settings of `fspa verify` (the texture as fabricated against the continuous design and
+    /// the classical stripes). Default: all defaults.
+    #[serde(default)]
+    pub verify: VerifySettings,
+}
+
+/// The classical stripe design `fspa verify` compares against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Baseline {
+    /// From the objective: `c-bend` for the C-bend, `twist` for twisting, none otherwise; for a
+    /// scene without optimisation, `c-bend` when its bottom face is bare, `twist` otherwise.
+    #[default]
+    Auto,
+    /// Transverse stripes on the top face, bare bottom face (the paper's C-bend baseline).
+    CBend,
+    /// Stripes at +45 degrees on the top face and -45 on the bottom (the paper's twisting baseline).
+    Twist,
+    /// No baseline.
+    None,
+}
+
+/// Settings of `fspa verify`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VerifySettings {
+    /// Pressures, kPa. Default: the paper's, 27/41/55 (bending) or 34/48/62 (twisting).
+    pub pressures_kpa: Option<Vec<f64>>,
+    /// Classical design to compare with. Default `auto`.
+    pub baseline: Baseline,
+    /// Triangle size of the textured pillows' mesh, mm. Default: a quarter of `pattern.pitch_mm`
+    /// (two triangles across a stripe); a mesh twice as coarse is run too, to show the result
+    /// does not depend on it.
+    pub texture_mesh_mm: Option<f64>,
+    /// Warn when the texture keeps less than this share of the continuous design's performance.
+    /// Default 0.8.
+    pub min_retention: f64,
+    /// Warn when the textured result changes by more than this share between the two meshes.
+    /// Default 0.1.
+    pub max_mesh_change: f64,
+}
+
+impl Default for VerifySettings {
+    fn default() -> Self {
+        Self {
+            pressures_kpa: None,
+            baseline: Baseline::Auto,
+            texture_mesh_mm: None,
+            min_retention: 0.8,
+            max_mesh_change: 0.1,
+        }
+    }
 }
 
 /// What the optimiser asks of the inflated pillow.
@@ -810,7 +862,60 @@ impl Scene {
             self.validate_simulation(sim, &mut p);
         }
         self.validate_optimisation(&mut p);
+        self.validate_verify(&mut p);
         p
+    }
+
+    fn validate_verify(&self, p: &mut Problems) {
+        let v = &self.verify;
+        if let Some(ps) = &v.pressures_kpa {
+            if ps.is_empty() {
+                p.push("verify.pressures_kpa", "is empty", "list pressures in kPa, e.g. [27, 41, 55], or leave it out");
+            }
+            for (i, x) in ps.iter().enumerate() {
+                check_range(
+                    p,
+                    &format!("verify.pressures_kpa[{i}]"),
+                    *x,
+                    1e-3,
+                    2000.0,
+                    " kPa",
+                    "give pressures in kPa (the paper uses 27-62)",
+                );
+            }
+        }
+        if let Some(h) = v.texture_mesh_mm {
+            let small = self.sheet.length_mm.min(self.sheet.width_mm);
+            if check_range(p, "verify.texture_mesh_mm", h, 0.2, 1000.0, " mm", "give the triangle size in mm, e.g. 2.5")
+                && 2.0 * h > 0.5 * small
+            {
+                p.push(
+                    "verify.texture_mesh_mm",
+                    format!(
+                        "({h} mm): the check mesh of twice that leaves fewer than two cells across the {small} mm sheet"
+                    ),
+                    format!("use at most {:.1} mm", 0.125 * small),
+                );
+            }
+            let cells = (self.sheet.length_mm / h) * (self.sheet.width_mm / h);
+            if cells > MAX_SIM_CELLS {
+                p.push(
+                    "verify.texture_mesh_mm",
+                    format!("({h} mm) gives about {cells:.0} cells, more than the {MAX_SIM_CELLS:.0} fspa simulates"),
+                    "use a coarser mesh or a larger pitch",
+                );
+            }
+        }
+        check_range(p, "verify.min_retention", v.min_retention, 0.0, 1.0, "", "give a share between 0 and 1, e.g. 0.8");
+        check_range(
+            p,
+            "verify.max_mesh_change",
+            v.max_mesh_change,
+            1e-6,
+            1.0,
+            "",
+            "give a share between 0 and 1, e.g. 0.1",
+        );
     }
 
     /// Whether a face's orientation is the optimiser's.

@@ -1,0 +1,530 @@
+//! Closing the loop: the texture as fabricated against the design it came from.
+//!
+//! The optimiser (and any continuous orientation field) works with a homogenised composite: at
+//! every point a stiff fraction along a direction. What is fabricated is a binary texture, stiff
+//! patches on a soft base. [`verify`] simulates, with the same shell model, materials, boundary
+//! and pressures:
+//!
+//! * **continuous**: the design as the optimiser saw it (the scene's `[simulation]` mesh);
+//! * **texture**: the binarised texture, stiff or soft per triangle, on a mesh of
+//!   `verify.texture_mesh_mm` (default a quarter of the pitch: two triangles across a stripe);
+//! * **texture, coarse mesh**: the same on a mesh twice as coarse, so that the report shows how
+//!   much the textured result still depends on the mesh (it should change little: with an error
+//!   of order p >= 1, the fine mesh's error is at most this change);
+//! * **stripes**: the paper's classical design with the same materials, as fabricated
+//!   (transverse stripes on the top face and a bare bottom for bending; +-45 degree stripes for
+//!   twisting), at the scene's pitch.
+//!
+//! Each case gives the paper's measures at every pressure, the objective when the scene has one,
+//! and its *performance*: the quantity the design is for (the bending angle of a C-bend, the
+//! turning of the centreline between its ends, the twist angle, the bending angle at the S-bend's inflection, or the reduction of the
+//! objective from the flat sheet for target points). The texture's **retention** is its
+//! performance over the continuous design's, per pressure; below `verify.min_retention` the
+//! report warns (pitch too coarse for the field, too many defects).
+//!
+//! A case whose inflation fails is reported with the pressures it reached and the solver's
+//! reason; the others still run.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Result;
+use crate::fem::SolverSettings;
+use crate::fem::measures::{Measures, measure};
+use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
+use crate::field::Face;
+use crate::optimize::objective::Objective;
+use crate::pattern::{self, FaceJob, FacePattern, TextureSource};
+use crate::pipeline::{FaceOutcome, OwnedDesign, Plan, Provenance, Warning, face_designs, pillow_spec};
+use crate::progress::Progress;
+use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings};
+
+/// Version of the verification; part of its cache key.
+pub const VERIFY_ALGORITHM: u32 = 1;
+
+/// The quantity a design is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Performance {
+    /// Total turning of the centreline between its ends, degrees (C-bend: the bending angle;
+    /// the end distance mixes bending with the axial shortening and stretching of the faces).
+    Bending,
+    /// Twist of the free end, degrees.
+    Twist,
+    /// Bending angle at the first inflection, degrees, magnitude (S-bend; 0 without one).
+    Inflection,
+    /// `J(flat) - J`, the objective's reduction from the flat sheet (target points).
+    ObjectiveReduction,
+}
+
+impl Performance {
+    pub fn label(self) -> &'static str {
+        match self {
+            Performance::Bending => "bending angle (end tangent turn), deg",
+            Performance::Twist => "twist angle, deg",
+            Performance::Inflection => "bending angle at the inflection, deg",
+            Performance::ObjectiveReduction => "objective reduction from the flat sheet",
+        }
+    }
+
+    fn of(self, m: &Measures, objective: Option<f64>, flat: Option<f64>) -> f64 {
+        match self {
+            Performance::Bending => m.end_tangent_turn_deg,
+            Performance::Twist => m.twist_deg,
+            Performance::Inflection => m.inflection_angle_deg.map(f64::abs).unwrap_or(0.0),
+            Performance::ObjectiveReduction => match (flat, objective) {
+                (Some(f), Some(j)) => f - j,
+                _ => 0.0,
+            },
+        }
+    }
+}
+
+/// What a case simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CaseKind {
+    Continuous,
+    Texture,
+    TextureCoarse,
+    Stripes,
+}
+
+/// One simulated case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    pub kind: CaseKind,
+    pub label: String,
+    pub mesh_mm: f64,
+    pub dofs: usize,
+    /// Measures at each pressure reached (all of them unless `failure`).
+    pub measures: Vec<Measures>,
+    /// The scene's objective at each pressure reached (scenes with `[optimisation]`).
+    pub objective: Option<Vec<f64>>,
+    pub performance: Vec<f64>,
+    /// Stiff share of the designed triangles' area (texture and stripes cases).
+    pub stiff_area_share: Option<f64>,
+    pub newton_iterations: usize,
+    pub seconds: f64,
+    /// Why the inflation stopped before the last pressure.
+    pub failure: Option<String>,
+}
+
+/// The verification's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verification {
+    pub key: String,
+    pub pressures_kpa: Vec<f64>,
+    pub performance: Performance,
+    pub baseline: Baseline,
+    pub cases: Vec<Case>,
+    /// Texture performance / continuous performance, per pressure both reached.
+    pub retention: Vec<f64>,
+    /// Stripes performance / continuous performance, per pressure both reached.
+    pub baseline_ratio: Vec<f64>,
+    /// |texture(h) - texture(2h)| / |texture(h)|, per pressure both reached.
+    pub mesh_change: Vec<f64>,
+    pub warnings: Vec<Warning>,
+}
+
+/// Earlier verifications the run may reuse.
+pub trait VerifyCache {
+    fn lookup(&self, key: &str) -> Option<Verification>;
+}
+
+/// A verification cache that holds nothing (`--force`).
+pub struct NoVerifyCache;
+
+impl VerifyCache for NoVerifyCache {
+    fn lookup(&self, _: &str) -> Option<Verification> {
+        None
+    }
+}
+
+/// What the scene is for, and so which baseline, performance and pressures apply.
+fn purpose(plan: &Plan) -> (Baseline, Performance, Vec<f64>) {
+    let s = &plan.scene;
+    let objective = s.optimisation.as_ref().map(|o| o.objective);
+    let bottom_bare = plan.faces[1].source == TextureSource::Bare;
+    let baseline = match (s.verify.baseline, objective) {
+        (Baseline::Auto, Some(ObjectiveKind::CBend)) => Baseline::CBend,
+        (Baseline::Auto, Some(ObjectiveKind::Twist)) => Baseline::Twist,
+        (Baseline::Auto, Some(_)) => Baseline::None,
+        (Baseline::Auto, None) if bottom_bare => Baseline::CBend,
+        (Baseline::Auto, None) => Baseline::Twist,
+        (b, _) => b,
+    };
+    let performance = match objective {
+        Some(ObjectiveKind::CBend) => Performance::Bending,
+        Some(ObjectiveKind::Twist) => Performance::Twist,
+        Some(ObjectiveKind::SBend) => Performance::Inflection,
+        Some(ObjectiveKind::Targets) => Performance::ObjectiveReduction,
+        None if baseline == Baseline::Twist => Performance::Twist,
+        None => Performance::Bending,
+    };
+    let twisting = performance == Performance::Twist;
+    let pressures = s
+        .verify
+        .pressures_kpa
+        .clone()
+        .unwrap_or_else(|| if twisting { vec![34.0, 48.0, 62.0] } else { vec![27.0, 41.0, 55.0] });
+    (baseline, performance, pressures)
+}
+
+/// The shell model settings of the verification: the optimiser's (the scene's `[simulation]`,
+/// clamped at the start for twisting).
+fn model_settings(plan: &Plan) -> (SimulationSettings, PillowSpec) {
+    let s = &plan.scene;
+    let sim = crate::pipeline::optimisation_model(s);
+    let mut spec = pillow_spec(plan, &sim);
+    let twisting = s.optimisation.as_ref().is_some_and(|o| o.objective == ObjectiveKind::Twist);
+    if twisting {
+        spec.boundary = Boundary::ClampedStart { length_mm: s.sheet.seal_band_mm.max(sim.mesh_size_mm) };
+    }
+    (sim, spec)
+}
+
+/// The default triangle size of the textured pillows.
+pub fn texture_mesh_mm(plan: &Plan) -> f64 {
+    plan.scene.verify.texture_mesh_mm.unwrap_or(plan.scene.pattern.pitch_mm / 4.0)
+}
+
+/// The classical stripe textures of a baseline at the scene's pitch (None: no texture).
+fn stripe_textures(plan: &Plan, baseline: Baseline, progress: &dyn Progress) -> Result<Option<[FacePattern; 2]>> {
+    let angles: [Option<f64>; 2] = match baseline {
+        Baseline::CBend => [Some(90.0), None],
+        Baseline::Twist => [Some(45.0), Some(-45.0)],
+        Baseline::None | Baseline::Auto => return Ok(None),
+    };
+    let pitch = plan.scene.pattern.pitch_mm;
+    let mut out = Vec::new();
+    for (face, angle) in Face::BOTH.into_iter().zip(angles) {
+        let source = match angle {
+            Some(a) => TextureSource::Stripes { angle: f64::to_radians(a), pitch_mm: pitch, duty: 0.5, phase_mm: 0.0 },
+            None => TextureSource::Bare,
+        };
+        let job = FaceJob { face, source: &source, zone: plan.zone, valve: plan.valve, settings: &plan.scene.pattern };
+        out.push(pattern::generate(&job, "verify-stripes", progress)?.0);
+    }
+    let [a, b]: [FacePattern; 2] = out.try_into().expect("two faces");
+    Ok(Some([a, b]))
+}
+
+/// The stiff share of the textured triangles' area.
+fn stiff_share(spec: &PillowSpec, designs: &[FaceDesign; 2]) -> Option<f64> {
+    use crate::fem::pillow::{ElementMaterial, element_materials};
+    use crate::mesh::{Mesh, Zone};
+    if !designs.iter().any(|d| matches!(d, FaceDesign::Texture(_))) {
+        return None;
+    }
+    let mesh = Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
+    let mats = element_materials(&mesh, spec, &designs[0], &designs[1]);
+    let soft_e = spec.materials.soft.youngs_modulus_mpa;
+    let (mut stiff, mut total) = (0.0, 0.0);
+    for (t, m) in mesh.tris.iter().zip(&mats) {
+        let i = if t.face == Face::Top { 0 } else { 1 };
+        if t.zone != Zone::Texture || !matches!(designs[i], FaceDesign::Texture(_)) {
+            continue;
+        }
+        let a = mesh.ref_area(t).abs();
+        total += a;
+        if matches!(m, ElementMaterial::Isotropic { e, .. } if *e > soft_e) {
+            stiff += a;
+        }
+    }
+    (total > 0.0).then_some(stiff / total)
+}
+
+struct CaseSpec<'a> {
+    kind: CaseKind,
+    label: String,
+    mesh_mm: f64,
+    designs: [FaceDesign<'a>; 2],
+}
+
+fn run_case(
+    plan: &Plan,
+    c: &CaseSpec,
+    spec: &PillowSpec,
+    solver: &SolverSettings,
+    pressures: &[f64],
+    performance: Performance,
+    progress: &dyn Progress,
+) -> Result<Case> {
+    let t0 = Instant::now();
+    let spec = PillowSpec { mesh_size_mm: c.mesh_mm, ..spec.clone() };
+    let (mut model, start) = build(&spec, &c.designs[0], &c.designs[1]).map_err(crate::error::Error::Simulation)?;
+    let dofs = model.dofs();
+    let (eqs, report, failure) = match model.solve(pressures, solver, &start, progress) {
+        Ok((eqs, r)) => (eqs, r, None),
+        Err((e, r)) => {
+            // keep the pressures below the failure
+            let below: Vec<f64> = match &e {
+                crate::fem::SolveError::NoConvergence { p_kpa, .. } => {
+                    pressures.iter().copied().filter(|p| p < p_kpa).collect()
+                }
+                _ => Vec::new(),
+            };
+            let eqs = if below.is_empty() {
+                Vec::new()
+            } else {
+                model.solve(&below, solver, &start, progress).map(|(eqs, _)| eqs).unwrap_or_default()
+            };
+            (eqs, r, Some(e.to_string()))
+        }
+    };
+    let s = &plan.scene;
+    let ntop = (model.mesh.cells.0 + 1) * (model.mesh.cells.1 + 1);
+    let objective =
+        s.optimisation.as_ref().map(|o| Objective::of(o, &model.mesh, s.sheet.length_mm, s.sheet.width_mm, ntop));
+    let flat = objective.as_ref().map(|o| o.value(&model.mesh.nodes));
+    let measures: Vec<Measures> = eqs.iter().map(|e| measure(&model.mesh, &e.x, e.p_kpa, e.volume)).collect();
+    let values: Option<Vec<f64>> = objective.as_ref().map(|o| eqs.iter().map(|e| o.value(&e.x)).collect());
+    let perf =
+        measures.iter().enumerate().map(|(i, m)| performance.of(m, values.as_ref().map(|v| v[i]), flat)).collect();
+    Ok(Case {
+        kind: c.kind,
+        label: c.label.clone(),
+        mesh_mm: c.mesh_mm,
+        dofs,
+        measures,
+        objective: values,
+        performance: perf,
+        stiff_area_share: stiff_share(&spec, &c.designs),
+        newton_iterations: report.newton_iterations,
+        seconds: t0.elapsed().as_secs_f64(),
+        failure,
+    })
+}
+
+fn pair<'a>(v: &'a [OwnedDesign<'_>]) -> [FaceDesign<'a>; 2] {
+    [v[0].as_design(), v[1].as_design()]
+}
+
+fn stripe_design(p: &FacePattern) -> FaceDesign<'_> {
+    if p.stiff.iter().any(|&v| v != 0) { FaceDesign::Texture(p) } else { FaceDesign::Bare }
+}
+
+/// Ratios `a / b` at the pressures both cases reached (NaN-free: a zero denominator gives 0).
+fn ratios(a: &Case, b: &Case, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    a.measures
+        .iter()
+        .zip(&a.performance)
+        .filter_map(|(m, pa)| {
+            let k = b.measures.iter().position(|n| (n.p_kpa - m.p_kpa).abs() < 1e-9)?;
+            Some(f(*pa, b.performance[k]))
+        })
+        .collect()
+}
+
+fn share(a: f64, b: f64) -> f64 {
+    if b.abs() > 1e-12 { a / b } else { 0.0 }
+}
+
+/// The verification's cache key: everything the cases depend on.
+pub fn verify_key(plan: &Plan) -> String {
+    let s = &plan.scene;
+    let (sim, spec) = model_settings(plan);
+    let faces: Vec<(&str, &str)> = plan.faces.iter().map(|f| (f.field_key.as_str(), f.key.as_str())).collect();
+    crate::pipeline::key_of(&serde_json::json!({
+        "stage": "verify", "algorithm": VERIFY_ALGORITHM, "simulation": crate::pipeline::SIMULATION_ALGORITHM,
+        "sheet": s.sheet, "materials": s.materials.resolve(), "model": sim, "verify": s.verify,
+        "pattern": s.pattern, "faces": faces, "optimisation": s.optimisation,
+        "clamped": matches!(spec.boundary, Boundary::ClampedStart { .. }),
+    }))
+}
+
+/// Simulates the continuous design, its texture on two meshes and the classical stripes, and
+/// compares them (see the module documentation). `patterns` are the faces' textures (from
+/// [`crate::pipeline::run_patterns`], after the optimised field was applied).
+pub fn verify(
+    plan: &Plan,
+    patterns: &[FaceOutcome],
+    cache: &dyn VerifyCache,
+    progress: &dyn Progress,
+) -> Result<(Verification, Provenance)> {
+    let t0 = Instant::now();
+    let key = verify_key(plan);
+    if let Some(v) = cache.lookup(&key) {
+        return Ok((v, Provenance::Cached));
+    }
+    let s = &plan.scene;
+    let (baseline, performance, mut pressures) = purpose(plan);
+    pressures.sort_by(f64::total_cmp);
+    pressures.dedup();
+    let (sim, spec) = model_settings(plan);
+    let solver = SolverSettings {
+        tol: sim.tolerance,
+        max_iterations: sim.max_iterations,
+        initial_step_kpa: sim.initial_step_kpa,
+        max_step_kpa: sim.max_step_kpa,
+        bending: sim.bending,
+        ..Default::default()
+    };
+    let continuous = SimulationSettings { design: SimDesign::Continuous, ..sim.clone() };
+    let owned: Vec<OwnedDesign> = face_designs(plan, None, &continuous);
+    let textured = SimulationSettings { design: SimDesign::Texture, ..sim.clone() };
+    let owned_tex: Vec<OwnedDesign> = face_designs(plan, Some(patterns), &textured);
+    let stripes = stripe_textures(plan, baseline, progress)?;
+    let h = texture_mesh_mm(plan);
+    let mut specs = vec![
+        CaseSpec {
+            kind: CaseKind::Continuous,
+            label: "continuous design".into(),
+            mesh_mm: sim.mesh_size_mm,
+            designs: pair(&owned),
+        },
+        CaseSpec {
+            kind: CaseKind::Texture,
+            label: "texture as fabricated".into(),
+            mesh_mm: h,
+            designs: pair(&owned_tex),
+        },
+        CaseSpec {
+            kind: CaseKind::TextureCoarse,
+            label: format!("texture, {} mm mesh", 2.0 * h),
+            mesh_mm: 2.0 * h,
+            designs: pair(&owned_tex),
+        },
+    ];
+    // a scene that is the classical design already: its texture case is the baseline
+    let same = stripes.as_ref().is_some_and(|st| {
+        st.iter()
+            .zip(patterns)
+            .all(|(a, b)| a.stiff == b.pattern.stiff || (!a.stiff.contains(&1) && !b.pattern.stiff.contains(&1)))
+    });
+    let baseline_label = match baseline {
+        Baseline::CBend => "transverse stripes, bare bottom",
+        _ => "+-45 deg stripes",
+    };
+    if let (Some(st), false) = (&stripes, same) {
+        specs.push(CaseSpec {
+            kind: CaseKind::Stripes,
+            label: baseline_label.into(),
+            mesh_mm: h,
+            designs: [stripe_design(&st[0]), stripe_design(&st[1])],
+        });
+    }
+    let mut cases = Vec::new();
+    for c in &specs {
+        cases.push(run_case(plan, c, &spec, &solver, &pressures, performance, progress)?);
+    }
+    if same {
+        let mut c = cases.iter().find(|c| c.kind == CaseKind::Texture).expect("case").clone();
+        c.kind = CaseKind::Stripes;
+        c.label = format!("{baseline_label} (the scene's texture)");
+        cases.push(c);
+    }
+    let find = |k: CaseKind| cases.iter().find(|c| c.kind == k);
+    let (cont, tex, coarse) = (
+        find(CaseKind::Continuous).expect("case"),
+        find(CaseKind::Texture).expect("case"),
+        find(CaseKind::TextureCoarse).expect("case"),
+    );
+    let retention = ratios(tex, cont, share);
+    let baseline_ratio = find(CaseKind::Stripes).map(|b| ratios(b, cont, share)).unwrap_or_default();
+    let mesh_change = ratios(tex, coarse, |a, b| share((a - b).abs(), a.abs()));
+    let mut warnings = Vec::new();
+    for c in &cases {
+        if let Some(f) = &c.failure {
+            warnings.push(Warning {
+                message: format!("the inflation of the {} stopped: {f}", c.label),
+                remedy: "its numbers stop at the last pressure reached; lower the pressures or refine the mesh".into(),
+            });
+        }
+    }
+    let worst = retention.iter().copied().fold(f64::INFINITY, f64::min);
+    if worst.is_finite() && worst < s.verify.min_retention {
+        warnings.push(Warning {
+            message: format!(
+                "the texture keeps only {:.0} % of the continuous design's {} (verify.min_retention = {:.0} %)",
+                100.0 * worst,
+                performance.label(),
+                100.0 * s.verify.min_retention
+            ),
+            remedy: "lower pattern.pitch_mm (finer texture), widen optimisation.filter_radius_mm (smoother field, fewer defects), or check the texture's defects in pattern/".into(),
+        });
+    }
+    let change = mesh_change.iter().copied().fold(0.0, f64::max);
+    if change > s.verify.max_mesh_change {
+        warnings.push(Warning {
+            message: format!(
+                "the textured result changes by {:.0} % between the {} mm and {} mm meshes (verify.max_mesh_change = {:.0} %)",
+                100.0 * change,
+                h,
+                2.0 * h,
+                100.0 * s.verify.max_mesh_change
+            ),
+            remedy: "lower verify.texture_mesh_mm".into(),
+        });
+    }
+    let v = Verification {
+        key,
+        pressures_kpa: pressures,
+        performance,
+        baseline,
+        cases,
+        retention,
+        baseline_ratio,
+        mesh_change,
+        warnings,
+    };
+    Ok((v, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn case(kind: CaseKind, pressures: &[f64], perf: &[f64]) -> Case {
+        let m = |p: f64| Measures {
+            p_kpa: p,
+            end_distance_mm: 0.0,
+            axial_shortening_mm: 0.0,
+            inflation_height_mm: 0.0,
+            twist_deg: 0.0,
+            inflection_angle_deg: None,
+            end_tangent_turn_deg: 0.0,
+            volume_mm3: 0.0,
+            max_strain: 0.0,
+        };
+        Case {
+            kind,
+            label: String::new(),
+            mesh_mm: 1.0,
+            dofs: 0,
+            measures: pressures.iter().map(|&p| m(p)).collect(),
+            objective: None,
+            performance: perf.to_vec(),
+            stiff_area_share: None,
+            newton_iterations: 0,
+            seconds: 0.0,
+            failure: None,
+        }
+    }
+
+    #[test]
+    fn ratios_pair_pressures_and_never_divide_by_zero() {
+        let a = case(CaseKind::Texture, &[10.0, 20.0], &[1.0, 3.0]);
+        let b = case(CaseKind::Continuous, &[10.0, 20.0, 30.0], &[0.0, 4.0, 5.0]);
+        assert_eq!(ratios(&a, &b, share), vec![0.0, 0.75]);
+        // a case that failed before 20 kPa pairs only what it reached
+        let c = case(CaseKind::Texture, &[10.0], &[2.0]);
+        assert_eq!(ratios(&b, &c, share), vec![0.0]);
+        assert_eq!(ratios(&a, &b, |x, y| share((x - y).abs(), x.abs())), vec![1.0, 1.0 / 3.0]);
+    }
+
+    #[test]
+    fn performance_reads_the_measure_the_design_is_for() {
+        let mut m = case(CaseKind::Texture, &[10.0], &[0.0]).measures.remove(0);
+        m.end_tangent_turn_deg = 12.0;
+        m.twist_deg = -30.0;
+        assert_eq!(Performance::Bending.of(&m, None, None), 12.0);
+        assert_eq!(Performance::Twist.of(&m, None, None), -30.0);
+        assert_eq!(Performance::Inflection.of(&m, None, None), 0.0);
+        m.inflection_angle_deg = Some(-20.0);
+        assert_eq!(Performance::Inflection.of(&m, None, None), 20.0);
+        assert_eq!(Performance::ObjectiveReduction.of(&m, Some(0.25), Some(1.0)), 0.75);
+    }
+}

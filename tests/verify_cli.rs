@@ -1,0 +1,162 @@
+//! End-to-end tests of `fspa verify` (issue 7): the texture as fabricated against the continuous
+//! design and the classical stripes; every number in the report recomputed from its parts;
+//! warnings; caching; bad input.
+
+mod common;
+
+use common::*;
+
+/// A small optimised twisting actuator (fast enough for CI) with `extra` appended.
+fn twist_scene(extra: &str) -> String {
+    format!(
+        r#"version = 1
+name = "small-twist"
+[sheet]
+length_mm = 120
+width_mm = 24
+seal_band_mm = 4
+[sheet.valve]
+end = "none"
+[orientation.top]
+kind = "optimise"
+[orientation.bottom]
+kind = "optimise"
+[pattern]
+pitch_mm = 8
+[simulation]
+mesh_size_mm = 4
+boundary = "clamped-start"
+[optimisation]
+objective = "twist"
+twist_deg = 60
+pressures_kpa = [30]
+max_iterations = 6
+[verify]
+pressures_kpa = [20, 30]
+{extra}
+"#
+    )
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn verify_reports_every_case_and_the_shares_it_claims() {
+    let tmp = TempDir::new("verify");
+    let scene = write_scene(tmp.path(), "t.toml", &twist_scene("min_retention = 1.0"));
+    let out = tmp.path().join("out");
+    let o = fspa(&["verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let v = json(&out.join("verify/verification.json"));
+    let kinds: Vec<&str> = v["cases"].as_array().unwrap().iter().map(|c| c["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["continuous", "texture", "texture-coarse", "stripes"]);
+    let cases = v["cases"].as_array().unwrap();
+    let mesh: Vec<f64> = cases.iter().map(|c| f(&c["mesh_mm"])).collect();
+    assert_eq!(mesh, [4.0, 2.0, 4.0, 2.0], "texture mesh defaults to pitch / 4, the check mesh twice that");
+    let perf = |i: usize| -> Vec<f64> { cases[i]["performance"].as_array().unwrap().iter().map(f).collect() };
+    for (i, c) in cases.iter().enumerate() {
+        assert!(c["failure"].is_null(), "{c}");
+        assert_eq!(c["measures"].as_array().unwrap().len(), 2);
+        // the performance of a twisting design is its twist angle
+        for (m, p) in c["measures"].as_array().unwrap().iter().zip(perf(i)) {
+            assert_eq!(f(&m["twist_deg"]), p);
+        }
+        assert!(c["objective"].as_array().unwrap().iter().all(|j| f(j).is_finite() && f(j) >= 0.0));
+    }
+    // the optimised design twists the intended way, and harder at the higher pressure
+    assert!(perf(0)[1] > perf(0)[0] && perf(0)[0] > 1.0, "{:?}", perf(0));
+    for k in 0..2 {
+        assert!((f(&v["retention"][k]) - perf(1)[k] / perf(0)[k]).abs() < 1e-12);
+        assert!((f(&v["baseline_ratio"][k]) - perf(3)[k] / perf(0)[k]).abs() < 1e-12);
+        assert!((f(&v["mesh_change"][k]) - (perf(1)[k] - perf(2)[k]).abs() / perf(1)[k].abs()).abs() < 1e-12);
+    }
+    // textures are binarised at half stiff, the stripes exactly so
+    let share = |i: usize| f(&cases[i]["stiff_area_share"]);
+    assert!((share(1) - 0.5).abs() < 0.08 && (share(3) - 0.5).abs() < 0.05, "{} {}", share(1), share(3));
+    assert!(cases[0]["stiff_area_share"].is_null());
+    // min_retention = 1 makes any loss a warning, with the remedy
+    assert!(err.contains("the texture keeps only") && err.contains("pattern.pitch_mm"), "{err}");
+    let csv = std::fs::read_to_string(out.join("verify/verification.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4 * 2);
+    assert!(!csv.contains("NaN") && !csv.to_lowercase().contains("inf"));
+    let svg = std::fs::read_to_string(out.join("verify/verification.svg")).unwrap();
+    assert!(svg.contains("texture as fabricated") && svg.contains("+-45 deg stripes"));
+    let report = json(&out.join("report.json"));
+    assert!(report["stages"]["verify"]["provenance"]["computed"].is_object());
+
+    // a rerun reuses it; a new CAM setting does too; a new texture seed does not
+    ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    assert_eq!(json(&out.join("report.json"))["stages"]["verify"]["provenance"], "cached");
+    let cam = twist_scene("min_retention = 1.0\n[cam]\nmin_feature_mm = 1.5");
+    write_scene(tmp.path(), "t.toml", &cam);
+    ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    assert_eq!(json(&out.join("report.json"))["stages"]["verify"]["provenance"], "cached");
+    write_scene(
+        tmp.path(),
+        "t.toml",
+        &twist_scene("min_retention = 0.0").replace("pitch_mm = 8", "pitch_mm = 8\nseed = 2"),
+    );
+    let o = fspa(&["verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(json(&out.join("report.json"))["stages"]["verify"]["provenance"]["computed"].is_object());
+    assert!(!stderr(&o).contains("the texture keeps only"), "min_retention = 0 never warns");
+}
+
+#[test]
+fn a_classical_scene_is_its_own_baseline() {
+    let tmp = TempDir::new("verify-stripes");
+    let text = r#"version = 1
+[sheet]
+length_mm = 100
+width_mm = 24
+seal_band_mm = 4
+[sheet.valve]
+end = "none"
+[orientation.top]
+kind = "stripes"
+angle_deg = 90
+[orientation.bottom]
+kind = "bare"
+[pattern]
+pitch_mm = 8
+[simulation]
+mesh_size_mm = 4
+[verify]
+pressures_kpa = [20]
+"#;
+    let scene = write_scene(tmp.path(), "c.toml", text);
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let v = json(&out.join("verify/verification.json"));
+    assert_eq!(v["baseline"], "c-bend");
+    assert_eq!(v["performance"], "bending");
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 4);
+    // the stripes case is the scene's texture: same numbers, not simulated twice
+    assert_eq!(cases[3]["measures"], cases[1]["measures"]);
+    assert!(cases[3]["label"].as_str().unwrap().contains("the scene's texture"));
+    assert!((f(&v["baseline_ratio"][0]) - f(&v["retention"][0])).abs() < 1e-15);
+}
+
+#[test]
+fn bad_verify_settings_are_refused() {
+    for (extra, field) in [
+        ("texture_mesh_mm = -1", "verify.texture_mesh_mm"),
+        ("texture_mesh_mm = 7", "verify.texture_mesh_mm"),
+        ("min_retention = 1.5", "verify.min_retention"),
+        ("pressures_kpa = []", "verify.pressures_kpa"),
+        ("baseline = \"zigzag\"", "baseline"),
+    ] {
+        let tmp = TempDir::new("verify-bad");
+        let text = twist_scene("").replace("[verify]\npressures_kpa = [20, 30]", &format!("[verify]\n{extra}"));
+        let scene = write_scene(tmp.path(), "bad.toml", &text);
+        let out = tmp.path().join("out");
+        let o = fspa(&["verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{extra}: {}", stderr(&o));
+        assert!(stderr(&o).contains(field), "{extra}: {}", stderr(&o));
+        assert!(!out.exists(), "{extra}: something was written");
+    }
+}
