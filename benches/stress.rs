@@ -29,10 +29,10 @@ end = "none"
 "#;
 
 fn contrast_scene(c: f64, sim: &str) -> String {
-    // stiff patch as thick as the base: the laminate modulus is (E_f + E_m), the contrast c
-    let ef = ((c - 1.0) * 10.0).max(1e-3);
+    // the laminate modulus is (E_f t_f + E_m t_m) / t_m: contrast c = 1 + E_f t_f / (E_m t_m)
+    let (ef, tf) = if c > 1.0 { ((c - 1.0) * 10.0, 0.3) } else { (10.01, 0.03) };
     format!(
-        "{SMALL}[materials]\n[materials.stiff]\nname = \"stiff\"\nyoungs_modulus_mpa = {ef}\nthickness_mm = 0.3\n\
+        "{SMALL}[materials]\n[materials.stiff]\nname = \"stiff\"\nyoungs_modulus_mpa = {ef}\nthickness_mm = {tf}\n\
          [materials.soft]\nname = \"soft\"\nyoungs_modulus_mpa = 10\nthickness_mm = 0.3\n\
          [orientation.top]\nkind = \"uniform\"\nangle_deg = 30\n[orientation.bottom]\nkind = \"bare\"\n\
          [pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 2\npressures_kpa = [10, 20, 30]\n{sim}"
@@ -81,14 +81,14 @@ fn cases() -> Vec<Case> {
     for c in [1.0, 10.0, 100.0, 1000.0, 7000.0, 10000.0] {
         out.push(Case {
             group: "contrast",
-            label: format!("{c} : 1, texture as fabricated, 2 mm mesh"),
+            label: format!("{} : 1, texture as fabricated, 2 mm mesh", if c > 1.0 { c } else { 1.1 }),
             scene: contrast_scene(c, ""),
             csv: None,
             command: &["simulate", "--texture"],
         });
         out.push(Case {
             group: "contrast",
-            label: format!("{c} : 1, continuous (homogenised)"),
+            label: format!("{} : 1, continuous (homogenised)", if c > 1.0 { c } else { 1.1 }),
             scene: contrast_scene(c, ""),
             csv: None,
             command: &["simulate"],
@@ -99,7 +99,7 @@ fn cases() -> Vec<Case> {
             "{SMALL}[orientation.top]\nkind = \"bare\"\n[orientation.bottom]\nkind = \"bare\"\n[simulation]\nmesh_size_mm = 4\npressures_kpa = [{p}]\n{extra}"
         )
     };
-    let ladder = "25, 50, 100, 200, 400, 800, 1600";
+    let ladder = "25, 50, 100, 200, 400, 800, 1600, 2000";
     out.push(Case {
         group: "pressure",
         label: format!("bare pillow, free, {ladder} kPa"),
@@ -181,15 +181,15 @@ fn cases() -> Vec<Case> {
     };
     out.push(Case {
         group: "sheet size",
-        label: "tiny 12 x 6 mm sheet, 2 mm pitch, laser".into(),
-        scene: sheet(12.0, 6.0, 1.0, 2.0, "\"laser\""),
+        label: "smallest sheet, 20 x 10 mm, 1 mm seal band, 3.2 mm pitch, laser".into(),
+        scene: sheet(20.0, 10.0, 1.0, 3.2, "\"laser\""),
         csv: None,
         command: &["run"],
     });
     out.push(Case {
         group: "sheet size",
-        label: "tiny 12 x 6 mm sheet, 1 mm seal band (nothing inside)".into(),
-        scene: sheet(12.0, 6.0, 3.0, 2.0, "\"laser\""),
+        label: "20 x 10 mm sheet, 5 mm seal band (nothing inside)".into(),
+        scene: sheet(20.0, 10.0, 5.0, 2.0, "\"laser\""),
         csv: None,
         command: &["run"],
     });
@@ -202,6 +202,13 @@ fn cases() -> Vec<Case> {
     });
     out.push(Case {
         group: "sheet size",
+        label: "sheet below the smallest, 12 x 6 mm".into(),
+        scene: sheet(12.0, 6.0, 1.0, 2.0, ""),
+        csv: None,
+        command: &["pattern"],
+    });
+    out.push(Case {
+        group: "sheet size",
         label: "1500 x 600 mm sheet, texture only".into(),
         scene: sheet(1500.0, 600.0, 6.0, 10.0, ""),
         csv: None,
@@ -209,8 +216,8 @@ fn cases() -> Vec<Case> {
     });
     out.push(Case {
         group: "sheet size",
-        label: "100 x 50 m sheet (memory)".into(),
-        scene: sheet(100_000.0, 50_000.0, 6.0, 10.0, ""),
+        label: "largest sheet, 5 x 2 m, 2 mm pitch (memory)".into(),
+        scene: sheet(5000.0, 2000.0, 6.0, 2.0, ""),
         csv: None,
         command: &["pattern"],
     });
@@ -321,7 +328,13 @@ fn main() {
         let outcome = if code == 0 {
             summary(&out, c.command[0])
         } else {
-            shorten(stderr.lines().find(|l| !l.trim().is_empty()).unwrap_or(""), 160)
+            // the scene's first problem, else the message's first line
+            let line = stderr
+                .lines()
+                .find(|l| l.trim_start().starts_with("- "))
+                .or_else(|| stderr.lines().find(|l| !l.trim().is_empty()))
+                .unwrap_or("");
+            shorten(line.trim_start().trim_start_matches("- "), 170)
         };
         let bad = non_finite_files(&out);
         let ok = (code == 0 || (2..=4).contains(&code)) && bad.is_empty() && !stderr.contains("panicked");

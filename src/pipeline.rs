@@ -696,7 +696,7 @@ pub fn run_embroidery(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<Em
 }
 
 /// Version of the simulation; part of its cache key.
-pub const SIMULATION_ALGORITHM: u32 = 1;
+pub const SIMULATION_ALGORITHM: u32 = 2;
 
 /// A stored simulation result.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]

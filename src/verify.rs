@@ -68,6 +68,16 @@ impl Performance {
         }
     }
 
+    /// The name alone, for sentences.
+    pub fn name(self) -> &'static str {
+        match self {
+            Performance::Bending => "bending angle",
+            Performance::Twist => "twist angle",
+            Performance::Inflection => "bending angle at the inflection",
+            Performance::ObjectiveReduction => "objective reduction",
+        }
+    }
+
     fn of(self, m: &Measures, objective: Option<f64>, flat: Option<f64>) -> f64 {
         match self {
             Performance::Bending => m.end_tangent_turn_deg,
@@ -221,6 +231,7 @@ fn stiff_share(spec: &PillowSpec, designs: &[FaceDesign; 2]) -> Option<f64> {
     let mesh = Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
     let mats = element_materials(&mesh, spec, &designs[0], &designs[1]);
     let soft_e = spec.materials.soft.youngs_modulus_mpa;
+    let stiff_e = crate::fem::pillow::stiff_modulus(&spec.materials);
     let (mut stiff, mut total) = (0.0, 0.0);
     for (t, m) in mesh.tris.iter().zip(&mats) {
         let i = if t.face == Face::Top { 0 } else { 1 };
@@ -229,8 +240,8 @@ fn stiff_share(spec: &PillowSpec, designs: &[FaceDesign; 2]) -> Option<f64> {
         }
         let a = mesh.ref_area(t).abs();
         total += a;
-        if matches!(m, ElementMaterial::Isotropic { e, .. } if *e > soft_e) {
-            stiff += a;
+        if let ElementMaterial::Isotropic { e, .. } = m {
+            stiff += a * (e - soft_e) / (stiff_e - soft_e);
         }
     }
     (total > 0.0).then_some(stiff / total)
@@ -440,7 +451,7 @@ pub fn verify(
             message: format!(
                 "the texture keeps only {:.0} % of the continuous design's {} (verify.min_retention = {:.0} %)",
                 100.0 * worst,
-                performance.label(),
+                performance.name(),
                 100.0 * s.verify.min_retention
             ),
             remedy: "lower pattern.pitch_mm (finer texture), widen optimisation.filter_radius_mm (smoother field, fewer defects), or check the texture's defects in pattern/".into(),

@@ -69,13 +69,13 @@ const NUMBERS: [&str; 10] =
 fn mutation() -> impl Strategy<Value = Mutation> {
     let at = any::<usize>();
     prop_oneof![
-        (at.clone(), 0u8..8).prop_map(|(at, bit)| Mutation::Flip { at, bit }),
-        (at.clone(), any::<u8>()).prop_map(|(at, byte)| Mutation::Set { at, byte }),
-        (at.clone(), prop::collection::vec(any::<u8>(), 1..16)).prop_map(|(at, bytes)| Mutation::Insert { at, bytes }),
-        (at.clone(), 1usize..64).prop_map(|(at, len)| Mutation::Delete { at, len }),
-        at.clone().prop_map(|at| Mutation::Truncate { at }),
-        (at.clone(), 1usize..256).prop_map(|(at, len)| Mutation::Duplicate { at, len }),
-        (any::<usize>(), at.clone(), any::<usize>()).prop_map(|(other, at, from)| Mutation::Splice { other, at, from }),
+        (at, 0u8..8).prop_map(|(at, bit)| Mutation::Flip { at, bit }),
+        (at, any::<u8>()).prop_map(|(at, byte)| Mutation::Set { at, byte }),
+        (at, prop::collection::vec(any::<u8>(), 1..16)).prop_map(|(at, bytes)| Mutation::Insert { at, bytes }),
+        (at, 1usize..64).prop_map(|(at, len)| Mutation::Delete { at, len }),
+        at.prop_map(|at| Mutation::Truncate { at }),
+        (at, 1usize..256).prop_map(|(at, len)| Mutation::Duplicate { at, len }),
+        (any::<usize>(), at, any::<usize>()).prop_map(|(other, at, from)| Mutation::Splice { other, at, from }),
         (at, 0..NUMBERS.len()).prop_map(|(at, k)| Mutation::Number { at, text: NUMBERS[k] }),
     ]
 }
@@ -129,7 +129,7 @@ fn fuzz(name: &str, read: impl Fn(&[u8]) -> bool) -> (usize, usize, Duration) {
     let cases: u32 = std::env::var("FSPA_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(1500);
     let (mut inputs, mut errors, mut slowest) = (0usize, 0usize, Duration::ZERO);
     let trace = std::env::var_os("FSPA_FUZZ_TRACE");
-    let mut time = |bytes: &[u8]| {
+    let time = |bytes: &[u8]| {
         if let Some(t) = &trace {
             // the input under test, kept when a reader hangs
             std::fs::write(t, bytes).expect("trace file");

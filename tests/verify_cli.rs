@@ -81,7 +81,8 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     assert!(err.contains("the texture keeps only") && err.contains("pattern.pitch_mm"), "{err}");
     let csv = std::fs::read_to_string(out.join("verify/verification.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4 * 2);
-    assert!(!csv.contains("NaN") && !csv.to_lowercase().contains("inf"));
+    let lower = csv.to_lowercase();
+    assert!(!lower.split(|c: char| !c.is_ascii_alphanumeric()).any(|w| w == "nan" || w == "inf"), "{csv}");
     let svg = std::fs::read_to_string(out.join("verify/verification.svg")).unwrap();
     assert!(svg.contains("texture as fabricated") && svg.contains("+-45 deg stripes"));
     let report = json(&out.join("report.json"));
@@ -90,7 +91,7 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     // a rerun reuses it; a new CAM setting does too; a new texture seed does not
     ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
     assert_eq!(json(&out.join("report.json"))["stages"]["verify"]["provenance"], "cached");
-    let cam = twist_scene("min_retention = 1.0\n[cam]\nmin_feature_mm = 1.5");
+    let cam = twist_scene("min_retention = 1.0\n[cam]\nsheet_margin_mm = 7");
     write_scene(tmp.path(), "t.toml", &cam);
     ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
     assert_eq!(json(&out.join("report.json"))["stages"]["verify"]["provenance"], "cached");
@@ -102,7 +103,10 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     let o = fspa(&["verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success());
     assert!(json(&out.join("report.json"))["stages"]["verify"]["provenance"]["computed"].is_object());
-    assert!(!stderr(&o).contains("the texture keeps only"), "min_retention = 0 never warns");
+    // with min_retention = 0 only a texture that works against its design (negative share) warns
+    let v = json(&out.join("verify/verification.json"));
+    let worst = v["retention"].as_array().unwrap().iter().map(f).fold(f64::INFINITY, f64::min);
+    assert_eq!(stderr(&o).contains("the texture keeps only"), worst < 0.0, "{worst}: {}", stderr(&o));
 }
 
 #[test]

@@ -975,9 +975,14 @@ fn verify_outputs(
         Provenance::Computed { seconds } => format!("computed in {seconds:.1} s"),
         _ => "reused (inputs unchanged)".into(),
     };
-    say.info(format!("verify   {prov}; {} against pressure ({:?} baseline):", v.performance.label(), v.baseline));
+    let baseline = match v.baseline {
+        crate::scene::Baseline::CBend => "C-bend stripes baseline",
+        crate::scene::Baseline::Twist => "+-45 deg stripes baseline",
+        _ => "no baseline",
+    };
+    say.info(format!("verify   {prov}; {} against pressure ({baseline}):", v.performance.label()));
     let head: String = v.pressures_kpa.iter().map(|p| format!("{:>10}", format!("{p} kPa"))).collect();
-    say.info(format!("         {:36} {:>7} {:>7} {head}", "case", "mesh mm", "s"));
+    say.info(format!("         {:40} {:>7} {:>6} {:>7} {head}", "case", "mesh mm", "stiff", "s"));
     for c in &v.cases {
         let vals: String = v
             .pressures_kpa
@@ -987,7 +992,8 @@ fn verify_outputs(
                 format!("{:>10}", k.map(|k| format!("{:.2}", c.performance[k])).unwrap_or_else(|| "failed".into()))
             })
             .collect();
-        say.info(format!("         {:36} {:>7} {:>7.1} {vals}", c.label, c.mesh_mm, c.seconds));
+        let stiff = c.stiff_area_share.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
+        say.info(format!("         {:40} {:>7} {stiff:>6} {:>7.1} {vals}", c.label, c.mesh_mm, c.seconds));
     }
     let pct = |xs: &[f64]| xs.iter().map(|r| format!("{:.0} %", 100.0 * r)).collect::<Vec<_>>().join(", ");
     say.info(format!("         texture keeps {} of the continuous design's performance", pct(&v.retention)));

@@ -1021,7 +1021,7 @@ mod tests {
             (d - sec.thickness.powi(3) / 12.0 * q[0][0]).abs() < 1e-12,
             "isotropic: the mean is the plate stiffness"
         );
-        for phi in [0.0f64, 0.5, 0.7854, 1.2, 1.5708] {
+        for phi in [0.0f64, 0.5, std::f64::consts::FRAC_PI_4, 1.2, std::f64::consts::FRAC_PI_2] {
             let mesh = Mesh::plate(l, w, 40, 20);
             let n = mesh.tris.len();
             let m = Model::new(mesh, &vec![sec; n], &[], &[], true).unwrap();

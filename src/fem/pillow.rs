@@ -6,8 +6,10 @@
 //! * a **continuous** face (the optimiser's view) is the homogenised composite of the stiff phase
 //!   and the base at the texture's stiff fraction, rotated by the orientation tensor at each
 //!   triangle's centroid (eq 7);
-//! * a **texture** face (the design as fabricated) is stiff or soft per triangle, from the
-//!   binarised pattern at the triangle's centroid;
+//! * a **texture** face (the design as fabricated) is stiff where the binarised pattern is: a
+//!   triangle is the stiff or the soft phase, or, where the pattern's edge crosses it, their
+//!   area-weighted mixture (the pattern sampled at 16 points per triangle), so that the stiff
+//!   area does not jump with the mesh;
 //! * seal band, valve zone and bare faces are the soft base.
 
 use crate::field::{Face, FaceField, Tensor2};
@@ -104,10 +106,7 @@ pub fn material_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: 
             ElementMaterial::Composite { b, a: field.at(x, y) }
         }
         FaceDesign::Texture(p) => {
-            let g = &p.grid;
-            let i = (((x - g.x0) / g.hx).floor().max(0.0) as usize).min(g.nx - 1);
-            let j = (((y - g.y0) / g.hy).floor().max(0.0) as usize).min(g.ny - 1);
-            if p.stiff[j * g.nx + i] != 0 {
+            if stiff_at(p, x, y) {
                 ElementMaterial::Isotropic { e: es, nu: m.stiff.poisson_ratio }
             } else {
                 soft
@@ -116,19 +115,66 @@ pub fn material_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: 
     }
 }
 
-/// Every triangle's material, in mesh order.
+/// Whether the binarised pattern is stiff at the sheet point (x, y).
+fn stiff_at(p: &FacePattern, x: f64, y: f64) -> bool {
+    let g = &p.grid;
+    let i = (((x - g.x0) / g.hx).floor().max(0.0) as usize).min(g.nx - 1);
+    let j = (((y - g.y0) / g.hy).floor().max(0.0) as usize).min(g.ny - 1);
+    p.stiff[j * g.nx + i] != 0
+}
+
+/// Sub-triangles per edge when a textured triangle is sampled.
+pub const TEXTURE_SAMPLES_PER_EDGE: usize = 4;
+
+/// The stiff share of a triangle of a textured face: the pattern sampled at the centroids of
+/// the triangle's `n^2` equal sub-triangles (`n` = [`TEXTURE_SAMPLES_PER_EDGE`]).
+pub fn texture_share(p: &FacePattern, corners: [[f64; 3]; 3]) -> f64 {
+    let n = TEXTURE_SAMPLES_PER_EDGE;
+    let at = |u: f64, v: f64| {
+        let w = 1.0 - u - v;
+        let c = |k: usize| w * corners[0][k] + u * corners[1][k] + v * corners[2][k];
+        stiff_at(p, c(0), c(1))
+    };
+    let mut stiff = 0usize;
+    for i in 0..n {
+        for j in 0..n - i {
+            let (fi, fj, nf) = (i as f64, j as f64, n as f64);
+            stiff += usize::from(at((fi + 1.0 / 3.0) / nf, (fj + 1.0 / 3.0) / nf));
+            if i + j + 1 < n {
+                stiff += usize::from(at((fi + 2.0 / 3.0) / nf, (fj + 2.0 / 3.0) / nf));
+            }
+        }
+    }
+    stiff as f64 / (n * n) as f64
+}
+
+/// Every triangle's material, in mesh order. A textured triangle that the pattern's edge
+/// crosses is the area-weighted mixture of the two phases (its stiff share from
+/// [`texture_share`]), so that the stiff area converges with the mesh instead of jumping with the
+/// centroid.
 pub fn element_materials(
     mesh: &Mesh,
     spec: &PillowSpec,
     top: &FaceDesign,
     bottom: &FaceDesign,
 ) -> Vec<ElementMaterial> {
+    let m = &spec.materials;
     mesh.tris
         .iter()
         .map(|tr| {
             let (x, y) = centroid(mesh, tr.n);
             let design = if tr.face == Face::Top { top } else { bottom };
-            material_at(design, &spec.materials, x, y, tr.zone)
+            match design {
+                FaceDesign::Texture(p) if tr.zone == Zone::Texture => {
+                    let phi = texture_share(p, tr.n.map(|k| mesh.nodes[k]));
+                    let (es, em) = (stiff_modulus(m), m.soft.youngs_modulus_mpa);
+                    ElementMaterial::Isotropic {
+                        e: phi * es + (1.0 - phi) * em,
+                        nu: phi * m.stiff.poisson_ratio + (1.0 - phi) * m.soft.poisson_ratio,
+                    }
+                }
+                _ => material_at(design, m, x, y, tr.zone),
+            }
         })
         .collect()
 }

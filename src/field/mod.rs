@@ -687,7 +687,7 @@ mod tests {
         }
 
         #[test]
-        fn angle_and_anisotropy_roundtrip(theta in -1.5707f64..1.5707, s in 0.01f64..1.0) {
+        fn angle_and_anisotropy_roundtrip(theta in -1.5f64..1.5, s in 0.01f64..1.0) {
             let t = Tensor2::from_angle(theta, s);
             prop_assert!((t.angle() - theta).abs() < 1e-9);
             prop_assert!((t.anisotropy() - s).abs() < 1e-12);

@@ -318,7 +318,10 @@ mod tests {
         let n = 400;
         let circle: Ring = (0..n)
             .map(|k| {
-                Point::new(10.0 * (k as f64 * 6.2832 / n as f64).cos(), 10.0 * (k as f64 * 6.2832 / n as f64).sin())
+                Point::new(
+                    10.0 * (k as f64 * std::f64::consts::TAU / n as f64).cos(),
+                    10.0 * (k as f64 * std::f64::consts::TAU / n as f64).sin(),
+                )
             })
             .collect();
         for tol in [0.01, 0.05, 0.2] {

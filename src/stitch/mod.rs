@@ -514,7 +514,7 @@ mod tests {
     #[test]
     fn a_region_is_one_path_inside_it_with_no_long_stitches() {
         let s = settings();
-        for angle in [0.0f64, 0.4, 1.2, 1.5707963] {
+        for angle in [0.0f64, 0.4, 1.2, std::f64::consts::FRAC_PI_2] {
             let r = Region { id: "T1".into(), face: Face::Top, shape: y_shape(), angle };
             let f = plan_region(&r, &s, Point::ORIGIN);
             assert!(f.report.rows > 10 && f.report.fallback.is_none(), "{:?}", f.report);
