@@ -272,15 +272,15 @@ fn summary(out: &Path, command: &str) -> String {
             st["simulate"]["newton_iterations"]
         ));
     }
-    if command == "pattern" || command == "run" {
-        if let Some(f) = st["pattern"]["faces"].as_array().and_then(|f| f.first()) {
-            let m = &f["metrics"];
-            parts.push(format!(
-                "stiff {:.3}, period {}",
-                m["stiff_fraction"].as_f64().unwrap_or(f64::NAN),
-                m["period_mm"].as_f64().map(|p| format!("{p:.2} mm")).unwrap_or_else(|| "-".into())
-            ));
-        }
+    if (command == "pattern" || command == "run")
+        && let Some(f) = st["pattern"]["faces"].as_array().and_then(|f| f.first())
+    {
+        let m = &f["metrics"];
+        parts.push(format!(
+            "stiff {:.3}, period {}",
+            m["stiff_fraction"].as_f64().unwrap_or(f64::NAN),
+            m["period_mm"].as_f64().map(|p| format!("{p:.2} mm")).unwrap_or_else(|| "-".into())
+        ));
     }
     if let Some(c) = st["cam"]["faces"].as_array().and_then(|f| f.first()) {
         parts.push(format!("{} patches", c["patches"]));

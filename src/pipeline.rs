@@ -453,30 +453,30 @@ pub fn pattern_warnings(outcomes: &[FaceOutcome]) -> Vec<Warning> {
     let mut w = Vec::new();
     for o in outcomes {
         let p = &o.pattern;
-        if let Some(run) = &p.run {
-            if !run.settled {
-                w.push(Warning {
-                    message: format!(
-                        "the {} face's texture did not settle by t = {:.0} (last flip rate {:.3} % per 100 t)",
-                        p.face.name(),
-                        run.simulated_time,
-                        100.0 * run.flip_history.last().map(|x| x.1).unwrap_or(0.0)
-                    ),
-                    remedy: "raise `pattern.settle.max_time` or `pattern.settle.flip_tolerance`".into(),
-                });
-            }
+        if let Some(run) = &p.run
+            && !run.settled
+        {
+            w.push(Warning {
+                message: format!(
+                    "the {} face's texture did not settle by t = {:.0} (last flip rate {:.3} % per 100 t)",
+                    p.face.name(),
+                    run.simulated_time,
+                    100.0 * run.flip_history.last().map(|x| x.1).unwrap_or(0.0)
+                ),
+                remedy: "raise `pattern.settle.max_time` or `pattern.settle.flip_tolerance`".into(),
+            });
         }
-        if let Some(e) = p.metrics.period_error {
-            if e.abs() > 0.15 {
-                w.push(Warning {
-                    message: format!(
-                        "the {} face's texture period is {:+.0} % off the requested pitch",
-                        p.face.name(),
-                        100.0 * e
-                    ),
-                    remedy: "the sheet may be too small for the pitch; check the preview".into(),
-                });
-            }
+        if let Some(e) = p.metrics.period_error
+            && e.abs() > 0.15
+        {
+            w.push(Warning {
+                message: format!(
+                    "the {} face's texture period is {:+.0} % off the requested pitch",
+                    p.face.name(),
+                    100.0 * e
+                ),
+                remedy: "the sheet may be too small for the pitch; check the preview".into(),
+            });
         }
     }
     w

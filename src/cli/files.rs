@@ -20,10 +20,10 @@ pub fn read_text(path: &Path) -> Result<String, std::io::Error> {
 /// Writes `bytes` to `path` atomically, creating parent folders. Leaves an identical file alone
 /// (returns false then).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<bool, IoError> {
-    if let Ok(old) = fs::read(path) {
-        if old == bytes {
-            return Ok(false);
-        }
+    if let Ok(old) = fs::read(path)
+        && old == bytes
+    {
+        return Ok(false);
     }
     let dir = path.parent().unwrap_or(Path::new("."));
     fs::create_dir_all(dir).map_err(|e| IoError::new("create the folder", dir, e))?;
@@ -65,36 +65,14 @@ impl PatternCache for DirCache {
         let order = if face == Face::Top { [Face::Top, Face::Bottom] } else { [Face::Bottom, Face::Top] };
         for f in order {
             let bytes = fs::read(pattern_path(&self.out, f)).ok()?;
-            if pattern_file::peek_key(&bytes).as_deref() == Some(key) {
-                if let Ok(mut p) = pattern_file::decode(&bytes) {
-                    p.face = face;
-                    return Some(p);
-                }
+            if pattern_file::peek_key(&bytes).as_deref() == Some(key)
+                && let Ok(mut p) = pattern_file::decode(&bytes)
+            {
+                p.face = face;
+                return Some(p);
             }
         }
         None
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn atomic_write_replaces_and_skips_identical() {
-        let dir = std::env::temp_dir().join(format!("fspa-atomic-{}", std::process::id()));
-        let p = dir.join("sub/a.txt");
-        assert!(write_atomic(&p, b"one").unwrap());
-        assert!(!write_atomic(&p, b"one").unwrap());
-        assert!(write_atomic(&p, b"two").unwrap());
-        assert_eq!(fs::read(&p).unwrap(), b"two");
-        let leftovers: Vec<_> = fs::read_dir(p.parent().unwrap())
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-            .collect();
-        assert!(leftovers.is_empty());
-        fs::remove_dir_all(&dir).unwrap();
     }
 }
 
@@ -134,5 +112,27 @@ impl crate::verify::VerifyCache for DirVerifyCache {
         let text = std::fs::read_to_string(self.out.join("verify").join("verification.json")).ok()?;
         let v: crate::verify::Verification = serde_json::from_str(&text).ok()?;
         (v.key == key).then_some(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_and_skips_identical() {
+        let dir = std::env::temp_dir().join(format!("fspa-atomic-{}", std::process::id()));
+        let p = dir.join("sub/a.txt");
+        assert!(write_atomic(&p, b"one").unwrap());
+        assert!(!write_atomic(&p, b"one").unwrap());
+        assert!(write_atomic(&p, b"two").unwrap());
+        assert_eq!(fs::read(&p).unwrap(), b"two");
+        let leftovers: Vec<_> = fs::read_dir(p.parent().unwrap())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .collect();
+        assert!(leftovers.is_empty());
+        fs::remove_dir_all(&dir).unwrap();
     }
 }

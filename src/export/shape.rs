@@ -54,8 +54,8 @@ pub fn render_png(mesh: &Mesh, x: &[[f64; 3]], width: u32) -> Vec<u8> {
     let mut panels = Vec::new();
     for (az, el) in views {
         // rotate about z by az, then tilt about x by el (elevation): screen = (X, Z) after rotation
-        let (sa, ca) = (az as f64).sin_cos();
-        let (se, ce) = (el as f64).sin_cos();
+        let (sa, ca) = az.sin_cos();
+        let (se, ce) = el.sin_cos();
         let proj = |p: [f64; 3]| {
             let (x1, y1, z1) = (ca * p[0] - sa * p[1], sa * p[0] + ca * p[1], p[2]);
             let (y2, z2) = (ce * y1 - se * z1, se * y1 + ce * z1);

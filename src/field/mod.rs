@@ -252,10 +252,10 @@ impl ScatteredField {
         }
         best.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         best.truncate(IDW_NEIGHBOURS);
-        if let Some(&(d2, k)) = best.first() {
-            if d2 < 1e-18 {
-                return self.points[k as usize].2;
-            }
+        if let Some(&(d2, k)) = best.first()
+            && d2 < 1e-18
+        {
+            return self.points[k as usize].2;
         }
         let mut acc = Tensor2::ZERO;
         let mut wsum = 0.0;

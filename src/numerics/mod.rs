@@ -20,7 +20,7 @@ pub fn median_split(values: &mut [f32]) -> Option<f32> {
     let (lo, hi, _) = values.select_nth_unstable_by(k, f32::total_cmp);
     let hi = *hi;
     let lo_max = lo.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    if n % 2 == 0 { Some(0.5 * (lo_max + hi)) } else { Some(hi) }
+    if n.is_multiple_of(2) { Some(0.5 * (lo_max + hi)) } else { Some(hi) }
 }
 
 #[cfg(test)]

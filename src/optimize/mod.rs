@@ -271,7 +271,7 @@ impl Evaluator {
             coefficients,
             thickness,
             pressures,
-            solver: problem.solver.clone(),
+            solver: problem.solver,
             warm: None,
         })
     }
@@ -498,12 +498,13 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         let next = loop {
             let last = backtracks >= MAX_BACKTRACKS;
             match ev.evaluate(&xn) {
-                Ok(e) if e.objective.is_finite() && e.gradient.iter().all(|g| g.is_finite()) => {
+                Ok(e)
+                    if e.objective.is_finite() && e.gradient.iter().all(|g| g.is_finite())
                     // a step that raises the objective overshot (or jumped to another equilibrium
                     // branch): halve it, from the last good state
-                    if e.objective <= cur.objective * (1.0 + 1e-9) || last {
-                        break e;
-                    }
+                    && (e.objective <= cur.objective * (1.0 + 1e-9) || last) =>
+                {
+                    break e;
                 }
                 Ok(_) if last => {
                     progress.finish();

@@ -254,14 +254,12 @@ impl KondoParams {
                 ok = false;
             }
         }
-        if ok {
-            if let Err(why) = self.linear_analysis() {
-                p.push(
-                    prefix.to_string(),
-                    format!("gives no Turing pattern: {why}"),
-                    "leave `pattern.model` out to use the corrected Kondo parameters",
-                );
-            }
+        if ok && let Err(why) = self.linear_analysis() {
+            p.push(
+                prefix.to_string(),
+                format!("gives no Turing pattern: {why}"),
+                "leave `pattern.model` out to use the corrected Kondo parameters",
+            );
         }
     }
 }

@@ -847,10 +847,10 @@ impl Scene {
     /// Checks every value; returns all problems found (empty when the scene is valid).
     pub fn validate(&self) -> Problems {
         let mut p = Problems::default();
-        if let Some(n) = &self.name {
-            if n.trim().is_empty() {
-                p.push("name", "is empty", "give a short name such as \"c-bend\", or leave `name` out");
-            }
+        if let Some(n) = &self.name
+            && n.trim().is_empty()
+        {
+            p.push("name", "is empty", "give a short name such as \"c-bend\", or leave `name` out");
         }
         self.validate_sheet(&mut p);
         self.validate_materials(&mut p);
