@@ -157,7 +157,7 @@ fn purpose(plan: &Plan) -> (Baseline, Performance, Vec<f64>) {
     let s = &plan.scene;
     let objective = s.optimisation.as_ref().map(|o| o.objective);
     let bottom_bare = plan.faces[1].source == TextureSource::Bare;
-    let baseline = match (s.verify.baseline, objective) {
+    let baseline = match (s.verify_settings().baseline, objective) {
         (Baseline::Auto, Some(ObjectiveKind::CBend)) => Baseline::CBend,
         (Baseline::Auto, Some(ObjectiveKind::Twist)) => Baseline::Twist,
         (Baseline::Auto, Some(_)) => Baseline::None,
@@ -175,9 +175,8 @@ fn purpose(plan: &Plan) -> (Baseline, Performance, Vec<f64>) {
     };
     let twisting = performance == Performance::Twist;
     let pressures = s
-        .verify
+        .verify_settings()
         .pressures_kpa
-        .clone()
         .unwrap_or_else(|| if twisting { vec![34.0, 48.0, 62.0] } else { vec![27.0, 41.0, 55.0] });
     (baseline, performance, pressures)
 }
@@ -197,7 +196,7 @@ fn model_settings(plan: &Plan) -> (SimulationSettings, PillowSpec) {
 
 /// The default triangle size of the textured pillows.
 pub fn texture_mesh_mm(plan: &Plan) -> f64 {
-    plan.scene.verify.texture_mesh_mm.unwrap_or(plan.scene.pattern.pitch_mm / 4.0)
+    plan.scene.verify_settings().texture_mesh_mm.unwrap_or(plan.scene.pattern.pitch_mm / 4.0)
 }
 
 /// The classical stripe textures of a baseline at the scene's pitch (None: no texture).
@@ -340,7 +339,7 @@ pub fn verify_key(plan: &Plan) -> String {
     let faces: Vec<(&str, &str)> = plan.faces.iter().map(|f| (f.field_key.as_str(), f.key.as_str())).collect();
     crate::pipeline::key_of(&serde_json::json!({
         "stage": "verify", "algorithm": VERIFY_ALGORITHM, "simulation": crate::pipeline::SIMULATION_ALGORITHM,
-        "sheet": s.sheet, "materials": s.materials.resolve(), "model": sim, "verify": s.verify,
+        "sheet": s.sheet, "materials": s.materials.resolve(), "model": sim, "verify": s.verify_settings(),
         "pattern": s.pattern, "faces": faces, "optimisation": s.optimisation,
         "clamped": matches!(spec.boundary, Boundary::ClampedStart { .. }),
     }))
@@ -446,26 +445,26 @@ pub fn verify(
         }
     }
     let worst = retention.iter().copied().fold(f64::INFINITY, f64::min);
-    if worst.is_finite() && worst < s.verify.min_retention {
+    if worst.is_finite() && worst < s.verify_settings().min_retention {
         warnings.push(Warning {
             message: format!(
                 "the texture keeps only {:.0} % of the continuous design's {} (verify.min_retention = {:.0} %)",
                 100.0 * worst,
                 performance.name(),
-                100.0 * s.verify.min_retention
+                100.0 * s.verify_settings().min_retention
             ),
             remedy: "lower pattern.pitch_mm (finer texture), widen optimisation.filter_radius_mm (smoother field, fewer defects), or check the texture's defects in pattern/".into(),
         });
     }
     let change = mesh_change.iter().copied().fold(0.0, f64::max);
-    if change > s.verify.max_mesh_change {
+    if change > s.verify_settings().max_mesh_change {
         warnings.push(Warning {
             message: format!(
                 "the textured result changes by {:.0} % between the {} mm and {} mm meshes (verify.max_mesh_change = {:.0} %)",
                 100.0 * change,
                 h,
                 2.0 * h,
-                100.0 * s.verify.max_mesh_change
+                100.0 * s.verify_settings().max_mesh_change
             ),
             remedy: "lower verify.texture_mesh_mm".into(),
         });

@@ -143,6 +143,22 @@ pressures_kpa = [20]
     assert_eq!(cases[3]["measures"], cases[1]["measures"]);
     assert!(cases[3]["label"].as_str().unwrap().contains("the scene's texture"));
     assert!((f(&v["baseline_ratio"][0]) - f(&v["retention"][0])).abs() < 1e-15);
+
+    // `fspa run` verifies a scene with a [verify] section (reusing this result), and not one without
+    let run_out = tmp.path().join("run");
+    std::fs::create_dir_all(&run_out).unwrap();
+    std::fs::copy(out.join("verify/verification.json"), {
+        std::fs::create_dir_all(run_out.join("verify")).unwrap();
+        run_out.join("verify/verification.json")
+    })
+    .unwrap();
+    ok(fspa(&["-q", "run", scene.to_str().unwrap(), "--out", run_out.to_str().unwrap()]));
+    assert_eq!(json(&run_out.join("report.json"))["stages"]["verify"]["provenance"], "cached");
+    let plain = write_scene(tmp.path(), "plain.toml", &text.replace("[verify]\npressures_kpa = [20]\n", ""));
+    let plain_out = tmp.path().join("plain");
+    ok(fspa(&["-q", "run", plain.to_str().unwrap(), "--out", plain_out.to_str().unwrap()]));
+    assert!(json(&plain_out.join("report.json"))["stages"]["verify"].is_null());
+    assert!(!plain_out.join("verify").exists());
 }
 
 #[test]

@@ -1091,7 +1091,8 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
         }
         None => None,
     };
-    let verification = if targets.verify {
+    // `fspa verify`, or `fspa run` of a scene with a [verify] section
+    let verification = if targets.verify || (command == "run" && plan.scene.verify.is_some()) {
         let v = if args.force {
             crate::verify::verify(&plan, &outcomes, &crate::verify::NoVerifyCache, &bars)?
         } else {

@@ -84,9 +84,10 @@ pub struct Scene {
     #[serde(default, alias = "optimization")]
     pub optimisation: Option<OptimisationSettings>,
     /// Settings of `fspa verify` (the texture as fabricated against the continuous design and
-    /// the classical stripes). Default: all defaults.
+    /// the classical stripes); when present, `fspa run` verifies too. `fspa verify` without it
+    /// uses the defaults.
     #[serde(default)]
-    pub verify: VerifySettings,
+    pub verify: Option<VerifySettings>,
 }
 
 /// The classical stripe design `fspa verify` compares against.
@@ -866,8 +867,13 @@ impl Scene {
         p
     }
 
+    /// The verification settings (the defaults when the scene has no `[verify]`).
+    pub fn verify_settings(&self) -> VerifySettings {
+        self.verify.clone().unwrap_or_default()
+    }
+
     fn validate_verify(&self, p: &mut Problems) {
-        let v = &self.verify;
+        let Some(v) = &self.verify else { return };
         if let Some(ps) = &v.pressures_kpa {
             if ps.is_empty() {
                 p.push("verify.pressures_kpa", "is empty", "list pressures in kPa, e.g. [27, 41, 55], or leave it out");
