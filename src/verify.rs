@@ -116,6 +116,8 @@ pub struct Case {
     /// Stiff share of the designed triangles' area (texture and stripes cases).
     pub stiff_area_share: Option<f64>,
     pub newton_iterations: usize,
+    /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
+    #[serde(skip)]
     pub seconds: f64,
     /// Why the inflation stopped before the last pressure.
     pub failure: Option<String>,

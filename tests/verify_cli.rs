@@ -107,6 +107,21 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     let v = json(&out.join("verify/verification.json"));
     let worst = v["retention"].as_array().unwrap().iter().map(f).fold(f64::INFINITY, f64::min);
     assert_eq!(stderr(&o).contains("the texture keeps only"), worst < 0.0, "{worst}: {}", stderr(&o));
+
+    // identical inputs, byte-identical outputs (wall times live in report.json only)
+    let again = tmp.path().join("again");
+    ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", again.to_str().unwrap(), "--force"]));
+    let files = files_below(&out);
+    assert_eq!(files, files_below(&again));
+    for f in files.iter().filter(|f| !f.ends_with("report.json")) {
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(again.join(f)).unwrap(),
+            "{} differs",
+            f.display()
+        );
+    }
+    assert!(json(&again.join("report.json"))["stages"]["verify"]["case_seconds"][1].as_f64().unwrap() > 0.0);
 }
 
 #[test]

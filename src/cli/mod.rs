@@ -786,7 +786,8 @@ fn optimise_stage(
             m.inflection_angle_deg.map(|v| format!("{v:+.1} deg")).unwrap_or_else(|| "-".into()),
         ));
     }
-    stages["optimise"] = json!({"provenance": o.provenance, "report": rep, "measures": o.measures});
+    stages["optimise"] = json!({"provenance": o.provenance, "report": rep, "measures": o.measures,
+        "seconds": {"forward": rep.forward_seconds, "adjoint": rep.adjoint_seconds, "total": rep.total_seconds}});
     Ok(Some(o))
 }
 
@@ -895,7 +896,8 @@ fn sim_outputs(
         "simulate/simulation.json".into(),
         serde_json::to_string_pretty(&report).expect("serialises").into_bytes(),
     ));
-    stages["simulate"] = json!({"provenance": sim.provenance, "measures": sim.measures, "dofs": r.dofs, "newton_iterations": r.newton_iterations});
+    stages["simulate"] = json!({"provenance": sim.provenance, "measures": sim.measures, "dofs": r.dofs, "newton_iterations": r.newton_iterations,
+        "seconds": {"assemble": r.assemble_seconds, "factor": r.factor_seconds, "solve": r.solve_seconds, "total": r.total_seconds}});
 }
 
 /// The verification's files (verify/verification.json, .csv, .svg) and summary.
@@ -993,7 +995,11 @@ fn verify_outputs(
             })
             .collect();
         let stiff = c.stiff_area_share.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
-        say.info(format!("         {:40} {:>7} {stiff:>6} {:>7.1} {vals}", c.label, c.mesh_mm, c.seconds));
+        let secs = match provenance {
+            Provenance::Computed { .. } => format!("{:.1}", c.seconds),
+            _ => "-".into(),
+        };
+        say.info(format!("         {:40} {:>7} {stiff:>6} {secs:>7} {vals}", c.label, c.mesh_mm));
     }
     let pct = |xs: &[f64]| xs.iter().map(|r| format!("{:.0} %", 100.0 * r)).collect::<Vec<_>>().join(", ");
     say.info(format!("         texture keeps {} of the continuous design's performance", pct(&v.retention)));
@@ -1002,7 +1008,8 @@ fn verify_outputs(
     }
     say.info(format!("         texture result change between meshes: {}", pct(&v.mesh_change)));
     stages["verify"] = json!({"provenance": provenance, "key": v.key, "performance": v.performance, "retention": v.retention,
-        "baseline_ratio": v.baseline_ratio, "mesh_change": v.mesh_change});
+        "baseline_ratio": v.baseline_ratio, "mesh_change": v.mesh_change,
+        "case_seconds": v.cases.iter().map(|c| c.seconds).collect::<Vec<_>>()});
 }
 
 /// The measures of the flat sheet (pressure 0).

@@ -126,9 +126,14 @@ pub struct SolveReport {
     pub cutbacks: usize,
     pub newton_iterations: usize,
     pub factorizations: usize,
+    /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
+    #[serde(skip)]
     pub assemble_seconds: f64,
+    #[serde(skip)]
     pub factor_seconds: f64,
+    #[serde(skip)]
     pub solve_seconds: f64,
+    #[serde(skip)]
     pub total_seconds: f64,
 }
 

@@ -114,7 +114,10 @@ pub struct Iteration {
     pub newton_iterations: usize,
     /// Steps halved because the inflation did not converge.
     pub backtracks: usize,
+    /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
+    #[serde(skip)]
     pub forward_seconds: f64,
+    #[serde(skip)]
     pub adjoint_seconds: f64,
     /// The paper's measures at the highest design pressure.
     pub measures: Measures,
@@ -135,8 +138,12 @@ pub struct OptimisationReport {
     /// Forward solves that needed a full load-stepped solve (the warm start failed).
     pub cold_restarts: usize,
     pub adjoint_solves: usize,
+    /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
+    #[serde(skip)]
     pub forward_seconds: f64,
+    #[serde(skip)]
     pub adjoint_seconds: f64,
+    #[serde(skip)]
     pub total_seconds: f64,
 }
 
