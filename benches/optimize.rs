@@ -8,7 +8,6 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use fspa::fem::SolverSettings;
 use fspa::fem::pillow::{FaceDesign, build};
 use fspa::field::FaceField;
 use fspa::machine::Machines;
@@ -53,14 +52,7 @@ fn main() {
             &FaceDesign::Continuous { field: &fields[1], vf },
         )
         .expect("model");
-        let settings = SolverSettings {
-            tol: sim.tolerance,
-            max_iterations: sim.max_iterations,
-            initial_step_kpa: sim.initial_step_kpa,
-            max_step_kpa: sim.max_step_kpa,
-            bending: sim.bending,
-            ..Default::default()
-        };
+        let settings = fspa::pipeline::solver_settings(&sim);
         let t1 = Instant::now();
         model.solve(&r.pressures_kpa, &settings, &start, &Silent).map_err(|e| e.0).expect("cold solve");
         let cold_ms = 1e3 * t1.elapsed().as_secs_f64();

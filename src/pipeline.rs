@@ -734,6 +734,18 @@ pub struct SimOutcome {
     pub provenance: Provenance,
 }
 
+/// The Newton solver's settings from a scene's `[simulation]`.
+pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::SolverSettings {
+    crate::fem::SolverSettings {
+        tol: sim.tolerance,
+        max_iterations: sim.max_iterations,
+        initial_step_kpa: sim.initial_step_kpa,
+        max_step_kpa: sim.max_step_kpa,
+        bending: sim.bending,
+        ..Default::default()
+    }
+}
+
 /// The pillow specification of a scene.
 pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate::fem::pillow::PillowSpec {
     use crate::fem::pillow::{Boundary, PillowSpec};
@@ -839,14 +851,7 @@ pub fn run_simulation(
         }
         _ => {
             let t0 = Instant::now();
-            let settings = crate::fem::SolverSettings {
-                tol: sim.tolerance,
-                max_iterations: sim.max_iterations,
-                initial_step_kpa: sim.initial_step_kpa,
-                max_step_kpa: sim.max_step_kpa,
-                bending: sim.bending,
-                ..Default::default()
-            };
+            let settings = solver_settings(sim);
             let (eqs, report) = model.solve(&targets, &settings, &start, progress).map_err(|(e, _)| sim_error(e))?;
             let st = SimState {
                 key: key.clone(),
@@ -969,14 +974,7 @@ pub fn run_optimisation(plan: &Plan, cache: &dyn OptCache, progress: &dyn Progre
         "clamped": matches!(pillow.boundary, Boundary::ClampedStart { .. }), "tied": tied, "fixed": fixed,
         "filter_radius_mm": filter_radius_mm, "spacing_mm": spacing_mm, "zone": plan.zone, "valve": plan.valve,
     }));
-    let solver = crate::fem::SolverSettings {
-        tol: sim.tolerance,
-        max_iterations: sim.max_iterations,
-        initial_step_kpa: sim.initial_step_kpa,
-        max_step_kpa: sim.max_step_kpa,
-        bending: sim.bending,
-        ..Default::default()
-    };
+    let solver = solver_settings(&sim);
     let problem = OptimisationProblem {
         pillow: pillow.clone(),
         solver,

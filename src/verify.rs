@@ -366,14 +366,7 @@ pub fn verify(
     pressures.sort_by(f64::total_cmp);
     pressures.dedup();
     let (sim, spec) = model_settings(plan);
-    let solver = SolverSettings {
-        tol: sim.tolerance,
-        max_iterations: sim.max_iterations,
-        initial_step_kpa: sim.initial_step_kpa,
-        max_step_kpa: sim.max_step_kpa,
-        bending: sim.bending,
-        ..Default::default()
-    };
+    let solver = crate::pipeline::solver_settings(&sim);
     let continuous = SimulationSettings { design: SimDesign::Continuous, ..sim.clone() };
     let owned: Vec<OwnedDesign> = face_designs(plan, None, &continuous);
     let textured = SimulationSettings { design: SimDesign::Texture, ..sim.clone() };
@@ -490,17 +483,7 @@ mod tests {
     use super::*;
 
     fn case(kind: CaseKind, pressures: &[f64], perf: &[f64]) -> Case {
-        let m = |p: f64| Measures {
-            p_kpa: p,
-            end_distance_mm: 0.0,
-            axial_shortening_mm: 0.0,
-            inflation_height_mm: 0.0,
-            twist_deg: 0.0,
-            inflection_angle_deg: None,
-            end_tangent_turn_deg: 0.0,
-            volume_mm3: 0.0,
-            max_strain: 0.0,
-        };
+        let m = |p: f64| Measures { p_kpa: p, ..Measures::flat(0.0) };
         Case {
             kind,
             label: String::new(),

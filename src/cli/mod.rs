@@ -1014,17 +1014,7 @@ fn verify_outputs(
 
 /// The measures of the flat sheet (pressure 0).
 fn zero_measures(plan: &Plan) -> crate::fem::measures::Measures {
-    crate::fem::measures::Measures {
-        p_kpa: 0.0,
-        end_distance_mm: plan.scene.sheet.length_mm,
-        axial_shortening_mm: 0.0,
-        inflation_height_mm: 0.0,
-        twist_deg: 0.0,
-        inflection_angle_deg: None,
-        end_tangent_turn_deg: 0.0,
-        volume_mm3: 0.0,
-        max_strain: 0.0,
-    }
+    crate::fem::measures::Measures::flat(plan.scene.sheet.length_mm)
 }
 
 /// A file name stem from a scene name: letters, digits, `-` and `_` only.

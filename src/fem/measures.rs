@@ -32,6 +32,23 @@ pub struct Measures {
     pub max_strain: f64,
 }
 
+impl Measures {
+    /// The flat, uninflated sheet of length `length_mm` (pressure 0).
+    pub fn flat(length_mm: f64) -> Self {
+        Measures {
+            p_kpa: 0.0,
+            end_distance_mm: length_mm,
+            axial_shortening_mm: 0.0,
+            inflation_height_mm: 0.0,
+            twist_deg: 0.0,
+            inflection_angle_deg: None,
+            end_tangent_turn_deg: 0.0,
+            volume_mm3: 0.0,
+            max_strain: 0.0,
+        }
+    }
+}
+
 /// Largest principal Green-Lagrange strain over the triangles.
 pub fn max_strain(mesh: &Mesh, x: &[[f64; 3]]) -> f64 {
     let mut worst = 0.0f64;
