@@ -934,6 +934,19 @@ pub fn optimisation_model(scene: &Scene) -> crate::scene::SimulationSettings {
     scene.simulation.clone().unwrap_or_default()
 }
 
+/// The optimiser's model of a scene: its settings and pillow (clamped at the start for twisting,
+/// whatever the scene's support: a free twisting pillow has no reference to twist against).
+pub fn optimisation_pillow(plan: &Plan) -> (crate::scene::SimulationSettings, crate::fem::pillow::PillowSpec) {
+    use crate::fem::pillow::Boundary;
+    let s = &plan.scene;
+    let sim = optimisation_model(s);
+    let mut pillow = pillow_spec(plan, &sim);
+    if s.optimisation.as_ref().is_some_and(|o| o.objective == crate::scene::ObjectiveKind::Twist) {
+        pillow.boundary = Boundary::ClampedStart { length_mm: s.sheet.seal_band_mm.max(sim.mesh_size_mm) };
+    }
+    (sim, pillow)
+}
+
 /// Runs the orientation optimisation when a face's orientation is `optimise` (None otherwise),
 /// reusing a cached result when nothing it depends on changed: the sheet, materials, the
 /// optimisation and model settings, and the designs of the faces that are not optimised. The
@@ -946,11 +959,7 @@ pub fn run_optimisation(plan: &Plan, cache: &dyn OptCache, progress: &dyn Progre
     }
     let s = &plan.scene;
     let settings = s.optimisation.clone().expect("validated: an optimised face has [optimisation]");
-    let sim = optimisation_model(s);
-    let mut pillow = pillow_spec(plan, &sim);
-    if settings.objective == crate::scene::ObjectiveKind::Twist {
-        pillow.boundary = Boundary::ClampedStart { length_mm: s.sheet.seal_band_mm.max(sim.mesh_size_mm) };
-    }
+    let (sim, pillow) = optimisation_pillow(plan);
     let continuous = crate::scene::SimulationSettings { design: crate::scene::SimDesign::Continuous, ..sim.clone() };
     let owned = face_designs(plan, None, &continuous);
     let tied = s.orientation.bottom == FaceSource::SameAsTop;

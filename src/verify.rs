@@ -36,7 +36,7 @@ use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
 use crate::field::Face;
 use crate::optimize::objective::Objective;
 use crate::pattern::{self, FaceJob, FacePattern, TextureSource};
-use crate::pipeline::{FaceOutcome, OwnedDesign, Plan, Provenance, Warning, face_designs, pillow_spec};
+use crate::pipeline::{FaceOutcome, OwnedDesign, Plan, Provenance, Warning, face_designs};
 use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings};
 
@@ -183,19 +183,6 @@ fn purpose(plan: &Plan) -> (Baseline, Performance, Vec<f64>) {
     (baseline, performance, pressures)
 }
 
-/// The shell model settings of the verification: the optimiser's (the scene's `[simulation]`,
-/// clamped at the start for twisting).
-fn model_settings(plan: &Plan) -> (SimulationSettings, PillowSpec) {
-    let s = &plan.scene;
-    let sim = crate::pipeline::optimisation_model(s);
-    let mut spec = pillow_spec(plan, &sim);
-    let twisting = s.optimisation.as_ref().is_some_and(|o| o.objective == ObjectiveKind::Twist);
-    if twisting {
-        spec.boundary = Boundary::ClampedStart { length_mm: s.sheet.seal_band_mm.max(sim.mesh_size_mm) };
-    }
-    (sim, spec)
-}
-
 /// The default triangle size of the textured pillows.
 pub fn texture_mesh_mm(plan: &Plan) -> f64 {
     plan.scene.verify_settings().texture_mesh_mm.unwrap_or(plan.scene.pattern.pitch_mm / 4.0)
@@ -209,28 +196,25 @@ fn stripe_textures(plan: &Plan, baseline: Baseline, progress: &dyn Progress) -> 
         Baseline::None | Baseline::Auto => return Ok(None),
     };
     let pitch = plan.scene.pattern.pitch_mm;
-    let mut out = Vec::new();
-    for (face, angle) in Face::BOTH.into_iter().zip(angles) {
+    let stripes = |face: Face, angle: Option<f64>| -> Result<FacePattern> {
         let source = match angle {
             Some(a) => TextureSource::Stripes { angle: f64::to_radians(a), pitch_mm: pitch, duty: 0.5, phase_mm: 0.0 },
             None => TextureSource::Bare,
         };
         let job = FaceJob { face, source: &source, zone: plan.zone, valve: plan.valve, settings: &plan.scene.pattern };
-        out.push(pattern::generate(&job, "verify-stripes", progress)?.0);
-    }
-    let [a, b]: [FacePattern; 2] = out.try_into().expect("two faces");
-    Ok(Some([a, b]))
+        Ok(pattern::generate(&job, "verify-stripes", progress)?.0)
+    };
+    Ok(Some([stripes(Face::Top, angles[0])?, stripes(Face::Bottom, angles[1])?]))
 }
 
 /// The stiff share of the textured triangles' area.
-fn stiff_share(spec: &PillowSpec, designs: &[FaceDesign; 2]) -> Option<f64> {
+fn stiff_share(mesh: &crate::mesh::Mesh, spec: &PillowSpec, designs: &[FaceDesign; 2]) -> Option<f64> {
     use crate::fem::pillow::{ElementMaterial, element_materials};
-    use crate::mesh::{Mesh, Zone};
+    use crate::mesh::Zone;
     if !designs.iter().any(|d| matches!(d, FaceDesign::Texture(_))) {
         return None;
     }
-    let mesh = Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
-    let mats = element_materials(&mesh, spec, &designs[0], &designs[1]);
+    let mats = element_materials(mesh, spec, &designs[0], &designs[1]);
     let soft_e = spec.materials.soft.youngs_modulus_mpa;
     let stiff_e = crate::fem::pillow::stiff_modulus(&spec.materials);
     let (mut stiff, mut total) = (0.0, 0.0);
@@ -303,7 +287,7 @@ fn run_case(
         measures,
         objective: values,
         performance: perf,
-        stiff_area_share: stiff_share(&spec, &c.designs),
+        stiff_area_share: stiff_share(&model.mesh, &spec, &c.designs),
         newton_iterations: report.newton_iterations,
         seconds: t0.elapsed().as_secs_f64(),
         failure,
@@ -337,7 +321,7 @@ fn share(a: f64, b: f64) -> f64 {
 /// The verification's cache key: everything the cases depend on.
 pub fn verify_key(plan: &Plan) -> String {
     let s = &plan.scene;
-    let (sim, spec) = model_settings(plan);
+    let (sim, spec) = crate::pipeline::optimisation_pillow(plan);
     let faces: Vec<(&str, &str)> = plan.faces.iter().map(|f| (f.field_key.as_str(), f.key.as_str())).collect();
     crate::pipeline::key_of(&serde_json::json!({
         "stage": "verify", "algorithm": VERIFY_ALGORITHM, "simulation": crate::pipeline::SIMULATION_ALGORITHM,
@@ -365,7 +349,7 @@ pub fn verify(
     let (baseline, performance, mut pressures) = purpose(plan);
     pressures.sort_by(f64::total_cmp);
     pressures.dedup();
-    let (sim, spec) = model_settings(plan);
+    let (sim, spec) = crate::pipeline::optimisation_pillow(plan);
     let solver = crate::pipeline::solver_settings(&sim);
     let continuous = SimulationSettings { design: SimDesign::Continuous, ..sim.clone() };
     let owned: Vec<OwnedDesign> = face_designs(plan, None, &continuous);

@@ -107,7 +107,18 @@ struct Targets {
     /// Whether the texture stage (and so every machine-file target) runs.
     patterns: bool,
     /// Whether the verification (texture against design and stripes) runs.
-    verify: bool,
+    verify: VerifyMode,
+}
+
+/// Whether a command verifies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum VerifyMode {
+    /// When the scene has a `[verify]` section (`fspa run`).
+    Scene,
+    /// Never.
+    Skip,
+    /// Always, with the defaults for what the scene leaves out (`fspa verify`).
+    Always,
 }
 
 /// Whether a command simulates.
@@ -277,7 +288,13 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             let (plan, _) = load_plan(
                 scene,
                 None,
-                &Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true, verify: false },
+                &Targets {
+                    list: None,
+                    machine: None,
+                    simulate: SimMode::Scene,
+                    patterns: true,
+                    verify: VerifyMode::Skip,
+                },
             )?;
             say.info(format!("{}: valid scene `{}`", scene.display(), plan.name));
             for f in &plan.faces {
@@ -301,28 +318,46 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
             &cli.global,
             say,
             "run",
-            Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true, verify: false },
+            Targets { list: None, machine: None, simulate: SimMode::Scene, patterns: true, verify: VerifyMode::Scene },
         ),
         Command::Pattern(args) => run_stages(
             args,
             &cli.global,
             say,
             "pattern",
-            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true, verify: false },
+            Targets {
+                list: Some(vec![]),
+                machine: None,
+                simulate: SimMode::Skip,
+                patterns: true,
+                verify: VerifyMode::Skip,
+            },
         ),
         Command::Optimize(args) => run_stages(
             args,
             &cli.global,
             say,
             "optimize",
-            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: false, verify: false },
+            Targets {
+                list: Some(vec![]),
+                machine: None,
+                simulate: SimMode::Skip,
+                patterns: false,
+                verify: VerifyMode::Skip,
+            },
         ),
         Command::Verify(args) => run_stages(
             args,
             &cli.global,
             say,
             "verify",
-            Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true, verify: true },
+            Targets {
+                list: Some(vec![]),
+                machine: None,
+                simulate: SimMode::Skip,
+                patterns: true,
+                verify: VerifyMode::Always,
+            },
         ),
         Command::Inspect { file, trim_after, speed } => inspect(file, *trim_after, *speed, cli.global.json, say),
         Command::Export { run, format, half, texture } => match format {
@@ -338,7 +373,7 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
                 machine: None,
                 simulate: SimMode::Force { texture: *texture },
                 patterns: true,
-                verify: false,
+                verify: VerifyMode::Skip,
             },
         ),
         Command::Cam { run, target, machine } => {
@@ -353,7 +388,7 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
                     machine: machine.clone(),
                     simulate: SimMode::Skip,
                     patterns: true,
-                    verify: false,
+                    verify: VerifyMode::Skip,
                 },
             )
         }
@@ -578,7 +613,13 @@ fn export_inp(args: &RunArgs, half: bool, texture: bool, global: &GlobalArgs, sa
     let (plan, out) = load_plan(
         &args.scene,
         args.out.as_deref(),
-        &Targets { list: Some(vec![]), machine: None, simulate: SimMode::Skip, patterns: true, verify: false },
+        &Targets {
+            list: Some(vec![]),
+            machine: None,
+            simulate: SimMode::Skip,
+            patterns: true,
+            verify: VerifyMode::Skip,
+        },
     )?;
     let (mut plan, out) = (plan, out);
     let bars = Bars::new(!global.quiet);
@@ -1088,8 +1129,12 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
         }
         None => None,
     };
-    // `fspa verify`, or `fspa run` of a scene with a [verify] section
-    let verification = if targets.verify || (command == "run" && plan.scene.verify.is_some()) {
+    let verify = match targets.verify {
+        VerifyMode::Scene => plan.scene.verify.is_some(),
+        VerifyMode::Skip => false,
+        VerifyMode::Always => true,
+    };
+    let verification = if verify {
         let v = if args.force {
             crate::verify::verify(&plan, &outcomes, &crate::verify::NoVerifyCache, &bars)?
         } else {
