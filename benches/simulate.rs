@@ -57,6 +57,7 @@ fn main() {
                 materials: materials.clone(),
                 boundary: case.boundary,
                 bending: true,
+                texture_edge_mm: None,
             };
             let ft = case.top.map(|a| FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0)));
             let fb = case.bottom.map(|a| FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0)));
@@ -132,6 +133,7 @@ fn load_steps(materials: &MaterialPair) {
         materials: materials.clone(),
         boundary: Boundary::ClampedStart { length_mm: 5.0 },
         bending: true,
+        texture_edge_mm: None,
     };
     let (ft, fb) = (
         FaceField::Uniform(Tensor2::from_angle(45f64.to_radians(), 1.0)),

@@ -695,8 +695,11 @@ pub fn run_embroidery(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<Em
     Ok(Some(EmbroideryOutcome { faces, plan: stitch_plan, worksheet: ws, warnings }))
 }
 
-/// Version of the simulation; part of its cache key.
+/// Version of the simulation; part of its cache key (and the optimiser's).
 pub const SIMULATION_ALGORITHM: u32 = 2;
+/// Version of the textured pillow's model (level set, laminate edge triangles, edge
+/// refinement); part of the simulation's and the verification's cache keys.
+pub const TEXTURE_MODEL: u32 = 2;
 
 /// A stored simulation result.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
@@ -764,6 +767,7 @@ pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate
             }
         },
         bending: sim.bending,
+        texture_edge_mm: sim.texture_edge_mm,
     }
 }
 
@@ -832,7 +836,7 @@ pub fn run_simulation(
         SimDesign::Texture => plan.faces.iter().map(|f| f.key.as_str()).collect(),
     };
     let key = key_of(&json!({
-        "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "sheet": s.sheet, "materials": s.materials.resolve(),
+        "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "texture_model": TEXTURE_MODEL, "sheet": s.sheet, "materials": s.materials.resolve(),
         "settings": sim, "faces": design_keys, "zone": plan.zone, "valve": plan.valve,
     }));
     let owned = face_designs(plan, patterns, sim);
@@ -931,7 +935,8 @@ pub struct OptOutcome {
 
 /// The shell model settings the optimiser uses: the scene's `[simulation]` (defaults when absent).
 pub fn optimisation_model(scene: &Scene) -> crate::scene::SimulationSettings {
-    scene.simulation.clone().unwrap_or_default()
+    // the optimiser's designs are continuous: a textured mesh's refinement is not its business
+    crate::scene::SimulationSettings { texture_edge_mm: None, ..scene.simulation.clone().unwrap_or_default() }
 }
 
 /// The optimiser's model of a scene: its settings and pillow (clamped at the start for twisting,

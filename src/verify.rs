@@ -8,9 +8,13 @@
 //! * **continuous**: the design as the optimiser saw it (the scene's `[simulation]` mesh);
 //! * **texture**: the binarised texture, stiff or soft per triangle, on a mesh of
 //!   `verify.texture_mesh_mm` (default a quarter of the pitch: two triangles across a stripe);
-//! * **texture, coarse mesh**: the same on a mesh twice as coarse, so that the report shows how
-//!   much the textured result still depends on the mesh (it should change little: with an error
-//!   of order p >= 1, the fine mesh's error is at most this change);
+//!   with `verify.texture_edge_mm` the mesh is refined toward every stiff/soft interface down to
+//!   that size ([`crate::fem::pillow::pillow_mesh`]), where the soft base bends in thin boundary
+//!   layers;
+//! * **texture, coarse meshes**: the same on meshes twice and four times as coarse (base and
+//!   edges alike), so that the report can estimate the textured result's discretisation error
+//!   from the three: observed order, Richardson extrapolation and Roache's grid convergence
+//!   index ([`mesh_estimate`]); above `verify.max_mesh_error` it warns;
 //! * **stripes**: the paper's classical design with the same materials, as fabricated
 //!   (transverse stripes on the top face and a bare bottom for bending; +-45 degree stripes for
 //!   twisting), at the scene's pitch.
@@ -41,7 +45,7 @@ use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings};
 
 /// Version of the verification; part of its cache key.
-pub const VERIFY_ALGORITHM: u32 = 1;
+pub const VERIFY_ALGORITHM: u32 = 2;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -98,6 +102,7 @@ pub enum CaseKind {
     Continuous,
     Texture,
     TextureCoarse,
+    TextureCoarser,
     Stripes,
 }
 
@@ -107,6 +112,8 @@ pub struct Case {
     pub kind: CaseKind,
     pub label: String,
     pub mesh_mm: f64,
+    /// Smallest triangle along the texture's edges when the mesh is refined there.
+    pub edge_mesh_mm: Option<f64>,
     pub dofs: usize,
     /// Measures at each pressure reached (all of them unless `failure`).
     pub measures: Vec<Measures>,
@@ -137,7 +144,64 @@ pub struct Verification {
     pub baseline_ratio: Vec<f64>,
     /// |texture(h) - texture(2h)| / |texture(h)|, per pressure both reached.
     pub mesh_change: Vec<f64>,
+    /// The textured result's discretisation error from its three meshes, per pressure all
+    /// three reached ([`mesh_estimate`]).
+    pub mesh_error: Vec<MeshEstimate>,
     pub warnings: Vec<Warning>,
+}
+
+/// The discretisation error of a result computed on three meshes, each twice as fine as the
+/// next.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshEstimate {
+    pub p_kpa: f64,
+    /// Observed order of convergence; None when the results do not converge monotonically
+    /// (they oscillate, or the change grows with refinement).
+    pub order: Option<f64>,
+    /// Richardson's extrapolation to a mesh of size zero, when the order is at least 0.5.
+    pub extrapolated: Option<f64>,
+    /// Estimated error of the finest mesh's result, in the performance's unit.
+    pub error: f64,
+    /// `error / |finest result|` (0 when that is 0).
+    pub relative_error: f64,
+}
+
+/// Richardson extrapolation with Roache's grid convergence index (the ASME procedure of Celik
+/// et al. 2008) for results `f1`, `f2`, `f3` on meshes of size h, 2h and 4h:
+/// the observed order `p = ln((f3 - f2) / (f2 - f1)) / ln 2`, the extrapolation
+/// `f1 + (f1 - f2) / (2^p - 1)` and the error `Fs |f2 - f1| / (2^p - 1)` with the safety factor
+/// `Fs = 1.25`. Outside the asymptotic range the estimate turns conservative: an order below 0.5
+/// or none at all (non-monotone results) is replaced by 1 with `Fs = 3` and nothing is
+/// extrapolated; an order above 2 is capped at 2.
+pub fn mesh_estimate(p_kpa: f64, f1: f64, f2: f64, f3: f64) -> MeshEstimate {
+    let (e21, e32) = (f2 - f1, f3 - f2);
+    let scale = f1.abs().max(f2.abs()).max(f3.abs());
+    let relative = |e: f64| share(e, f1.abs());
+    if e21.abs() <= 1e-12 * scale || scale == 0.0 {
+        // the two finer meshes agree to round-off
+        return MeshEstimate {
+            p_kpa,
+            order: None,
+            extrapolated: Some(f1),
+            error: e21.abs(),
+            relative_error: relative(e21.abs()),
+        };
+    }
+    let ratio = e32 / e21;
+    let order = (ratio > 1.0).then(|| ratio.ln() / std::f64::consts::LN_2);
+    let (p, fs, extrapolate) = match order {
+        Some(p) if p >= 0.5 => (p.min(2.0), 1.25, true),
+        _ => (1.0, 3.0, false),
+    };
+    let d = 2f64.powf(p) - 1.0;
+    let error = fs * e21.abs() / d;
+    MeshEstimate {
+        p_kpa,
+        order,
+        extrapolated: extrapolate.then(|| f1 + (f1 - f2) / d),
+        error,
+        relative_error: relative(error),
+    }
 }
 
 /// Earlier verifications the run may reuse.
@@ -208,26 +272,21 @@ fn stripe_textures(plan: &Plan, baseline: Baseline, progress: &dyn Progress) -> 
 }
 
 /// The stiff share of the textured triangles' area.
-fn stiff_share(mesh: &crate::mesh::Mesh, spec: &PillowSpec, designs: &[FaceDesign; 2]) -> Option<f64> {
-    use crate::fem::pillow::{ElementMaterial, element_materials};
+fn stiff_share(mesh: &crate::mesh::Mesh, designs: &[FaceDesign; 2]) -> Option<f64> {
     use crate::mesh::Zone;
     if !designs.iter().any(|d| matches!(d, FaceDesign::Texture(_))) {
         return None;
     }
-    let mats = element_materials(mesh, spec, &designs[0], &designs[1]);
-    let soft_e = spec.materials.soft.youngs_modulus_mpa;
-    let stiff_e = crate::fem::pillow::stiff_modulus(&spec.materials);
+    let shares = crate::fem::pillow::phase_shares(mesh, &designs[0], &designs[1]);
     let (mut stiff, mut total) = (0.0, 0.0);
-    for (t, m) in mesh.tris.iter().zip(&mats) {
+    for (t, phi) in mesh.tris.iter().zip(shares) {
         let i = if t.face == Face::Top { 0 } else { 1 };
         if t.zone != Zone::Texture || !matches!(designs[i], FaceDesign::Texture(_)) {
             continue;
         }
         let a = mesh.ref_area(t).abs();
         total += a;
-        if let ElementMaterial::Isotropic { e, .. } = m {
-            stiff += a * (e - soft_e) / (stiff_e - soft_e);
-        }
+        stiff += a * phi;
     }
     (total > 0.0).then_some(stiff / total)
 }
@@ -236,6 +295,7 @@ struct CaseSpec<'a> {
     kind: CaseKind,
     label: String,
     mesh_mm: f64,
+    edge_mm: Option<f64>,
     designs: [FaceDesign<'a>; 2],
 }
 
@@ -249,7 +309,7 @@ fn run_case(
     progress: &dyn Progress,
 ) -> Result<Case> {
     let t0 = Instant::now();
-    let spec = PillowSpec { mesh_size_mm: c.mesh_mm, ..spec.clone() };
+    let spec = PillowSpec { mesh_size_mm: c.mesh_mm, texture_edge_mm: c.edge_mm, ..spec.clone() };
     let (mut model, start) = build(&spec, &c.designs[0], &c.designs[1]).map_err(crate::error::Error::Simulation)?;
     let dofs = model.dofs();
     let (eqs, report, failure) = match model.solve(pressures, solver, &start, progress) {
@@ -271,9 +331,7 @@ fn run_case(
         }
     };
     let s = &plan.scene;
-    let ntop = (model.mesh.cells.0 + 1) * (model.mesh.cells.1 + 1);
-    let objective =
-        s.optimisation.as_ref().map(|o| Objective::of(o, &model.mesh, s.sheet.length_mm, s.sheet.width_mm, ntop));
+    let objective = s.optimisation.as_ref().map(|o| Objective::of(o, &model.mesh, s.sheet.length_mm, s.sheet.width_mm));
     let flat = objective.as_ref().map(|o| o.value(&model.mesh.nodes));
     let measures: Vec<Measures> = eqs.iter().map(|e| measure(&model.mesh, &e.x, e.p_kpa, e.volume)).collect();
     let values: Option<Vec<f64>> = objective.as_ref().map(|o| eqs.iter().map(|e| o.value(&e.x)).collect());
@@ -283,11 +341,12 @@ fn run_case(
         kind: c.kind,
         label: c.label.clone(),
         mesh_mm: c.mesh_mm,
+        edge_mesh_mm: c.edge_mm,
         dofs,
         measures,
         objective: values,
         performance: perf,
-        stiff_area_share: stiff_share(&model.mesh, &spec, &c.designs),
+        stiff_area_share: stiff_share(&model.mesh, &c.designs),
         newton_iterations: report.newton_iterations,
         seconds: t0.elapsed().as_secs_f64(),
         failure,
@@ -314,6 +373,16 @@ fn ratios(a: &Case, b: &Case, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
         .collect()
 }
 
+/// [`mesh_estimate`] at every pressure the three cases reached.
+fn mesh_estimates(fine: &Case, medium: &Case, coarse: &Case) -> Vec<MeshEstimate> {
+    let at = |c: &Case, p: f64| c.measures.iter().position(|m| (m.p_kpa - p).abs() < 1e-9).map(|k| c.performance[k]);
+    fine.measures
+        .iter()
+        .zip(&fine.performance)
+        .filter_map(|(m, &f1)| Some(mesh_estimate(m.p_kpa, f1, at(medium, m.p_kpa)?, at(coarse, m.p_kpa)?)))
+        .collect()
+}
+
 fn share(a: f64, b: f64) -> f64 {
     if b.abs() > 1e-12 { a / b } else { 0.0 }
 }
@@ -324,7 +393,7 @@ pub fn verify_key(plan: &Plan) -> String {
     let (sim, spec) = crate::pipeline::optimisation_pillow(plan);
     let faces: Vec<(&str, &str)> = plan.faces.iter().map(|f| (f.field_key.as_str(), f.key.as_str())).collect();
     crate::pipeline::key_of(&serde_json::json!({
-        "stage": "verify", "algorithm": VERIFY_ALGORITHM, "simulation": crate::pipeline::SIMULATION_ALGORITHM,
+        "stage": "verify", "algorithm": VERIFY_ALGORITHM, "simulation": crate::pipeline::SIMULATION_ALGORITHM, "texture_model": crate::pipeline::TEXTURE_MODEL,
         "sheet": s.sheet, "materials": s.materials.resolve(), "model": sim, "verify": s.verify_settings(),
         "pattern": s.pattern, "faces": faces, "optimisation": s.optimisation,
         "clamped": matches!(spec.boundary, Boundary::ClampedStart { .. }),
@@ -357,23 +426,38 @@ pub fn verify(
     let owned_tex: Vec<OwnedDesign> = face_designs(plan, Some(patterns), &textured);
     let stripes = stripe_textures(plan, baseline, progress)?;
     let h = texture_mesh_mm(plan);
+    let edge = s.verify_settings().texture_edge_mm;
+    let coarse_label = |f: f64| match edge {
+        Some(e) => format!("texture, {} mm mesh, {} mm at edges", f * h, f * e),
+        None => format!("texture, {} mm mesh", f * h),
+    };
     let mut specs = vec![
         CaseSpec {
             kind: CaseKind::Continuous,
             label: "continuous design".into(),
             mesh_mm: sim.mesh_size_mm,
+            edge_mm: None,
             designs: pair(&owned),
         },
         CaseSpec {
             kind: CaseKind::Texture,
             label: "texture as fabricated".into(),
             mesh_mm: h,
+            edge_mm: edge,
             designs: pair(&owned_tex),
         },
         CaseSpec {
             kind: CaseKind::TextureCoarse,
-            label: format!("texture, {} mm mesh", 2.0 * h),
+            label: coarse_label(2.0),
             mesh_mm: 2.0 * h,
+            edge_mm: edge.map(|e| 2.0 * e),
+            designs: pair(&owned_tex),
+        },
+        CaseSpec {
+            kind: CaseKind::TextureCoarser,
+            label: coarse_label(4.0),
+            mesh_mm: 4.0 * h,
+            edge_mm: edge.map(|e| 4.0 * e),
             designs: pair(&owned_tex),
         },
     ];
@@ -392,6 +476,7 @@ pub fn verify(
             kind: CaseKind::Stripes,
             label: baseline_label.into(),
             mesh_mm: h,
+            edge_mm: edge,
             designs: [stripe_design(&st[0]), stripe_design(&st[1])],
         });
     }
@@ -406,14 +491,16 @@ pub fn verify(
         cases.push(c);
     }
     let find = |k: CaseKind| cases.iter().find(|c| c.kind == k);
-    let (cont, tex, coarse) = (
+    let (cont, tex, coarse, coarser) = (
         find(CaseKind::Continuous).expect("case"),
         find(CaseKind::Texture).expect("case"),
         find(CaseKind::TextureCoarse).expect("case"),
+        find(CaseKind::TextureCoarser).expect("case"),
     );
     let retention = ratios(tex, cont, share);
     let baseline_ratio = find(CaseKind::Stripes).map(|b| ratios(b, cont, share)).unwrap_or_default();
     let mesh_change = ratios(tex, coarse, |a, b| share((a - b).abs(), a.abs()));
+    let mesh_error = mesh_estimates(tex, coarse, coarser);
     let mut warnings = Vec::new();
     for c in &cases {
         if let Some(f) = &c.failure {
@@ -435,17 +522,22 @@ pub fn verify(
             remedy: "lower pattern.pitch_mm (finer texture), widen optimisation.filter_radius_mm (smoother field, fewer defects), or check the texture's defects in pattern/".into(),
         });
     }
-    let change = mesh_change.iter().copied().fold(0.0, f64::max);
-    if change > s.verify_settings().max_mesh_change {
+    let worst_error = mesh_error.iter().map(|e| e.relative_error).fold(0.0, f64::max);
+    if worst_error > s.verify_settings().max_mesh_error {
+        let orders: Vec<String> =
+            mesh_error.iter().map(|e| e.order.map(|p| format!("{p:.2}")).unwrap_or_else(|| "none".into())).collect();
         warnings.push(Warning {
             message: format!(
-                "the textured result changes by {:.0} % between the {} mm and {} mm meshes (verify.max_mesh_change = {:.0} %)",
-                100.0 * change,
-                h,
+                "the textured result's estimated mesh error is {:.0} % (meshes of {h}, {} and {} mm{}; observed order {}; verify.max_mesh_error = {:.0} %)",
+                100.0 * worst_error,
                 2.0 * h,
-                100.0 * s.verify_settings().max_mesh_change
+                4.0 * h,
+                edge.map(|e| format!(", refined to {e}, {} and {} mm at the edges", 2.0 * e, 4.0 * e)).unwrap_or_default(),
+                orders.join(" / "),
+                100.0 * s.verify_settings().max_mesh_error
             ),
-            remedy: "lower verify.texture_mesh_mm".into(),
+            remedy: "refine the texture's edges (lower verify.texture_edge_mm) or the mesh (verify.texture_mesh_mm)"
+                .into(),
         });
     }
     let v = Verification {
@@ -457,6 +549,7 @@ pub fn verify(
         retention,
         baseline_ratio,
         mesh_change,
+        mesh_error,
         warnings,
     };
     Ok((v, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() }))
@@ -472,6 +565,7 @@ mod tests {
             kind,
             label: String::new(),
             mesh_mm: 1.0,
+            edge_mesh_mm: None,
             dofs: 0,
             measures: pressures.iter().map(|&p| m(p)).collect(),
             objective: None,
@@ -481,6 +575,35 @@ mod tests {
             seconds: 0.0,
             failure: None,
         }
+    }
+
+    #[test]
+    fn the_mesh_estimate_recovers_a_known_order_and_turns_conservative_outside_it() {
+        // f(h) = 3 + c h^p on h = 1, 2, 4
+        for (p, c) in [(2.0, 0.1), (1.0, -0.5), (0.7, 2.0)] {
+            let f = |h: f64| 3.0 + c * f64::powf(h, p);
+            let e = mesh_estimate(10.0, f(1.0), f(2.0), f(4.0));
+            assert!((e.order.unwrap() - p).abs() < 1e-9, "{p}: {e:?}");
+            assert!((e.extrapolated.unwrap() - 3.0).abs() < 1e-9, "{p}: {e:?}");
+            // the safety factor 1.25 over the true error c of the finest result
+            assert!((e.error - 1.25 * c.abs()).abs() < 1e-9 && (e.relative_error - e.error / f(1.0)).abs() < 1e-12);
+        }
+        // oscillating results: no order, no extrapolation, three times the last change
+        let e = mesh_estimate(10.0, 1.0, 2.0, 0.5);
+        assert_eq!((e.order, e.extrapolated), (None, None));
+        assert!((e.error - 3.0).abs() < 1e-12);
+        // a change that grows with refinement: not in the asymptotic range
+        let e = mesh_estimate(10.0, 1.0, 3.0, 4.0);
+        assert_eq!((e.order, e.extrapolated), (None, None));
+        assert!((e.error - 6.0).abs() < 1e-12);
+        // a slow order below 0.5 is not extrapolated either
+        let e = mesh_estimate(10.0, 4.57, 2.41, 0.03);
+        assert!(e.order.unwrap() < 0.5 && e.extrapolated.is_none() && (e.error - 3.0 * 2.16).abs() < 1e-9);
+        // converged to round-off, and all zero: no division by zero
+        let e = mesh_estimate(10.0, 2.0, 2.0, 2.0);
+        assert_eq!((e.error, e.relative_error, e.extrapolated), (0.0, 0.0, Some(2.0)));
+        let e = mesh_estimate(10.0, 0.0, 0.0, 0.0);
+        assert!(e.error == 0.0 && e.relative_error == 0.0);
     }
 
     #[test]

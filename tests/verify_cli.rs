@@ -52,10 +52,14 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     assert!(o.status.success(), "{err}");
     let v = json(&out.join("verify/verification.json"));
     let kinds: Vec<&str> = v["cases"].as_array().unwrap().iter().map(|c| c["kind"].as_str().unwrap()).collect();
-    assert_eq!(kinds, ["continuous", "texture", "texture-coarse", "stripes"]);
+    assert_eq!(kinds, ["continuous", "texture", "texture-coarse", "texture-coarser", "stripes"]);
     let cases = v["cases"].as_array().unwrap();
     let mesh: Vec<f64> = cases.iter().map(|c| f(&c["mesh_mm"])).collect();
-    assert_eq!(mesh, [4.0, 2.0, 4.0, 2.0], "texture mesh defaults to pitch / 4, the check mesh twice that");
+    assert_eq!(
+        mesh,
+        [4.0, 2.0, 4.0, 8.0, 2.0],
+        "texture mesh defaults to pitch / 4, the check meshes 2 and 4 times that"
+    );
     let perf = |i: usize| -> Vec<f64> { cases[i]["performance"].as_array().unwrap().iter().map(f).collect() };
     for (i, c) in cases.iter().enumerate() {
         assert!(c["failure"].is_null(), "{c}");
@@ -70,17 +74,32 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     assert!(perf(0)[1] > perf(0)[0] && perf(0)[0] > 1.0, "{:?}", perf(0));
     for k in 0..2 {
         assert!((f(&v["retention"][k]) - perf(1)[k] / perf(0)[k]).abs() < 1e-12);
-        assert!((f(&v["baseline_ratio"][k]) - perf(3)[k] / perf(0)[k]).abs() < 1e-12);
+        assert!((f(&v["baseline_ratio"][k]) - perf(4)[k] / perf(0)[k]).abs() < 1e-12);
         assert!((f(&v["mesh_change"][k]) - (perf(1)[k] - perf(2)[k]).abs() / perf(1)[k].abs()).abs() < 1e-12);
+        // the mesh error from the three textured meshes, recomputed: observed order, then
+        // Roache's index with Fs = 1.25 (order >= 0.5) or the conservative Fs = 3 at order 1
+        let e = &v["mesh_error"][k];
+        let (f1, f2, f3) = (perf(1)[k], perf(2)[k], perf(3)[k]);
+        let ratio = (f3 - f2) / (f2 - f1);
+        let order = (ratio > 1.0).then(|| ratio.ln() / 2f64.ln());
+        assert_eq!(e["order"].as_f64(), order, "{e}");
+        let (p, fs) = match order {
+            Some(p) if p >= 0.5 => (p.min(2.0), 1.25),
+            _ => (1.0, 3.0),
+        };
+        let error = fs * (f2 - f1).abs() / (2f64.powf(p) - 1.0);
+        assert!((f(&e["error"]) - error).abs() < 1e-9 * (1.0 + error), "{e} vs {error}");
+        assert!((f(&e["relative_error"]) - error / f1.abs()).abs() < 1e-9 * (1.0 + error / f1.abs()));
+        assert_eq!(e["extrapolated"].is_null(), !order.is_some_and(|p| p >= 0.5));
     }
     // textures are binarised at half stiff, the stripes exactly so
     let share = |i: usize| f(&cases[i]["stiff_area_share"]);
-    assert!((share(1) - 0.5).abs() < 0.08 && (share(3) - 0.5).abs() < 0.05, "{} {}", share(1), share(3));
+    assert!((share(1) - 0.5).abs() < 0.08 && (share(4) - 0.5).abs() < 0.05, "{} {}", share(1), share(4));
     assert!(cases[0]["stiff_area_share"].is_null());
     // min_retention = 1 makes any loss a warning, with the remedy
     assert!(err.contains("the texture keeps only") && err.contains("pattern.pitch_mm"), "{err}");
     let csv = std::fs::read_to_string(out.join("verify/verification.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 4 * 2);
+    assert_eq!(csv.lines().count(), 1 + 5 * 2);
     let lower = csv.to_lowercase();
     assert!(!lower.split(|c: char| !c.is_ascii_alphanumeric()).any(|w| w == "nan" || w == "inf"), "{csv}");
     let svg = std::fs::read_to_string(out.join("verify/verification.svg")).unwrap();
@@ -153,10 +172,10 @@ pressures_kpa = [20]
     assert_eq!(v["baseline"], "c-bend");
     assert_eq!(v["performance"], "bending");
     let cases = v["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 4);
+    assert_eq!(cases.len(), 5);
     // the stripes case is the scene's texture: same numbers, not simulated twice
-    assert_eq!(cases[3]["measures"], cases[1]["measures"]);
-    assert!(cases[3]["label"].as_str().unwrap().contains("the scene's texture"));
+    assert_eq!(cases[4]["measures"], cases[1]["measures"]);
+    assert!(cases[4]["label"].as_str().unwrap().contains("the scene's texture"));
     assert!((f(&v["baseline_ratio"][0]) - f(&v["retention"][0])).abs() < 1e-15);
 
     // `fspa run` verifies a scene with a [verify] section (reusing this result), and not one without
@@ -177,10 +196,65 @@ pressures_kpa = [20]
 }
 
 #[test]
+fn edge_refined_textures_are_finer_along_the_patches_only() {
+    let tmp = TempDir::new("verify-edges");
+    let text = r#"version = 1
+[sheet]
+length_mm = 64
+width_mm = 24
+seal_band_mm = 4
+[sheet.valve]
+end = "none"
+[orientation.top]
+kind = "stripes"
+angle_deg = 90
+[orientation.bottom]
+kind = "bare"
+[pattern]
+pitch_mm = 8
+[simulation]
+mesh_size_mm = 4
+[verify]
+pressures_kpa = [20]
+baseline = "none"
+"#;
+    let run = |name: &str, extra: &str| {
+        let scene = write_scene(tmp.path(), &format!("{name}.toml"), &format!("{text}{extra}"));
+        let out = tmp.path().join(name);
+        let o = fspa(&["verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (json(&out.join("verify/verification.json")), stderr(&o))
+    };
+    let (uniform, _) = run("uniform", "");
+    let (refined, err) = run("refined", "texture_edge_mm = 0.5\n");
+    let dofs = |v: &serde_json::Value, i: usize| v["cases"][i]["dofs"].as_u64().unwrap();
+    // texture, coarse, coarser: refined to 0.5, 1 and 2 mm at the edges on 2, 4 and 8 mm meshes
+    for (i, e) in [(1, 0.5), (2, 1.0), (3, 2.0)] {
+        assert_eq!(refined["cases"][i]["edge_mesh_mm"].as_f64(), Some(e));
+        assert!(uniform["cases"][i]["edge_mesh_mm"].is_null());
+        assert!(dofs(&refined, i) > dofs(&uniform, i), "{i}");
+    }
+    // refinement only where the phases meet (and not on the bare bottom face): far fewer dofs
+    // than a uniform 0.5 mm mesh of both faces
+    let uniform_fine = 3 * 2 * (64 * 2 + 1) * (24 * 2 + 1);
+    assert!(10 * dofs(&refined, 1) < 6 * uniform_fine, "{} vs {uniform_fine}", dofs(&refined, 1));
+    // the stiff share is the stripes' on every mesh
+    for i in 1..4 {
+        let share = refined["cases"][i]["stiff_area_share"].as_f64().unwrap();
+        assert!((share - 0.5).abs() < 0.02, "{i}: {share}");
+    }
+    assert!(err.contains("at edges") && err.contains("texture mesh error"), "{err}");
+}
+
+#[test]
 fn bad_verify_settings_are_refused() {
     for (extra, field) in [
         ("texture_mesh_mm = -1", "verify.texture_mesh_mm"),
         ("texture_mesh_mm = 7", "verify.texture_mesh_mm"),
+        ("texture_edge_mm = 3", "verify.texture_edge_mm"),
+        ("texture_edge_mm = 0.001", "verify.texture_edge_mm"),
+        ("texture_edge_mm = 0.03", "verify.texture_edge_mm"),
+        ("max_mesh_change = 0.1", "max_mesh_change"),
         ("min_retention = 1.5", "verify.min_retention"),
         ("pressures_kpa = []", "verify.pressures_kpa"),
         ("baseline = \"zigzag\"", "baseline"),

@@ -609,7 +609,7 @@ fn inspect(file: &Path, trim_after: usize, speed: f64, json_out: bool, say: &Say
 
 /// `fspa export --format inp`: the simulation model as a CalculiX/Abaqus deck.
 fn export_inp(args: &RunArgs, half: bool, texture: bool, global: &GlobalArgs, say: &Say) -> Result<()> {
-    use crate::fem::pillow::{Boundary, FaceDesign, element_materials, supports};
+    use crate::fem::pillow::{Boundary, FaceDesign, element_materials, pillow_mesh, supports};
     let (plan, out) = load_plan(
         &args.scene,
         args.out.as_deref(),
@@ -640,7 +640,7 @@ fn export_inp(args: &RunArgs, half: bool, texture: bool, global: &GlobalArgs, sa
     let spec = pipeline::pillow_spec(&plan, &sim);
     let designs = pipeline::face_designs(&plan, patterns.as_deref(), &sim);
     let designs: Vec<FaceDesign> = designs.iter().map(|d| d.as_design()).collect();
-    let mesh = crate::mesh::Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
+    let mesh = pillow_mesh(&spec, &designs[0], &designs[1]);
     let mats = element_materials(&mesh, &spec, &designs[0], &designs[1]);
     let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
     if half && plan.faces[0].field_key != plan.faces[1].field_key {
@@ -954,14 +954,16 @@ fn verify_outputs(
     files_out
         .push(("verify/verification.json".into(), serde_json::to_string_pretty(v).expect("serialises").into_bytes()));
     let mut csv = String::from(
-        "case,mesh_mm,p_kpa,performance,objective,end_distance_mm,end_tangent_turn_deg,twist_deg,inflection_angle_deg,inflation_height_mm,max_strain\n",
+        "case,mesh_mm,edge_mesh_mm,dofs,p_kpa,performance,objective,end_distance_mm,end_tangent_turn_deg,twist_deg,inflection_angle_deg,inflation_height_mm,max_strain\n",
     );
     for c in &v.cases {
         for (i, m) in c.measures.iter().enumerate() {
             csv += &format!(
-                "{:?},{},{},{:.6},{},{:.6},{:.6},{:.6},{},{:.6},{:.6}\n",
+                "{:?},{},{},{},{},{:.6},{},{:.6},{:.6},{:.6},{},{:.6},{:.6}\n",
                 c.kind,
                 c.mesh_mm,
+                c.edge_mesh_mm.map(|e| e.to_string()).unwrap_or_default(),
+                c.dofs,
                 m.p_kpa,
                 c.performance[i],
                 c.objective.as_ref().map(|o| format!("{:.6e}", o[i])).unwrap_or_default(),
@@ -1025,7 +1027,10 @@ fn verify_outputs(
     };
     say.info(format!("verify   {prov}; {} against pressure ({baseline}):", v.performance.label()));
     let head: String = v.pressures_kpa.iter().map(|p| format!("{:>10}", format!("{p} kPa"))).collect();
-    say.info(format!("         {:40} {:>7} {:>6} {:>7} {head}", "case", "mesh mm", "stiff", "s"));
+    say.info(format!(
+        "         {:40} {:>7} {:>7} {:>7} {:>6} {:>7} {head}",
+        "case", "mesh mm", "edge mm", "dofs", "stiff", "s"
+    ));
     for c in &v.cases {
         let vals: String = v
             .pressures_kpa
@@ -1040,16 +1045,29 @@ fn verify_outputs(
             Provenance::Computed { .. } => format!("{:.1}", c.seconds),
             _ => "-".into(),
         };
-        say.info(format!("         {:40} {:>7} {stiff:>6} {secs:>7} {vals}", c.label, c.mesh_mm));
+        let edge = c.edge_mesh_mm.map(|e| e.to_string()).unwrap_or_else(|| "-".into());
+        say.info(format!(
+            "         {:40} {:>7} {edge:>7} {:>7} {stiff:>6} {secs:>7} {vals}",
+            c.label, c.mesh_mm, c.dofs
+        ));
     }
     let pct = |xs: &[f64]| xs.iter().map(|r| format!("{:.0} %", 100.0 * r)).collect::<Vec<_>>().join(", ");
     say.info(format!("         texture keeps {} of the continuous design's performance", pct(&v.retention)));
     if !v.baseline_ratio.is_empty() {
         say.info(format!("         stripes reach {} of it", pct(&v.baseline_ratio)));
     }
-    say.info(format!("         texture result change between meshes: {}", pct(&v.mesh_change)));
+    let errors: Vec<String> = v
+        .mesh_error
+        .iter()
+        .map(|e| {
+            let order = e.order.map(|p| format!("order {p:.2}")).unwrap_or_else(|| "no order".into());
+            let ext = e.extrapolated.map(|x| format!(", extrapolated {x:.2}")).unwrap_or_default();
+            format!("{} kPa +-{:.2} ({:.0} %; {order}{ext})", e.p_kpa, e.error, 100.0 * e.relative_error)
+        })
+        .collect();
+    say.info(format!("         texture mesh error (three meshes): {}", errors.join("; ")));
     stages["verify"] = json!({"provenance": provenance, "key": v.key, "performance": v.performance, "retention": v.retention,
-        "baseline_ratio": v.baseline_ratio, "mesh_change": v.mesh_change,
+        "baseline_ratio": v.baseline_ratio, "mesh_change": v.mesh_change, "mesh_error": v.mesh_error,
         "case_seconds": v.cases.iter().map(|c| c.seconds).collect::<Vec<_>>()});
 }
 

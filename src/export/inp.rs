@@ -50,48 +50,81 @@ fn material_card(m: &ElementMaterial) -> (String, String) {
             let (ab, sb) = ((ang / 2.0).round() * 2.0, (s / 0.05).round() * 0.05);
             let t = crate::field::Tensor2::from_angle(ab.to_radians(), sb);
             let c = rotated(b, &crate::material::in_plane(&t));
-            // Voigt index of (i, j) in our order (11, 22, 33, 23, 13, 12)
-            let v = |i: usize, j: usize| match (i.min(j), i.max(j)) {
-                (0, 0) => 0,
-                (1, 1) => 1,
-                (2, 2) => 2,
-                (1, 2) => 3,
-                (0, 2) => 4,
-                _ => 5,
-            };
-            let d = |i: usize, j: usize, k: usize, l: usize| c[v(i, j)][v(k, l)];
-            // CalculiX order: D1111 D1122 D2222 D1133 D2233 D3333 D1112 D2212 / D3312 D1212 D1113
-            // D2213 D3313 D1213 D1313 D1123 / D2223 D3323 D1223 D1323 D2323
-            let vals = [
-                d(0, 0, 0, 0),
-                d(0, 0, 1, 1),
-                d(1, 1, 1, 1),
-                d(0, 0, 2, 2),
-                d(1, 1, 2, 2),
-                d(2, 2, 2, 2),
-                d(0, 0, 0, 1),
-                d(1, 1, 0, 1),
-                d(2, 2, 0, 1),
-                d(0, 1, 0, 1),
-                d(0, 0, 0, 2),
-                d(1, 1, 0, 2),
-                d(2, 2, 0, 2),
-                d(0, 1, 0, 2),
-                d(0, 2, 0, 2),
-                d(0, 0, 1, 2),
-                d(1, 1, 1, 2),
-                d(2, 2, 1, 2),
-                d(0, 1, 1, 2),
-                d(0, 2, 1, 2),
-                d(1, 2, 1, 2),
-            ];
-            let f = |r: &[f64]| r.iter().map(|x| format!("{x:.6e}")).collect::<Vec<_>>().join(", ");
-            (
-                format!("COMP_A{}_S{}", (ab.round() as i64 + 90), (sb * 100.0).round() as i64),
-                format!("*ELASTIC, TYPE=ANISO\n{},\n{},\n{}\n", f(&vals[..8]), f(&vals[8..16]), f(&vals[16..])),
-            )
+            (format!("COMP_A{}_S{}", (ab.round() as i64 + 90), (sb * 100.0).round() as i64), aniso_card(&c))
+        }
+        ElementMaterial::Laminate { phi, theta, q } => {
+            // bins of 0.05 in share and 2 degrees in direction (the first element's values)
+            let ang = (theta.to_degrees() / 2.0).round() as i64 * 2;
+            let ang = (ang + 90).rem_euclid(180) - 90;
+            (format!("LAM_A{}_P{}", ang + 90, (phi / 0.05).round() as i64 * 5), aniso_card(&solid_of_plane_stress(q)))
         }
     }
+}
+
+/// A 3-D stiffness whose plane-stress reduction is exactly `q`: the through-thickness coupling
+/// and stiffness of an isotropic solid with `nu = 0.4` and the in-plane modulus of `q`, the
+/// transverse shears `q`'s in-plane shear.
+fn solid_of_plane_stress(q: &crate::material::Q3) -> crate::material::Voigt6 {
+    let nu = 0.4;
+    let e = 0.5 * (q[0][0] + q[1][1]) * (1.0 - nu * nu);
+    let f = e / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    let (c33, c13) = (f * (1.0 - nu), f * nu);
+    // our Voigt order (11, 22, 33, 23, 13, 12); plane-stress components (11, 22, 12) -> (0, 1, 5)
+    let idx = [0usize, 1, 5];
+    let couple = [c13, c13, 0.0];
+    let mut c = [[0.0; 6]; 6];
+    for (a, &i) in idx.iter().enumerate() {
+        for (b, &j) in idx.iter().enumerate() {
+            c[i][j] = q[a][b] + couple[a] * couple[b] / c33;
+        }
+        c[i][2] = couple[a];
+        c[2][i] = couple[a];
+    }
+    c[2][2] = c33;
+    c[3][3] = q[2][2];
+    c[4][4] = q[2][2];
+    c
+}
+
+/// An `*ELASTIC, TYPE=ANISO` card of a 3-D stiffness in our Voigt order.
+fn aniso_card(c: &crate::material::Voigt6) -> String {
+    // Voigt index of (i, j) in our order (11, 22, 33, 23, 13, 12)
+    let v = |i: usize, j: usize| match (i.min(j), i.max(j)) {
+        (0, 0) => 0,
+        (1, 1) => 1,
+        (2, 2) => 2,
+        (1, 2) => 3,
+        (0, 2) => 4,
+        _ => 5,
+    };
+    let d = |i: usize, j: usize, k: usize, l: usize| c[v(i, j)][v(k, l)];
+    // CalculiX order: D1111 D1122 D2222 D1133 D2233 D3333 D1112 D2212 / D3312 D1212 D1113
+    // D2213 D3313 D1213 D1313 D1123 / D2223 D3323 D1223 D1323 D2323
+    let vals = [
+        d(0, 0, 0, 0),
+        d(0, 0, 1, 1),
+        d(1, 1, 1, 1),
+        d(0, 0, 2, 2),
+        d(1, 1, 2, 2),
+        d(2, 2, 2, 2),
+        d(0, 0, 0, 1),
+        d(1, 1, 0, 1),
+        d(2, 2, 0, 1),
+        d(0, 1, 0, 1),
+        d(0, 0, 0, 2),
+        d(1, 1, 0, 2),
+        d(2, 2, 0, 2),
+        d(0, 1, 0, 2),
+        d(0, 2, 0, 2),
+        d(0, 0, 1, 2),
+        d(1, 1, 1, 2),
+        d(2, 2, 1, 2),
+        d(0, 1, 1, 2),
+        d(0, 2, 1, 2),
+        d(1, 2, 1, 2),
+    ];
+    let f = |r: &[f64]| r.iter().map(|x| format!("{x:.6e}")).collect::<Vec<_>>().join(", ");
+    format!("*ELASTIC, TYPE=ANISO\n{},\n{},\n{}\n", f(&vals[..8]), f(&vals[8..16]), f(&vals[16..]))
 }
 
 /// Writes the deck.

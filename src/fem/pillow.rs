@@ -6,14 +6,16 @@
 //! * a **continuous** face (the optimiser's view) is the homogenised composite of the stiff phase
 //!   and the base at the texture's stiff fraction, rotated by the orientation tensor at each
 //!   triangle's centroid (eq 7);
-//! * a **texture** face (the design as fabricated) is stiff where the binarised pattern is: a
-//!   triangle is the stiff or the soft phase, or, where the pattern's edge crosses it, their
-//!   area-weighted mixture (the pattern sampled at 16 points per triangle), so that the stiff
-//!   area does not jump with the mesh;
+//! * a **texture** face (the design as fabricated) is stiff inside the texture's outline (the
+//!   level set the CAM stage cuts, [`level`]): a triangle is the stiff or the soft phase, or,
+//!   where the outline crosses it, the laminate of the two along the outline's direction with
+//!   the stiff share of the triangle's area (the outline sampled at 16 points per triangle), so
+//!   that the stiff area does not jump with the mesh and a half-covered triangle is not as stiff
+//!   as the patch across the edge;
 //! * seal band, valve zone and bare faces are the soft base.
 
 use crate::field::{Face, FaceField, Tensor2};
-use crate::material::{Q3, composite, isotropic_q, q_of};
+use crate::material::{Q3, composite, isotropic_q, laminate_q, q_of};
 use crate::mesh::{Mesh, Zone};
 use crate::pattern::FacePattern;
 use crate::scene::{MaterialPair, RectMm};
@@ -52,6 +54,10 @@ pub struct PillowSpec {
     pub materials: MaterialPair,
     pub boundary: Boundary,
     pub bending: bool,
+    /// Refine textured faces along the texture's edges (stiff/soft interfaces, including where
+    /// a patch meets the seal band) down to triangles of this size, mm ([`pillow_mesh`]). None:
+    /// the uniform mesh of `mesh_size_mm`.
+    pub texture_edge_mm: Option<f64>,
 }
 
 /// The stiff phase's effective modulus in a shell of the base's thickness.
@@ -72,6 +78,10 @@ pub enum ElementMaterial {
     Isotropic { e: f64, nu: f64 },
     /// The homogenised composite (eq 7 coefficients) at orientation `a`.
     Composite { b: [f64; 5], a: Tensor2 },
+    /// A textured triangle the texture's edge crosses: the laminate of the stiff phase (share
+    /// `phi`) and the soft base with layers along `theta` (radians from x), stiffness `q`
+    /// ([`crate::material::laminate_q`]).
+    Laminate { phi: f64, theta: f64, q: Q3 },
 }
 
 impl ElementMaterial {
@@ -80,6 +90,7 @@ impl ElementMaterial {
         match self {
             ElementMaterial::Isotropic { e, nu } => isotropic_q(*e, *nu),
             ElementMaterial::Composite { b, a } => q_of(b, a),
+            ElementMaterial::Laminate { q, .. } => *q,
         }
     }
 }
@@ -115,12 +126,50 @@ pub fn material_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: 
     }
 }
 
-/// Whether the binarised pattern is stiff at the sheet point (x, y).
-fn stiff_at(p: &FacePattern, x: f64, y: f64) -> bool {
+/// The fabricated texture's level-set function at the sheet point (x, y): the pattern's smooth
+/// field minus its threshold, interpolated bilinearly between cell centres (stiff where it is
+/// positive). Its zero set is the outline the CAM stage traces and cuts (marching squares
+/// interpolates the same field linearly along cell edges), not the cells' staircase: a mesh finer
+/// than the pattern's grid would otherwise resolve the steps of the raster instead of the
+/// patches' edges. None next to the valve zone (inactive cells), where the nearest cell decides.
+fn level(p: &FacePattern, x: f64, y: f64) -> Option<f64> {
     let g = &p.grid;
-    let i = (((x - g.x0) / g.hx).floor().max(0.0) as usize).min(g.nx - 1);
-    let j = (((y - g.y0) / g.hy).floor().max(0.0) as usize).min(g.ny - 1);
-    p.stiff[j * g.nx + i] != 0
+    let at = |i: usize, j: usize| j * g.nx + i;
+    // the four cell centres around (x, y), clamped at the zone's edge
+    let s = ((x - g.x0) / g.hx - 0.5).clamp(0.0, (g.nx - 1) as f64);
+    let t = ((y - g.y0) / g.hy - 0.5).clamp(0.0, (g.ny - 1) as f64);
+    let (i0, j0) = ((s.floor() as usize).min(g.nx.saturating_sub(2)), (t.floor() as usize).min(g.ny.saturating_sub(2)));
+    let (i1, j1) = ((i0 + 1).min(g.nx - 1), (j0 + 1).min(g.ny - 1));
+    let corners = [at(i0, j0), at(i1, j0), at(i0, j1), at(i1, j1)];
+    if corners.iter().any(|&k| p.active[k] == 0) {
+        return None;
+    }
+    let (fs, ft) = (s - i0 as f64, t - j0 as f64);
+    let u = |k: usize| f64::from(p.u[corners[k]]);
+    let v = (1.0 - ft) * ((1.0 - fs) * u(0) + fs * u(1)) + ft * ((1.0 - fs) * u(2) + fs * u(3));
+    Some(v - f64::from(p.threshold))
+}
+
+/// Whether the fabricated texture is stiff at the sheet point (x, y) (see [`level`]).
+fn stiff_at(p: &FacePattern, x: f64, y: f64) -> bool {
+    match level(p, x, y) {
+        Some(v) => v > 0.0,
+        None => {
+            let g = &p.grid;
+            let cell = |v: f64, v0: f64, h: f64, n: usize| (((v - v0) / h).floor().max(0.0) as usize).min(n - 1);
+            let k = cell(y, g.y0, g.hy, g.ny) * g.nx + cell(x, g.x0, g.hx, g.nx);
+            p.active[k] != 0 && p.stiff[k] != 0
+        }
+    }
+}
+
+/// The direction of the texture's edge at (x, y), radians from x: perpendicular to the level
+/// set's gradient. None where the gradient vanishes or the valve zone is near.
+fn edge_direction(p: &FacePattern, x: f64, y: f64) -> Option<f64> {
+    let d = 0.25 * p.grid.hx.min(p.grid.hy);
+    let gx = (level(p, x + d, y)? - level(p, x - d, y)?) / (2.0 * d);
+    let gy = (level(p, x, y + d)? - level(p, x, y - d)?) / (2.0 * d);
+    (gx.hypot(gy) > 1e-12).then(|| gy.atan2(gx) + std::f64::consts::FRAC_PI_2)
 }
 
 /// Sub-triangles per edge when a textured triangle is sampled.
@@ -148,10 +197,10 @@ pub fn texture_share(p: &FacePattern, corners: [[f64; 3]; 3]) -> f64 {
     stiff as f64 / (n * n) as f64
 }
 
-/// Every triangle's material, in mesh order. A textured triangle that the pattern's edge
-/// crosses is the area-weighted mixture of the two phases (its stiff share from
-/// [`texture_share`]), so that the stiff area converges with the mesh instead of jumping with the
-/// centroid.
+/// Every triangle's material, in mesh order. A textured triangle that the texture's edge crosses
+/// is the laminate of the two phases with the edge's direction (its stiff share from
+/// [`texture_share`], so that the stiff area converges with the mesh instead of jumping with the
+/// centroid); where the edge's direction is undefined, the area-weighted mixture.
 pub fn element_materials(
     mesh: &Mesh,
     spec: &PillowSpec,
@@ -168,15 +217,96 @@ pub fn element_materials(
                 FaceDesign::Texture(p) if tr.zone == Zone::Texture => {
                     let phi = texture_share(p, tr.n.map(|k| mesh.nodes[k]));
                     let (es, em) = (stiff_modulus(m), m.soft.youngs_modulus_mpa);
-                    ElementMaterial::Isotropic {
-                        e: phi * es + (1.0 - phi) * em,
-                        nu: phi * m.stiff.poisson_ratio + (1.0 - phi) * m.soft.poisson_ratio,
+                    let (nus, num) = (m.stiff.poisson_ratio, m.soft.poisson_ratio);
+                    if phi <= 0.0 || phi >= 1.0 {
+                        return ElementMaterial::Isotropic {
+                            e: if phi >= 1.0 { es } else { em },
+                            nu: if phi >= 1.0 { nus } else { num },
+                        };
+                    }
+                    match edge_direction(p, x, y) {
+                        Some(theta) => ElementMaterial::Laminate {
+                            phi,
+                            theta,
+                            q: laminate_q(&isotropic_q(es, nus), &isotropic_q(em, num), phi, theta),
+                        },
+                        None => ElementMaterial::Isotropic {
+                            e: phi * es + (1.0 - phi) * em,
+                            nu: phi * nus + (1.0 - phi) * num,
+                        },
                     }
                 }
                 _ => material_at(design, m, x, y, tr.zone),
             }
         })
         .collect()
+}
+
+/// Most refinement rounds [`pillow_mesh`] makes (each halves the marked triangles' area).
+const MAX_REFINEMENT_ROUNDS: usize = 24;
+
+/// The stiff share of every triangle as the design makes it: [`texture_share`] for textured
+/// triangles, 0 for bare ones, NaN for a continuous design's (which has no interface).
+pub fn phase_shares(mesh: &Mesh, top: &FaceDesign, bottom: &FaceDesign) -> Vec<f64> {
+    mesh.tris
+        .iter()
+        .map(|tr| match (if tr.face == Face::Top { top } else { bottom }, tr.zone) {
+            (_, Zone::Bare) | (FaceDesign::Bare, _) => 0.0,
+            (FaceDesign::Texture(p), Zone::Texture) => texture_share(p, tr.n.map(|k| mesh.nodes[k])),
+            (FaceDesign::Continuous { .. }, Zone::Texture) => f64::NAN,
+        })
+        .collect()
+}
+
+/// The pillow's mesh: the uniform union jack of `spec.mesh_size_mm`, then, with
+/// `spec.texture_edge_mm`, graded toward the texture's edges. Each round marks every triangle
+/// that touches a node where the phases meet (a node of a triangle the texture's edge crosses,
+/// or shared by triangles of different phase) and is larger than the target, and bisects them
+/// ([`Mesh::bisect`]); so the mesh is finest along every stiff/soft interface and coarsens away
+/// from it by about a factor of two per band of triangles.
+///
+/// The refinement is there for the soft base's bending boundary layers at the patches' edges,
+/// `sqrt(D / T)` wide (D the base's bending stiffness, T the membrane tension): a fraction of a
+/// millimetre at the paper's pressures, much finer than a mesh that resolves the texture's
+/// patches needs to be elsewhere.
+pub fn pillow_mesh(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Mesh {
+    let mut mesh = Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
+    let Some(target) = spec.texture_edge_mm else { return mesh };
+    if ![top, bottom].iter().any(|d| matches!(d, FaceDesign::Texture(_))) {
+        return mesh;
+    }
+    for _ in 0..MAX_REFINEMENT_ROUNDS {
+        let share = phase_shares(&mesh, top, bottom);
+        // per node and face: the range of the phases around it
+        let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); 2 * mesh.nodes.len()];
+        for (tr, &phi) in mesh.tris.iter().zip(&share) {
+            if phi.is_nan() {
+                continue;
+            }
+            let f = usize::from(tr.face == Face::Bottom);
+            for &k in &tr.n {
+                let r = &mut range[2 * k + f];
+                *r = (r.0.min(phi), r.1.max(phi));
+            }
+        }
+        let interface = |k: usize, f: usize| {
+            let r = range[2 * k + f];
+            r.0 < r.1 || (r.0 > 0.0 && r.0 < 1.0)
+        };
+        let marked: Vec<bool> = mesh
+            .tris
+            .iter()
+            .map(|tr| {
+                let f = usize::from(tr.face == Face::Bottom);
+                mesh.shortest_edge(tr) > target * (1.0 + 1e-9) && tr.n.iter().any(|&k| interface(k, f))
+            })
+            .collect();
+        if !marked.contains(&true) {
+            break;
+        }
+        mesh = mesh.bisect(&marked);
+    }
+    mesh
 }
 
 /// The supported nodes (all components) and single supported components of a boundary.
@@ -195,22 +325,19 @@ pub fn supports(mesh: &Mesh, boundary: Boundary) -> (Vec<usize>, Vec<(usize, usi
 
 /// Builds the pillow model; returns it with its bumped start positions.
 pub fn build(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result<(Model, Vec<[f64; 3]>), SolveError> {
-    let mesh = Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
+    let mesh = pillow_mesh(spec, top, bottom);
     let t = spec.materials.soft.thickness_mm;
     let sections: Vec<Section> =
         element_materials(&mesh, spec, top, bottom).iter().map(|m| Section { q: m.q(), thickness: t }).collect();
     let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
     // which face each node bumps toward: +1 top interior, -1 bottom interior, 0 seam
-    let (nx, ny) = mesh.cells;
-    let ntop = (nx + 1) * (ny + 1);
-    let sign: Vec<i8> = (0..mesh.nodes.len())
-        .map(|k| {
-            if k >= ntop {
-                -1
-            } else {
-                let (i, j) = (k % (nx + 1), k / (nx + 1));
-                if i == 0 || j == 0 || i == nx || j == ny { 0 } else { 1 }
-            }
+    let sign: Vec<i8> = mesh
+        .node_faces()
+        .into_iter()
+        .map(|f| match f {
+            Some(Face::Top) => 1,
+            Some(Face::Bottom) => -1,
+            None => 0,
         })
         .collect();
     let model = Model::new(mesh, &sections, &fixed_nodes, &fixed_dofs, spec.bending)?;
@@ -237,6 +364,7 @@ mod tests {
             materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
             boundary,
             bending: true,
+            texture_edge_mm: None,
         }
     }
 

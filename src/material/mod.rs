@@ -17,6 +17,13 @@
 //! Plane stress: `Q_ab = C_ab - C_a3 C_3b / C_33` over the in-plane Voigt components
 //! (11, 22, 12), with engineering shear strain, so the energy density is `1/2 e^T Q e` with
 //! `e = [E11, E22, 2 E12]`.
+//!
+//! A shell triangle that a texture's edge crosses holds both phases: [`laminate_q`] gives it the
+//! stiffness of a fine laminate of the two with the interface's direction (strain along the
+//! interface and the tractions across it continuous, the rest jumping between the layers): stiff
+//! like a rule of mixtures along the edge, soft like the inverse rule across it. An
+//! area-weighted mixture instead makes a half-covered triangle nearly as stiff as the patch in
+//! every direction, which widens the patches by a fraction of a triangle along every edge.
 
 use crate::field::Tensor2;
 use crate::scene::Micromechanics;
@@ -194,6 +201,56 @@ pub fn q_and_dq(b: &[f64; 5], a: &Tensor2) -> (Q3, [Q3; 3]) {
     (q, dq)
 }
 
+/// The strain transformation to axes turned by `theta`: `e' = T e` (engineering shear), so that
+/// a stiffness given in the turned axes is `Q = T^T Q' T` in the original ones.
+fn strain_rotation(theta: f64) -> nalgebra::Matrix3<f64> {
+    let (s, c) = theta.sin_cos();
+    nalgebra::Matrix3::new(c * c, s * s, c * s, s * s, c * c, -c * s, -2.0 * c * s, 2.0 * c * s, c * c - s * s)
+}
+
+/// Plane-stress stiffness of a laminate of phases `qa` (share `phi_a`) and `qb` whose layers run
+/// along the in-plane direction at angle `theta` (radians from x). In the layers' axes (1 along
+/// them, 2 across) the strain `e_t = E11` and the tractions `s_n = (S22, S12)` are the same in
+/// both phases, the strains `e_n = (E22, 2 E12)` and the stress `S11` jump; averaging over the
+/// phases with `Q = [[A, B], [B^T, C]]` in that split:
+///
+/// ```text
+/// M = <C^-1>,  N = <C^-1 B^T>,  P = <A - B C^-1 B^T>
+/// Q_nn = M^-1,  Q_tn = N^T M^-1,  Q_tt = P + N^T M^-1 N
+/// ```
+///
+/// (`<.>` the share-weighted mean). One phase alone gives that phase back.
+pub fn laminate_q(qa: &Q3, qb: &Q3, phi_a: f64, theta: f64) -> Q3 {
+    use nalgebra::{Matrix2, Matrix3, RowVector2, Vector2};
+    let t = strain_rotation(theta);
+    // the phases in the layers' axes: e = T^-1 e' = T(-theta) e'
+    let back = strain_rotation(-theta);
+    let local = |q: &Q3| back.transpose() * Matrix3::from_fn(|i, j| q[i][j]) * back;
+    let (mut m, mut n, mut p) = (Matrix2::zeros(), Vector2::zeros(), 0.0);
+    for (q, w) in [(local(qa), phi_a), (local(qb), 1.0 - phi_a)] {
+        let a = q[(0, 0)];
+        let b = RowVector2::new(q[(0, 1)], q[(0, 2)]);
+        let c = Matrix2::new(q[(1, 1)], q[(1, 2)], q[(2, 1)], q[(2, 2)]);
+        let ci = c.try_inverse().unwrap_or_else(|| Matrix2::from_element(f64::NAN));
+        m += w * ci;
+        n += w * ci * b.transpose();
+        p += w * (a - (b * ci * b.transpose())[(0, 0)]);
+    }
+    let mi = m.try_inverse().unwrap_or_else(|| Matrix2::from_element(f64::NAN));
+    let tn = n.transpose() * mi;
+    let tt = p + (tn * n)[(0, 0)];
+    let ql = Matrix3::new(tt, tn[0], tn[1], tn[0], mi[(0, 0)], mi[(0, 1)], tn[1], mi[(1, 0)], mi[(1, 1)]);
+    let q = t.transpose() * ql * t;
+    let mut out = [[0.0; 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            // symmetrise round-off
+            *v = 0.5 * (q[(i, j)] + q[(j, i)]);
+        }
+    }
+    out
+}
+
 /// `e^T Q e` for the unit uniaxial strain along the in-plane unit vector n: the stiffness in that
 /// direction (used for direction-dependent bending).
 pub fn directional(q: &Q3, n: (f64, f64)) -> f64 {
@@ -210,6 +267,51 @@ pub fn directional(q: &Q3, n: (f64, f64)) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn energy(q: &Q3, e: [f64; 3]) -> f64 {
+        (0..3).map(|i| (0..3).map(|j| e[i] * q[i][j] * e[j]).sum::<f64>()).sum()
+    }
+
+    #[test]
+    fn a_laminate_is_stiff_along_its_layers_and_soft_across_them() {
+        let (qs, qm) = (isotropic_q(3500.0, 0.3), isotropic_q(10.0, 0.49));
+        let phi = 0.5;
+        // one phase alone is that phase, at any angle
+        for th in [0.0, 0.4, 1.3] {
+            for (i, row) in laminate_q(&qs, &qm, 1.0, th).iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    assert!((v - qs[i][j]).abs() < 1e-9 * qs[0][0], "{th} {i} {j}");
+                }
+            }
+        }
+        // layers along x, phases without Poisson coupling: stress across the layers is carried in
+        // series (Reuss), strain along them is shared (Voigt), shear is in series
+        let (qs0, qm0) = (isotropic_q(3500.0, 0.0), isotropic_q(10.0, 0.0));
+        let q = laminate_q(&qs0, &qm0, phi, 0.0);
+        let compliance = |q: &Q3| nalgebra::Matrix3::from_fn(|i, j| q[i][j]).try_inverse().unwrap();
+        let e_across = 1.0 / compliance(&q)[(1, 1)];
+        let reuss = 1.0 / (phi / 3500.0 + (1.0 - phi) / 10.0);
+        assert!((e_across / reuss - 1.0).abs() < 1e-9, "{e_across} vs {reuss}");
+        let e_along = 1.0 / compliance(&q)[(0, 0)];
+        let voigt = phi * 3500.0 + (1.0 - phi) * 10.0;
+        assert!((e_along / voigt - 1.0).abs() < 1e-9, "{e_along} vs {voigt}");
+        // shear across the layers is in series too
+        let g = |e: f64, nu: f64| 0.5 * e / (1.0 + nu);
+        let g_series = 1.0 / (phi / g(3500.0, 0.0) + (1.0 - phi) / g(10.0, 0.0));
+        assert!((q[2][2] / g_series - 1.0).abs() < 1e-9);
+        // turning the layers turns the stiffness; with Poisson coupling the laminate's energy
+        // lies below the rule of mixtures' (the layers relax)
+        let turned = laminate_q(&qs0, &qm0, phi, std::f64::consts::FRAC_PI_2);
+        assert!((turned[0][0] - q[1][1]).abs() < 1e-9 * q[0][0] && (turned[1][1] - q[0][0]).abs() < 1e-9 * q[0][0]);
+        let qv: Q3 = std::array::from_fn(|i| std::array::from_fn(|j| phi * qs[i][j] + (1.0 - phi) * qm[i][j]));
+        for th in [0.0, 0.3, 0.9, 2.0] {
+            let q = laminate_q(&qs, &qm, phi, th);
+            for e in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, -0.2, 0.5], [1.0, 1.0, 0.0]] {
+                let w = energy(&q, e);
+                assert!(w > 0.0 && w <= energy(&qv, e) * (1.0 + 1e-9), "{th} {e:?}");
+            }
+        }
+    }
 
     fn dyneema_tpu() -> TransverselyIsotropic {
         composite(8000.0, 0.49, 10.0, 0.49, 0.5, Micromechanics::RuleOfMixtures)

@@ -12,6 +12,17 @@
 //! numbers for that symmetry.
 //!
 //! Bending acts at the interior vertices of each face ([`crate::fem`]); the seam folds freely.
+//!
+//! # Local refinement
+//!
+//! [`Mesh::bisect`] refines marked triangles by conforming longest-edge bisection (Rivara): a
+//! triangle is split from the midpoint of its longest edge to the opposite corner, and every
+//! triangle that shares a split edge splits its own longest edge too, so no node ever hangs on an
+//! edge. The union jack's right isosceles triangles stay similar to themselves under it (the
+//! hypotenuse is split; each child's hypotenuse is a leg of its parent), so repeated rounds grade
+//! the mesh without degrading it. Seam edges are shared by the two faces, so a split seam edge
+//! splits both faces' triangles at one shared node and the surface stays closed. New nodes are
+//! appended: the named node sets keep the base grid's nodes, and [`Mesh::cells`] the base grid.
 
 use crate::field::Face;
 use crate::scene::RectMm;
@@ -192,6 +203,112 @@ impl Mesh {
         Mesh { nodes, tris, sets, cells: (rings, rings) }
     }
 
+    /// Which face each node belongs to: `Some(face)` for a node of one face's triangles only,
+    /// `None` for a seam node (in triangles of both faces) or an unused one.
+    pub fn node_faces(&self) -> Vec<Option<Face>> {
+        let mut seen = vec![(false, false); self.nodes.len()];
+        for t in &self.tris {
+            for &k in &t.n {
+                if t.face == Face::Top {
+                    seen[k].0 = true;
+                } else {
+                    seen[k].1 = true;
+                }
+            }
+        }
+        seen.into_iter()
+            .map(|s| match s {
+                (true, false) => Some(Face::Top),
+                (false, true) => Some(Face::Bottom),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The shortest edge of triangle `t` in the reference plane, mm.
+    pub fn shortest_edge(&self, t: &Tri) -> f64 {
+        (0..3).map(|k| self.edge_length(t.n[k], t.n[(k + 1) % 3])).fold(f64::INFINITY, f64::min)
+    }
+
+    fn edge_length(&self, a: usize, b: usize) -> f64 {
+        let (p, q) = (self.nodes[a], self.nodes[b]);
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    }
+
+    /// The longest edge of a triangle as a sorted node pair (ties broken by the node numbers, so
+    /// that the choice is the same from either side of an edge and from run to run).
+    fn longest_edge(&self, n: [usize; 3]) -> (usize, usize) {
+        let key = |k: usize| {
+            let (a, b) = (n[k], n[(k + 1) % 3]);
+            (self.edge_length(a, b), a.min(b), a.max(b))
+        };
+        let best = (0..3).map(key).max_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+        let (_, a, b) = best.unwrap_or((0.0, n[0], n[1]));
+        (a, b)
+    }
+
+    /// One round of conforming longest-edge bisection: every triangle with `marked[t]` is split
+    /// at least once, and its neighbours as far as conformity needs. Children keep their parent's
+    /// face, zone and orientation; new nodes (edge midpoints) are appended in a fixed order.
+    pub fn bisect(&self, marked: &[bool]) -> Mesh {
+        use std::collections::{BTreeMap, BTreeSet};
+        let edges_of = |n: [usize; 3]| (0..3).map(move |k| (n[k].min(n[(k + 1) % 3]), n[k].max(n[(k + 1) % 3])));
+        let longest: Vec<(usize, usize)> = self.tris.iter().map(|t| self.longest_edge(t.n)).collect();
+        let mut split: BTreeSet<(usize, usize)> = self
+            .tris
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| marked.get(i) == Some(&true))
+            .map(|(i, _)| longest[i])
+            .collect();
+        // closure: a triangle with any split edge splits its longest one
+        loop {
+            let before = split.len();
+            for (i, t) in self.tris.iter().enumerate() {
+                if !split.contains(&longest[i]) && edges_of(t.n).any(|e| split.contains(&e)) {
+                    split.insert(longest[i]);
+                }
+            }
+            if split.len() == before {
+                break;
+            }
+        }
+        let mut nodes = self.nodes.clone();
+        let mut mid: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+        for &(a, b) in &split {
+            let (p, q) = (self.nodes[a], self.nodes[b]);
+            nodes.push([0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])]);
+            mid.insert((a, b), nodes.len() - 1);
+        }
+        let mut tris = Vec::with_capacity(self.tris.len() + 3 * split.len());
+        let mut stack = Vec::new();
+        for t in &self.tris {
+            stack.push(t.n);
+            while let Some(n) = stack.pop() {
+                // the longest of this (sub)triangle's split edges; new edges are never split
+                let cut = (0..3)
+                    .filter(|&k| mid.contains_key(&(n[k].min(n[(k + 1) % 3]), n[k].max(n[(k + 1) % 3]))))
+                    .max_by(|&i, &j| {
+                        let len = |k: usize| {
+                            let (p, q) = (nodes[n[k]], nodes[n[(k + 1) % 3]]);
+                            (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)
+                        };
+                        len(i).total_cmp(&len(j)).then(j.cmp(&i))
+                    });
+                match cut {
+                    None => tris.push(Tri { n, ..*t }),
+                    Some(k) => {
+                        let (a, b, c) = (n[k], n[(k + 1) % 3], n[(k + 2) % 3]);
+                        let m = mid[&(a.min(b), a.max(b))];
+                        stack.push([m, b, c]);
+                        stack.push([a, m, c]);
+                    }
+                }
+            }
+        }
+        Mesh { nodes, tris, sets: self.sets.clone(), cells: self.cells }
+    }
+
     /// Signed area of triangle `t` in the reference (xy) plane.
     pub fn ref_area(&self, t: &Tri) -> f64 {
         let [a, b, c] = t.n.map(|k| self.nodes[k]);
@@ -236,6 +353,75 @@ mod tests {
             }
         }
         assert!(m.tris.iter().any(|t| t.zone == Zone::Bare) && m.tris.iter().any(|t| t.zone == Zone::Texture));
+    }
+
+    /// Every edge of a closed pillow is in exactly two triangles, and the two use it in opposite
+    /// directions (consistent orientation, no hanging node).
+    fn assert_closed_and_oriented(m: &Mesh) {
+        use std::collections::HashMap;
+        let mut count: HashMap<(usize, usize), i32> = HashMap::new();
+        for t in &m.tris {
+            for k in 0..3 {
+                *count.entry((t.n[k], t.n[(k + 1) % 3])).or_default() += 1;
+            }
+        }
+        for (&(a, b), &c) in &count {
+            assert_eq!(c, 1, "edge {a}-{b} used {c} times in one direction");
+            assert_eq!(count.get(&(b, a)), Some(&1), "edge {a}-{b} has no opposite use: a hanging node");
+        }
+    }
+
+    #[test]
+    fn bisection_refines_conformingly_and_keeps_the_triangles_similar() {
+        let z = RectMm { x0: 4.0, y0: 4.0, x1: 56.0, y1: 16.0 };
+        let mut m = Mesh::pillow(60.0, 20.0, 5.0, &z, Some(RectMm { x0: 50.0, y0: 4.0, x1: 56.0, y1: 16.0 }));
+        let (nodes0, sets0) = (m.nodes.clone(), m.sets.clone());
+        let area = |m: &Mesh, f: Face| m.tris.iter().filter(|t| t.face == f).map(|t| m.ref_area(t)).sum::<f64>();
+        let bare = |m: &Mesh| m.tris.iter().filter(|t| t.zone == Zone::Bare).map(|t| m.ref_area(t).abs()).sum::<f64>();
+        let bare0 = bare(&m);
+        for round in 0..6 {
+            // refine near a diagonal line on the top face, and one seam corner region on both
+            let marked: Vec<bool> = m
+                .tris
+                .iter()
+                .map(|t| {
+                    let c = t.n.map(|k| m.nodes[k]);
+                    let (x, y) = ((c[0][0] + c[1][0] + c[2][0]) / 3.0, (c[0][1] + c[1][1] + c[2][1]) / 3.0);
+                    (t.face == Face::Top && (x - 2.0 * y - 10.0).abs() < 3.0) || (x < 3.0 && y < 3.0)
+                })
+                .collect();
+            let before = m.tris.len();
+            m = m.bisect(&marked);
+            assert!(m.tris.len() > before, "round {round} refined nothing");
+            assert_closed_and_oriented(&m);
+            assert!((area(&m, Face::Top) - 1200.0).abs() < 1e-9 && (area(&m, Face::Bottom) + 1200.0).abs() < 1e-9);
+            assert!((bare(&m) - bare0).abs() < 1e-9, "zones are inherited");
+            // right isosceles triangles stay right isosceles: the smallest angle is 45 degrees
+            for t in &m.tris {
+                let p = t.n.map(|k| m.nodes[k]);
+                let l: Vec<f64> = (0..3)
+                    .map(|k| ((p[k][0] - p[(k + 1) % 3][0]).powi(2) + (p[k][1] - p[(k + 1) % 3][1]).powi(2)).sqrt())
+                    .collect();
+                let (lo, hi) = (l.iter().cloned().fold(f64::INFINITY, f64::min), l.iter().cloned().fold(0.0, f64::max));
+                assert!((hi / lo - std::f64::consts::SQRT_2).abs() < 1e-9, "{l:?}");
+            }
+        }
+        // the base nodes and the named sets are kept; the refined corner added seam nodes,
+        // which belong to both faces
+        assert_eq!(&m.nodes[..nodes0.len()], &nodes0[..]);
+        assert_eq!(m.sets, sets0);
+        let faces = m.node_faces();
+        let seam_new = (nodes0.len()..m.nodes.len()).filter(|&k| m.nodes[k][0] == 0.0 || m.nodes[k][1] == 0.0);
+        let mut any = false;
+        for k in seam_new {
+            any = true;
+            assert_eq!(faces[k], None, "node {k} on the outline is a seam node");
+        }
+        assert!(any, "the corner region's seam edges were split");
+        assert!(m.shortest_edge(&m.tris[m.tris.len() / 2]) > 0.0);
+        // identical inputs, identical meshes
+        let again = Mesh::pillow(60.0, 20.0, 5.0, &z, None);
+        assert_eq!(again.bisect(&vec![true; again.tris.len()]), again.bisect(&vec![true; again.tris.len()]));
     }
 
     #[test]

@@ -260,9 +260,8 @@ impl Evaluator {
         if tris.is_empty() {
             return Err(OptimiseError::NothingToDesign);
         }
-        let ntop = (model.mesh.cells.0 + 1) * (model.mesh.cells.1 + 1);
         let objective =
-            Objective::of(&problem.settings, &model.mesh, problem.pillow.length_mm, problem.pillow.width_mm, ntop);
+            Objective::of(&problem.settings, &model.mesh, problem.pillow.length_mm, problem.pillow.width_mm);
         let mut pressures = problem.settings.pressures_kpa.clone();
         pressures.sort_by(f64::total_cmp);
         pressures.dedup();
@@ -623,6 +622,7 @@ mod tests {
                 materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
                 boundary,
                 bending: true,
+                texture_edge_mm: None,
             },
             solver: SolverSettings { tol: 1e-13, ..Default::default() },
             settings,

@@ -66,9 +66,9 @@ fn centre_point(mesh: &Mesh, x_mm: f64) -> Vec<usize> {
 }
 
 impl Objective {
-    /// The scene's objective on the pillow mesh. `top_nodes` tells which nodes belong to the top
-    /// face (seam nodes belong to both).
-    pub fn of(settings: &OptimisationSettings, mesh: &Mesh, length: f64, width: f64, top_nodes: usize) -> Self {
+    /// The scene's objective on the pillow mesh (a target point picks the nearest node of its
+    /// face; seam nodes belong to both faces).
+    pub fn of(settings: &OptimisationSettings, mesh: &Mesh, length: f64, width: f64) -> Self {
         let s = &mesh.sets;
         let term = |coefficients, target, label: String| Term { coefficients, target, weight: 1.0, label };
         match settings.objective {
@@ -113,12 +113,15 @@ impl Objective {
             }
             ObjectiveKind::Targets => {
                 let mut terms = Vec::new();
+                let faces = mesh.node_faces();
+                let faces = &faces;
+                let of_face = |f: Option<crate::field::Face>| (0..faces.len()).filter(move |&k| faces[k] == f);
                 for (i, t) in settings.targets.iter().enumerate() {
                     let candidates: Vec<usize> = match t.face {
-                        crate::field::Face::Top => (0..top_nodes).collect(),
-                        crate::field::Face::Bottom => {
-                            (top_nodes..mesh.nodes.len()).chain(seam_nodes(mesh, top_nodes)).collect()
+                        crate::field::Face::Top => {
+                            (0..faces.len()).filter(|&k| faces[k] != Some(crate::field::Face::Bottom)).collect()
                         }
+                        crate::field::Face::Bottom => of_face(Some(t.face)).chain(of_face(None)).collect(),
                     };
                     let Some(n) = nearest(mesh, candidates.into_iter(), t.at_mm[0], t.at_mm[1]) else { continue };
                     for c in 0..3 {
@@ -162,15 +165,6 @@ impl Objective {
     }
 }
 
-/// Seam nodes of the pillow (shared by both faces): the top grid's boundary.
-fn seam_nodes(mesh: &Mesh, top_nodes: usize) -> impl Iterator<Item = usize> + '_ {
-    let (nx, ny) = mesh.cells;
-    (0..top_nodes).filter(move |&k| {
-        let (i, j) = (k % (nx + 1), k / (nx + 1));
-        i == 0 || j == 0 || i == nx || j == ny
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,7 +173,6 @@ mod tests {
     #[test]
     fn the_gradient_matches_finite_differences_and_the_c_bend_measures_the_gap() {
         let mesh = Mesh::pillow(100.0, 20.0, 5.0, &RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 15.0 }, None);
-        let ntop = (mesh.cells.0 + 1) * (mesh.cells.1 + 1);
         for kind in [ObjectiveKind::CBend, ObjectiveKind::SBend, ObjectiveKind::Twist, ObjectiveKind::Targets] {
             let mut s = OptimisationSettings { objective: kind, ..Default::default() };
             s.targets.push(crate::scene::TargetPoint {
@@ -188,7 +181,7 @@ mod tests {
                 displacement_mm: [0.0, 0.0, -5.0],
                 weights: [0.0, 1.0, 1.0],
             });
-            let o = Objective::of(&s, &mesh, 100.0, 20.0, ntop);
+            let o = Objective::of(&s, &mesh, 100.0, 20.0);
             assert!(!o.terms.is_empty(), "{kind:?}");
             let x: Vec<[f64; 3]> =
                 mesh.nodes.iter().map(|p| [p[0] * 0.9, p[1] + 0.01 * p[0], 3.0 * (p[0] / 30.0).sin()]).collect();
@@ -205,7 +198,7 @@ mod tests {
                 }
             }
         }
-        let o = Objective::of(&OptimisationSettings::default(), &mesh, 100.0, 20.0, ntop);
+        let o = Objective::of(&OptimisationSettings::default(), &mesh, 100.0, 20.0);
         // the flat sheet: the gap is the length, J = 1/2
         assert!((o.value(&mesh.nodes) - 0.5).abs() < 1e-12);
     }

@@ -118,12 +118,16 @@ pub struct VerifySettings {
     /// (two triangles across a stripe); a mesh twice as coarse is run too, to show the result
     /// does not depend on it.
     pub texture_mesh_mm: Option<f64>,
+    /// Smallest triangle along the texture's edges, mm: the textured meshes are refined toward
+    /// every stiff/soft interface down to this size (the check mesh to twice it). Default: no
+    /// refinement (the uniform `texture_mesh_mm`).
+    pub texture_edge_mm: Option<f64>,
     /// Warn when the texture keeps less than this share of the continuous design's performance.
     /// Default 0.8.
     pub min_retention: f64,
-    /// Warn when the textured result changes by more than this share between the two meshes.
-    /// Default 0.1.
-    pub max_mesh_change: f64,
+    /// Warn when the textured result's estimated discretisation error (from its three meshes)
+    /// exceeds this share of it. Default 0.1.
+    pub max_mesh_error: f64,
 }
 
 impl Default for VerifySettings {
@@ -132,8 +136,9 @@ impl Default for VerifySettings {
             pressures_kpa: None,
             baseline: Baseline::Auto,
             texture_mesh_mm: None,
+            texture_edge_mm: None,
             min_retention: 0.8,
-            max_mesh_change: 0.1,
+            max_mesh_error: 0.1,
         }
     }
 }
@@ -316,6 +321,10 @@ pub struct SimulationSettings {
     pub boundary: SimBoundary,
     /// Continuous field or binarised texture. Default `continuous`.
     pub design: SimDesign,
+    /// With `design = "texture"`: refine the mesh toward the texture's edges down to triangles
+    /// of this size, mm. Default: none (the uniform mesh).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub texture_edge_mm: Option<f64>,
     /// Include the bending energy. Default true.
     pub bending: bool,
     /// Relative residual tolerance. Default 1e-8.
@@ -335,6 +344,7 @@ impl Default for SimulationSettings {
             pressures_kpa: vec![10.0, 20.0, 30.0],
             boundary: SimBoundary::Free,
             design: SimDesign::Continuous,
+            texture_edge_mm: None,
             bending: true,
             tolerance: 1e-8,
             initial_step_kpa: 1.0,
@@ -893,14 +903,14 @@ impl Scene {
         if let Some(h) = v.texture_mesh_mm {
             let small = self.sheet.length_mm.min(self.sheet.width_mm);
             if check_range(p, "verify.texture_mesh_mm", h, 0.2, 1000.0, " mm", "give the triangle size in mm, e.g. 2.5")
-                && 2.0 * h > 0.5 * small
+                && 4.0 * h > 0.5 * small
             {
                 p.push(
                     "verify.texture_mesh_mm",
                     format!(
-                        "({h} mm): the check mesh of twice that leaves fewer than two cells across the {small} mm sheet"
+                        "({h} mm): the check mesh of four times that leaves fewer than two cells across the {small} mm sheet"
                     ),
-                    format!("use at most {:.1} mm", 0.125 * small),
+                    format!("use at most {:.2} mm", 0.125 * small),
                 );
             }
             let cells = (self.sheet.length_mm / h) * (self.sheet.width_mm / h);
@@ -912,11 +922,15 @@ impl Scene {
                 );
             }
         }
+        if let Some(e) = v.texture_edge_mm {
+            let h = v.texture_mesh_mm.unwrap_or(self.pattern.pitch_mm / 4.0);
+            self.validate_edge_size(p, "verify.texture_edge_mm", h, e);
+        }
         check_range(p, "verify.min_retention", v.min_retention, 0.0, 1.0, "", "give a share between 0 and 1, e.g. 0.8");
         check_range(
             p,
-            "verify.max_mesh_change",
-            v.max_mesh_change,
+            "verify.max_mesh_error",
+            v.max_mesh_error,
             1e-6,
             1.0,
             "",
@@ -1044,8 +1058,48 @@ impl Scene {
         check_range(p, "optimisation.tolerance", o.tolerance, 1e-9, 0.5, "", "use about 1e-3");
     }
 
+    /// A texture edge size `e` on a mesh of `h`: in range, below `h`, and not too many cells.
+    fn validate_edge_size(&self, p: &mut Problems, field: &str, h: f64, e: f64) {
+        if !check_range(p, field, e, 0.02, 1000.0, " mm", "give the triangle size in mm, e.g. 0.25") {
+            return;
+        }
+        if e > h {
+            p.push(
+                field,
+                format!("({e} mm) is larger than the texture mesh ({h} mm): there is nothing to refine"),
+                format!("use a size below {h} mm, or leave it out"),
+            );
+        }
+        // a texture has about 2-3 / pitch of edge per unit area, refined into about 5 / e cells
+        // per unit length
+        let area = self.sheet.length_mm * self.sheet.width_mm;
+        let cells = area * (1.0 / (h * h) + 15.0 / (self.pattern.pitch_mm * e));
+        if cells > MAX_SIM_CELLS {
+            p.push(
+                field,
+                format!(
+                    "({e} mm) gives about {cells:.0} cells per face along the texture's edges, more than the {MAX_SIM_CELLS:.0} fspa simulates"
+                ),
+                format!(
+                    "use at least {:.2} mm",
+                    15.0 / (self.pattern.pitch_mm * (MAX_SIM_CELLS / area - 1.0 / (h * h)).max(1e-9))
+                ),
+            );
+        }
+    }
+
     fn validate_simulation(&self, s: &SimulationSettings, p: &mut Problems) {
         let small = self.sheet.length_mm.min(self.sheet.width_mm);
+        if let Some(e) = s.texture_edge_mm {
+            if s.design != SimDesign::Texture {
+                p.push(
+                    "simulation.texture_edge_mm",
+                    "refines a textured pillow, but `simulation.design` is \"continuous\"",
+                    "set `design = \"texture\"` or leave texture_edge_mm out",
+                );
+            }
+            self.validate_edge_size(p, "simulation.texture_edge_mm", s.mesh_size_mm, e);
+        }
         if check_range(
             p,
             "simulation.mesh_size_mm",
