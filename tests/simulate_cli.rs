@@ -67,6 +67,41 @@ fn the_texture_as_fabricated_can_be_simulated() {
 }
 
 #[test]
+fn a_textured_pillow_can_be_refined_along_its_edges() {
+    let tmp = TempDir::new("sim-edges");
+    let text = |extra: &str| {
+        format!(
+            "version = 1\n[sheet]\nlength_mm = 64\nwidth_mm = 24\nseal_band_mm = 4\n[sheet.valve]\nend = \"none\"\n\
+             [orientation.top]\nkind = \"stripes\"\nangle_deg = 60\n[orientation.bottom]\nkind = \"bare\"\n\
+             [pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 2\ndesign = \"texture\"\npressures_kpa = [20]\n{extra}"
+        )
+    };
+    let run = |name: &str, extra: &str| {
+        let scene = write_scene(tmp.path(), &format!("{name}.toml"), &text(extra));
+        let out = tmp.path().join(name);
+        ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let report = json(&out.join("report.json"));
+        (report["stages"]["simulate"]["dofs"].as_u64().unwrap(), json(&out.join("simulate/simulation.json")), scene)
+    };
+    let (uniform, _, _) = run("uniform", "");
+    let (refined, sim, scene) = run("refined", "texture_edge_mm = 0.5\n");
+    assert!(refined > 2 * uniform, "{refined} vs {uniform}");
+    let m = &sim["measures"][0];
+    assert!(m["inflation_height_mm"].as_f64().unwrap() > 5.0, "{m}");
+    // the deck of the refined texture: the edge triangles are laminates
+    let out = tmp.path().join("deck");
+    ok(fspa(&["-q", "export", "--format", "inp", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let deck = std::fs::read_to_string(out.join("export/refined.inp")).unwrap();
+    assert!(deck.contains("*MATERIAL, NAME=LAM_A"), "edge triangles as laminates");
+    // refinement of a continuous design is refused, naming the field
+    let bad =
+        write_scene(tmp.path(), "bad.toml", &text("texture_edge_mm = 0.5\n").replace("design = \"texture\"\n", ""));
+    let o = fspa(&["simulate", bad.to_str().unwrap(), "--out", tmp.path().join("bad").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("simulation.texture_edge_mm") && stderr(&o).contains("design"), "{}", stderr(&o));
+}
+
+#[test]
 fn the_calculix_deck_holds_the_model() {
     let tmp = TempDir::new("inp");
     let out = tmp.path().join("out");

@@ -237,3 +237,27 @@ pub fn write(m: &InpModel) -> Vec<u8> {
     }
     s.into_bytes()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::{isotropic_q, laminate_q, plane_stress};
+
+    #[test]
+    fn a_laminate_card_reduces_to_its_plane_stress_stiffness() {
+        let q = laminate_q(&isotropic_q(3500.0, 0.3), &isotropic_q(10.0, 0.49), 0.3, 0.7);
+        let c = solid_of_plane_stress(&q);
+        let back = plane_stress(&c);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((back[i][j] - q[i][j]).abs() < 1e-9 * q[0][0], "{i} {j}");
+            }
+        }
+        // positive definite: a solid material CalculiX accepts
+        let m = nalgebra::Matrix6::from_fn(|i, j| c[i][j]);
+        assert!(m.symmetric_eigenvalues().iter().all(|&l| l > 0.0));
+        let (name, card) = material_card(&ElementMaterial::Laminate { phi: 0.3, theta: 0.7, q });
+        assert_eq!(name, "LAM_A130_P30");
+        assert!(card.starts_with("*ELASTIC, TYPE=ANISO\n") && card.lines().count() == 4, "{card}");
+    }
+}
