@@ -696,7 +696,7 @@ pub fn run_embroidery(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<Em
 }
 
 /// Version of the simulation; part of its cache key (and the optimiser's).
-pub const SIMULATION_ALGORITHM: u32 = 2;
+pub const SIMULATION_ALGORITHM: u32 = 3;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;

@@ -8,9 +8,9 @@
 //! * **continuous**: the design as the optimiser saw it (the scene's `[simulation]` mesh);
 //! * **texture**: the binarised texture, stiff or soft per triangle, on a mesh of
 //!   `verify.texture_mesh_mm` (default a quarter of the pitch: two triangles across a stripe);
-//!   with `verify.texture_edge_mm` the mesh is refined toward every stiff/soft interface down to
-//!   that size ([`crate::fem::pillow::pillow_mesh`]), where the soft base bends in thin boundary
-//!   layers;
+//!   refined toward every stiff/soft interface down to `verify.texture_edge_mm` (default a
+//!   sixteenth of the pitch; [`crate::fem::pillow::pillow_mesh`]), where the soft base bends in
+//!   boundary layers a fraction of a millimetre wide;
 //! * **texture, coarse meshes**: the same on meshes twice and four times as coarse (base and
 //!   edges alike), so that the report can estimate the textured result's discretisation error
 //!   from the three: observed order, Richardson extrapolation and Roache's grid convergence
@@ -247,9 +247,9 @@ fn purpose(plan: &Plan) -> (Baseline, Performance, Vec<f64>) {
     (baseline, performance, pressures)
 }
 
-/// The default triangle size of the textured pillows.
+/// The triangle size of the textured pillows.
 pub fn texture_mesh_mm(plan: &Plan) -> f64 {
-    plan.scene.verify_settings().texture_mesh_mm.unwrap_or(plan.scene.pattern.pitch_mm / 4.0)
+    plan.scene.verify_meshes().0
 }
 
 /// The classical stripe textures of a baseline at the scene's pitch (None: no texture).
@@ -426,7 +426,7 @@ pub fn verify(
     let owned_tex: Vec<OwnedDesign> = face_designs(plan, Some(patterns), &textured);
     let stripes = stripe_textures(plan, baseline, progress)?;
     let h = texture_mesh_mm(plan);
-    let edge = s.verify_settings().texture_edge_mm;
+    let edge = Some(s.verify_meshes().1).filter(|&e| e < h);
     let coarse_label = |f: f64| match edge {
         Some(e) => format!("texture, {} mm mesh, {} mm at edges", f * h, f * e),
         None => format!("texture, {} mm mesh", f * h),

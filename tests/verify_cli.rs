@@ -33,6 +33,7 @@ pressures_kpa = [30]
 max_iterations = 6
 [verify]
 pressures_kpa = [20, 30]
+texture_edge_mm = 2
 {extra}
 "#
     )
@@ -164,6 +165,7 @@ pitch_mm = 8
 mesh_size_mm = 4
 [verify]
 pressures_kpa = [20]
+texture_edge_mm = 2
 "#;
     let scene = write_scene(tmp.path(), "c.toml", text);
     let out = tmp.path().join("out");
@@ -188,7 +190,11 @@ pressures_kpa = [20]
     .unwrap();
     ok(fspa(&["-q", "run", scene.to_str().unwrap(), "--out", run_out.to_str().unwrap()]));
     assert_eq!(json(&run_out.join("report.json"))["stages"]["verify"]["provenance"], "cached");
-    let plain = write_scene(tmp.path(), "plain.toml", &text.replace("[verify]\npressures_kpa = [20]\n", ""));
+    let plain = write_scene(
+        tmp.path(),
+        "plain.toml",
+        &text.replace("[verify]\npressures_kpa = [20]\ntexture_edge_mm = 2\n", ""),
+    );
     let plain_out = tmp.path().join("plain");
     ok(fspa(&["-q", "run", plain.to_str().unwrap(), "--out", plain_out.to_str().unwrap()]));
     assert!(json(&plain_out.join("report.json"))["stages"]["verify"].is_null());
@@ -225,8 +231,9 @@ baseline = "none"
         assert!(o.status.success(), "{}", stderr(&o));
         (json(&out.join("verify/verification.json")), stderr(&o))
     };
-    let (uniform, _) = run("uniform", "");
-    let (refined, err) = run("refined", "texture_edge_mm = 0.5\n");
+    let (uniform, _) = run("uniform", "texture_edge_mm = 2\n");
+    // the default: a sixteenth of the pitch
+    let (refined, err) = run("refined", "");
     let dofs = |v: &serde_json::Value, i: usize| v["cases"][i]["dofs"].as_u64().unwrap();
     // texture, coarse, coarser: refined to 0.5, 1 and 2 mm at the edges on 2, 4 and 8 mm meshes
     for (i, e) in [(1, 0.5), (2, 1.0), (3, 2.0)] {
@@ -247,6 +254,22 @@ baseline = "none"
 }
 
 #[test]
+fn the_default_refinement_of_a_large_sheet_is_refused_by_verify_only() {
+    let tmp = TempDir::new("verify-large");
+    let text = "version = 1\n[sheet]\nlength_mm = 600\nwidth_mm = 300\n[orientation.top]\nkind = \"stripes\"\n\
+                angle_deg = 45\n[orientation.bottom]\nkind = \"stripes\"\nangle_deg = -45\n[pattern]\npitch_mm = 8\n";
+    let scene = write_scene(tmp.path(), "large.toml", text);
+    let out = tmp.path().join("out");
+    let o = fspa(&["verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("verify.texture_edge_mm") && stderr(&o).contains("use at least"), "{}", stderr(&o));
+    assert!(!out.exists());
+    // the other commands do not verify and do not mind
+    let o = fspa(&["check", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
 fn bad_verify_settings_are_refused() {
     for (extra, field) in [
         ("texture_mesh_mm = -1", "verify.texture_mesh_mm"),
@@ -260,7 +283,8 @@ fn bad_verify_settings_are_refused() {
         ("baseline = \"zigzag\"", "baseline"),
     ] {
         let tmp = TempDir::new("verify-bad");
-        let text = twist_scene("").replace("[verify]\npressures_kpa = [20, 30]", &format!("[verify]\n{extra}"));
+        let text = twist_scene("")
+            .replace("[verify]\npressures_kpa = [20, 30]\ntexture_edge_mm = 2", &format!("[verify]\n{extra}"));
         let scene = write_scene(tmp.path(), "bad.toml", &text);
         let out = tmp.path().join("out");
         let o = fspa(&["verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);

@@ -482,7 +482,11 @@ fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Result
     let mut texts = BTreeMap::new();
     // Values are validated before referenced files are read, so a bad path in a bad scene is
     // reported with the scene's other problems.
-    let problems = scene.validate();
+    let mut problems = scene.validate();
+    if targets.verify == VerifyMode::Always && scene.verify.is_none() {
+        // `fspa verify` runs the verification's defaults on a scene without a [verify] section
+        scene.validate_verify_edges(&mut problems);
+    }
     if !problems.is_empty() {
         return Err(Error::Scene(SceneError::Invalid { path: scene_path.into(), problems }));
     }

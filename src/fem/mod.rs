@@ -13,9 +13,15 @@
 //!   (`w_ij = (cot a_ij + cot b_ij) / 2`) over the barycentric area `A_i` is the mean-curvature
 //!   normal, and `U_b = sum_i D_i |L_i|^2 / (2 A_i)`, exact for cylindrical bending on any mesh
 //!   (an edge-hinge energy was tried and is off by a factor of 3 to 6 depending on the bending
-//!   direction relative to the mesh). `D_i = t^3/12` times the plate stiffness averaged over
-//!   directions, `(3 Q11 + 3 Q22 + 2 Q12 + 4 Q66) / 8`, of the surrounding triangles: bending is
-//!   isotropic in this model (it gives the flat sheet out-of-plane stiffness and regularises
+//!   direction relative to the mesh). `D_i` is the area-weighted *harmonic* mean of the
+//!   surrounding triangles' `D_T = t^3/12` times the plate stiffness averaged over directions,
+//!   `(3 Q11 + 3 Q22 + 2 Q12 + 4 Q66) / 8`. Harmonic, because across a jump of stiffness the
+//!   bending moment is continuous and the curvature concentrates on the soft side, as in springs
+//!   in series: with the arithmetic mean every vertex on a stiff patch's edge is nearly as stiff
+//!   as the patch, which stiffens the soft base's boundary layer there, and a textured pillow's
+//!   twist converged at an observed order of 0.7 (still 30 % off with 0.125 mm triangles at the
+//!   edges); with the harmonic mean it settles within 1 % at 0.5 mm (BENCHMARKS.md). For smooth
+//!   stiffness the two means agree to second order. Bending is isotropic in this model (it gives the flat sheet out-of-plane stiffness and regularises
 //!   compressed, wrinkling regions; the anisotropy that drives the actuation is the membrane's).
 //!   Its Hessian is constant. Vertices on a face's boundary (the seam) carry no bending: the seam
 //!   folds freely;
@@ -193,6 +199,13 @@ pub fn bending_stiffness(s: &Section) -> f64 {
     s.thickness.powi(3) / 12.0 * (3.0 * q[0][0] + 3.0 * q[1][1] + 2.0 * q[0][1] + 4.0 * q[2][2]) / 8.0
 }
 
+/// A vertex's bending stiffness: the harmonic mean of its triangles' `d_of(t)` with the area
+/// shares `w` (see the module documentation).
+fn vertex_stiffness(tris: &[(usize, f64)], d_of: impl Fn(usize) -> f64) -> f64 {
+    let compliance: f64 = tris.iter().map(|&(t, w)| w / d_of(t)).sum();
+    if compliance > 0.0 && compliance.is_finite() { 1.0 / compliance } else { 0.0 }
+}
+
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
@@ -281,16 +294,12 @@ impl Model {
                 // per vertex: neighbour weights, area, stiffness
                 let mut w: BTreeMap<usize, BTreeMap<usize, f64>> = BTreeMap::new();
                 let mut area: HashMap<usize, f64> = HashMap::new();
-                let mut stiff: HashMap<usize, (f64, f64)> = HashMap::new();
+                // the area of the triangles around each vertex (their shares weight its stiffness)
+                let mut stiff: HashMap<usize, f64> = HashMap::new();
                 let mut around: HashMap<usize, Vec<(usize, f64)>> = HashMap::new();
                 for &t in &tris_f {
                     let tr = &tris[t];
                     let p = tr.n.map(|k| mesh.nodes[k]);
-                    let sec = tr.section;
-                    let q = sec.q;
-                    let d = sec.thickness.powi(3) / 12.0
-                        * (3.0 * q[0][0] + 3.0 * q[1][1] + 2.0 * q[0][1] + 4.0 * q[2][2])
-                        / 8.0;
                     for k in 0..3 {
                         let (i, j, o) = (k, (k + 1) % 3, (k + 2) % 3);
                         // angle at o, opposite edge i-j
@@ -300,9 +309,7 @@ impl Model {
                         *w.entry(a).or_default().entry(b).or_default() += 0.5 * cot;
                         *w.entry(b).or_default().entry(a).or_default() += 0.5 * cot;
                         *area.entry(tr.n[k]).or_default() += tr.area / 3.0;
-                        let e = stiff.entry(tr.n[k]).or_default();
-                        e.0 += d * tr.area;
-                        e.1 += tr.area;
+                        *stiff.entry(tr.n[k]).or_default() += tr.area;
                         around.entry(tr.n[k]).or_default().push((t, tr.area));
                     }
                 }
@@ -311,8 +318,7 @@ impl Model {
                         continue;
                     }
                     let a = area[&i];
-                    let (ds, aa) = stiff[&i];
-                    let d = ds / aa;
+                    let aa = stiff[&i];
                     let mut n = vec![i];
                     let mut k = vec![-nb.values().sum::<f64>()];
                     for (&j, &wij) in nb {
@@ -320,6 +326,7 @@ impl Model {
                         k.push(wij);
                     }
                     let tris_i: Vec<(usize, f64)> = around[&i].iter().map(|&(t, ar)| (t, ar / aa)).collect();
+                    let d = vertex_stiffness(&tris_i, |t| bending_stiffness(&tris[t].section));
                     hinges.push(HingeRef { n, k, c: 0.5 * d / a, area: a, tris: tris_i });
                 }
             }
@@ -369,7 +376,7 @@ impl Model {
             t.section = *s;
         }
         for h in self.hinges.iter_mut() {
-            let d: f64 = h.tris.iter().map(|&(t, w)| w * bending_stiffness(&self.tris[t].section)).sum();
+            let d = vertex_stiffness(&h.tris, |t| bending_stiffness(&self.tris[t].section));
             h.c = 0.5 * d / h.area;
         }
     }
@@ -444,10 +451,13 @@ impl Model {
                     jl[i] += h.k[m] * lam(h.n[m], i);
                 }
             }
-            // lambda^T dR/dc = 2 (L lambda) . (L x); c = D / (2 A), D = sum_T w_T D_T
+            // lambda^T dR/dc = 2 (L lambda) . (L x); c = D / (2 A), 1 / D = sum_T w_T / D_T,
+            // so dD / dD_T = w_T (D / D_T)^2
             let dc = 2.0 * dot(jx, jl) * 0.5 / h.area;
+            let d = vertex_stiffness(&h.tris, |t| bending_stiffness(&self.tris[t].section));
             for &(t, wt) in &h.tris {
-                g_bend[t] += dc * wt;
+                let dt = bending_stiffness(&self.tris[t].section);
+                g_bend[t] += dc * wt * (d / dt).powi(2);
             }
         }
         (g_mem, g_bend)

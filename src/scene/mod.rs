@@ -119,8 +119,8 @@ pub struct VerifySettings {
     /// does not depend on it.
     pub texture_mesh_mm: Option<f64>,
     /// Smallest triangle along the texture's edges, mm: the textured meshes are refined toward
-    /// every stiff/soft interface down to this size (the check mesh to twice it). Default: no
-    /// refinement (the uniform `texture_mesh_mm`).
+    /// every stiff/soft interface down to this size (the check meshes to two and four times it).
+    /// Default: a sixteenth of `pattern.pitch_mm`; `texture_mesh_mm` or more: no refinement.
     pub texture_edge_mm: Option<f64>,
     /// Warn when the texture keeps less than this share of the continuous design's performance.
     /// Default 0.8.
@@ -882,6 +882,25 @@ impl Scene {
         self.verify.clone().unwrap_or_default()
     }
 
+    /// The textured pillows' mesh of the verification: triangle size and the smallest triangle
+    /// along the texture's edges (defaults a quarter and a sixteenth of the pitch; an edge size
+    /// of the mesh size or more means no refinement).
+    pub fn verify_meshes(&self) -> (f64, f64) {
+        let v = self.verify_settings();
+        let h = v.texture_mesh_mm.unwrap_or(self.pattern.pitch_mm / 4.0);
+        (h, v.texture_edge_mm.unwrap_or(self.pattern.pitch_mm / 16.0).min(h))
+    }
+
+    /// Checks the verification's edge refinement, defaults included (`fspa verify` of a scene
+    /// without a `[verify]` section runs with them).
+    pub fn validate_verify_edges(&self, p: &mut Problems) {
+        let (h, e) = self.verify_meshes();
+        let given = self.verify.as_ref().and_then(|v| v.texture_edge_mm);
+        if given.is_some() || e < h {
+            self.validate_edge_size(p, "verify.texture_edge_mm", h, given.unwrap_or(e));
+        }
+    }
+
     fn validate_verify(&self, p: &mut Problems) {
         let Some(v) = &self.verify else { return };
         if let Some(ps) = &v.pressures_kpa {
@@ -922,10 +941,7 @@ impl Scene {
                 );
             }
         }
-        if let Some(e) = v.texture_edge_mm {
-            let h = v.texture_mesh_mm.unwrap_or(self.pattern.pitch_mm / 4.0);
-            self.validate_edge_size(p, "verify.texture_edge_mm", h, e);
-        }
+        self.validate_verify_edges(p);
         check_range(p, "verify.min_retention", v.min_retention, 0.0, 1.0, "", "give a share between 0 and 1, e.g. 0.8");
         check_range(
             p,
