@@ -305,6 +305,7 @@ pub fn pillow_mesh(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> 
             break;
         }
         mesh = mesh.bisect(&marked);
+        mesh.assign_zones(&spec.zone, spec.valve);
     }
     mesh
 }

@@ -23,6 +23,7 @@
 //! the mesh without degrading it. Seam edges are shared by the two faces, so a split seam edge
 //! splits both faces' triangles at one shared node and the surface stays closed. New nodes are
 //! appended: the named node sets keep the base grid's nodes, and [`Mesh::cells`] the base grid.
+//! Children inherit their parent's zone; [`Mesh::assign_zones`] gives them their own.
 
 use crate::field::Face;
 use crate::scene::RectMm;
@@ -34,6 +35,11 @@ pub enum Zone {
     Texture,
     /// Seal band or valve zone: bare soft material.
     Bare,
+}
+
+/// The zone of the sheet point (x, y): inside the texture zone and outside the valve zone, or not.
+pub fn zone_at(texture: &RectMm, valve: Option<RectMm>, x: f64, y: f64) -> Zone {
+    if texture.contains(x, y) && !valve.is_some_and(|v| v.contains(x, y)) { Zone::Texture } else { Zone::Bare }
 }
 
 /// A triangle: node indices (outward orientation), face and zone.
@@ -96,10 +102,7 @@ impl Mesh {
             }
         }
         let bottom = |i: usize, j: usize| bottom_index[top(i, j)];
-        let zone_of = |c: (f64, f64)| {
-            let in_texture = texture.contains(c.0, c.1) && !valve.is_some_and(|v| v.contains(c.0, c.1));
-            if in_texture { Zone::Texture } else { Zone::Bare }
-        };
+        let zone_of = |c: (f64, f64)| zone_at(texture, valve, c.0, c.1);
         let mut tris = Vec::new();
         for face in Face::BOTH {
             let id = |i: usize, j: usize| if face == Face::Top { top(i, j) } else { bottom(i, j) };
@@ -201,6 +204,17 @@ impl Mesh {
         }
         let sets = NodeSets { near_edge: (0..6 * rings).map(|m| ring(rings, m)).collect(), ..Default::default() };
         Mesh { nodes, tris, sets, cells: (rings, rings) }
+    }
+
+    /// Gives every triangle the zone of its centroid ([`zone_at`]): after [`Mesh::bisect`], whose
+    /// children inherit their parent's zone, so that refinement resolves the texture zone's edge
+    /// too.
+    pub fn assign_zones(&mut self, texture: &RectMm, valve: Option<RectMm>) {
+        for i in 0..self.tris.len() {
+            let c = self.tris[i].n.map(|k| self.nodes[k]);
+            let (x, y) = ((c[0][0] + c[1][0] + c[2][0]) / 3.0, (c[0][1] + c[1][1] + c[2][1]) / 3.0);
+            self.tris[i].zone = zone_at(texture, valve, x, y);
+        }
     }
 
     /// Which face each node belongs to: `Some(face)` for a node of one face's triangles only,
@@ -419,6 +433,17 @@ mod tests {
         }
         assert!(any, "the corner region's seam edges were split");
         assert!(m.shortest_edge(&m.tris[m.tris.len() / 2]) > 0.0);
+        // children take the zone of their own centroid: the texture zone's edge is resolved as
+        // the mesh is refined (here a zone whose edges fall inside the 5 mm cells)
+        let z2 = RectMm { x0: 7.0, y0: 7.0, x1: 53.0, y1: 13.0 };
+        let mut r = Mesh::pillow(60.0, 20.0, 5.0, &z2, None);
+        let exact = 2.0 * (1200.0 - 46.0 * 6.0);
+        let error0 = (bare(&r) - exact).abs();
+        for _ in 0..4 {
+            r = r.bisect(&vec![true; r.tris.len()]);
+            r.assign_zones(&z2, None);
+        }
+        assert!(error0 > 10.0 && (bare(&r) - exact).abs() < 0.3 * error0, "{error0} -> {}", (bare(&r) - exact).abs());
         // identical inputs, identical meshes
         let again = Mesh::pillow(60.0, 20.0, 5.0, &z, None);
         assert_eq!(again.bisect(&vec![true; again.tris.len()]), again.bisect(&vec![true; again.tris.len()]));

@@ -120,7 +120,7 @@ pub struct VerifySettings {
     pub texture_mesh_mm: Option<f64>,
     /// Smallest triangle along the texture's edges, mm: the textured meshes are refined toward
     /// every stiff/soft interface down to this size (the check meshes to two and four times it).
-    /// Default: a sixteenth of `pattern.pitch_mm`; `texture_mesh_mm` or more: no refinement.
+    /// Default: a sixteenth of `pattern.pitch_mm`; equal to `texture_mesh_mm`: no refinement.
     pub texture_edge_mm: Option<f64>,
     /// Warn when the texture keeps less than this share of the continuous design's performance.
     /// Default 0.8.
