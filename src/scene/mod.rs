@@ -1086,10 +1086,11 @@ impl Scene {
                 format!("use a size below {h} mm, or leave it out"),
             );
         }
-        // a texture has about 2-3 / pitch of edge per unit area, refined into about 5 / e cells
-        // per unit length
+        // a texture has about 2 / pitch of edge per unit area, refined into about 5 / e cells per
+        // unit length (+-45 degree stripes at 8 mm, 0.25 mm: 13 700 cells per face, estimated
+        // 15 100)
         let area = self.sheet.length_mm * self.sheet.width_mm;
-        let cells = area * (1.0 / (h * h) + 15.0 / (self.pattern.pitch_mm * e));
+        let cells = area * (1.0 / (h * h) + 10.0 / (self.pattern.pitch_mm * e));
         if cells > MAX_SIM_CELLS {
             p.push(
                 field,
@@ -1098,7 +1099,7 @@ impl Scene {
                 ),
                 format!(
                     "use at least {:.2} mm",
-                    15.0 / (self.pattern.pitch_mm * (MAX_SIM_CELLS / area - 1.0 / (h * h)).max(1e-9))
+                    10.0 / (self.pattern.pitch_mm * (MAX_SIM_CELLS / area - 1.0 / (h * h)).max(1e-9))
                 ),
             );
         }
