@@ -45,7 +45,7 @@ use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings};
 
 /// Version of the verification; part of its cache key.
-pub const VERIFY_ALGORITHM: u32 = 2;
+pub const VERIFY_ALGORITHM: u32 = 3;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -162,7 +162,9 @@ pub struct MeshEstimate {
     pub extrapolated: Option<f64>,
     /// Estimated error of the finest mesh's result, in the performance's unit.
     pub error: f64,
-    /// `error / |finest result|` (0 when that is 0).
+    /// `error / max(|finest result|, |reference|)` (0 when both are 0): the reference is the
+    /// continuous design's performance, so a texture that keeps little of its design is rated by
+    /// what the report is about, the share it keeps.
     pub relative_error: f64,
 }
 
@@ -170,13 +172,13 @@ pub struct MeshEstimate {
 /// et al. 2008) for results `f1`, `f2`, `f3` on meshes of size h, 2h and 4h:
 /// the observed order `p = ln((f3 - f2) / (f2 - f1)) / ln 2`, the extrapolation
 /// `f1 + (f1 - f2) / (2^p - 1)` and the error `Fs |f2 - f1| / (2^p - 1)` with the safety factor
-/// `Fs = 1.25`. Outside the asymptotic range the estimate turns conservative: an order below 0.5
+/// `Fs = 1.25`, relative to the larger of `|f1|` and `|reference|`. Outside the asymptotic range the estimate turns conservative: an order below 0.5
 /// or none at all (non-monotone results) is replaced by 1 with `Fs = 3` and nothing is
 /// extrapolated; an order above 2 is capped at 2.
-pub fn mesh_estimate(p_kpa: f64, f1: f64, f2: f64, f3: f64) -> MeshEstimate {
+pub fn mesh_estimate(p_kpa: f64, f1: f64, f2: f64, f3: f64, reference: f64) -> MeshEstimate {
     let (e21, e32) = (f2 - f1, f3 - f2);
     let scale = f1.abs().max(f2.abs()).max(f3.abs());
-    let relative = |e: f64| share(e, f1.abs());
+    let relative = |e: f64| share(e, f1.abs().max(reference.abs()));
     if e21.abs() <= 1e-12 * scale || scale == 0.0 {
         // the two finer meshes agree to round-off
         return MeshEstimate {
@@ -373,13 +375,17 @@ fn ratios(a: &Case, b: &Case, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
         .collect()
 }
 
-/// [`mesh_estimate`] at every pressure the three cases reached.
-fn mesh_estimates(fine: &Case, medium: &Case, coarse: &Case) -> Vec<MeshEstimate> {
+/// [`mesh_estimate`] at every pressure the three cases reached, relative to the reference case
+/// where it reached the pressure too.
+fn mesh_estimates(fine: &Case, medium: &Case, coarse: &Case, reference: &Case) -> Vec<MeshEstimate> {
     let at = |c: &Case, p: f64| c.measures.iter().position(|m| (m.p_kpa - p).abs() < 1e-9).map(|k| c.performance[k]);
     fine.measures
         .iter()
         .zip(&fine.performance)
-        .filter_map(|(m, &f1)| Some(mesh_estimate(m.p_kpa, f1, at(medium, m.p_kpa)?, at(coarse, m.p_kpa)?)))
+        .filter_map(|(m, &f1)| {
+            let r = at(reference, m.p_kpa).unwrap_or(0.0);
+            Some(mesh_estimate(m.p_kpa, f1, at(medium, m.p_kpa)?, at(coarse, m.p_kpa)?, r))
+        })
         .collect()
 }
 
@@ -500,7 +506,7 @@ pub fn verify(
     let retention = ratios(tex, cont, share);
     let baseline_ratio = find(CaseKind::Stripes).map(|b| ratios(b, cont, share)).unwrap_or_default();
     let mesh_change = ratios(tex, coarse, |a, b| share((a - b).abs(), a.abs()));
-    let mesh_error = mesh_estimates(tex, coarse, coarser);
+    let mesh_error = mesh_estimates(tex, coarse, coarser, cont);
     let mut warnings = Vec::new();
     for c in &cases {
         if let Some(f) = &c.failure {
@@ -528,7 +534,8 @@ pub fn verify(
             mesh_error.iter().map(|e| e.order.map(|p| format!("{p:.2}")).unwrap_or_else(|| "none".into())).collect();
         warnings.push(Warning {
             message: format!(
-                "the textured result's estimated mesh error is {:.0} % (meshes of {h}, {} and {} mm{}; observed order {}; verify.max_mesh_error = {:.0} %)",
+                "the textured {}'s estimated mesh error is {:.0} % of the larger of it and the continuous design's (meshes of {h}, {} and {} mm{}; observed order {}; verify.max_mesh_error = {:.0} %)",
+                performance.name(),
                 100.0 * worst_error,
                 2.0 * h,
                 4.0 * h,
@@ -582,28 +589,31 @@ mod tests {
         // f(h) = 3 + c h^p on h = 1, 2, 4
         for (p, c) in [(2.0, 0.1), (1.0, -0.5), (0.7, 2.0)] {
             let f = |h: f64| 3.0 + c * f64::powf(h, p);
-            let e = mesh_estimate(10.0, f(1.0), f(2.0), f(4.0));
+            let e = mesh_estimate(10.0, f(1.0), f(2.0), f(4.0), 0.0);
             assert!((e.order.unwrap() - p).abs() < 1e-9, "{p}: {e:?}");
             assert!((e.extrapolated.unwrap() - 3.0).abs() < 1e-9, "{p}: {e:?}");
             // the safety factor 1.25 over the true error c of the finest result
             assert!((e.error - 1.25 * c.abs()).abs() < 1e-9 && (e.relative_error - e.error / f(1.0)).abs() < 1e-12);
         }
         // oscillating results: no order, no extrapolation, three times the last change
-        let e = mesh_estimate(10.0, 1.0, 2.0, 0.5);
+        let e = mesh_estimate(10.0, 1.0, 2.0, 0.5, 0.0);
         assert_eq!((e.order, e.extrapolated), (None, None));
         assert!((e.error - 3.0).abs() < 1e-12);
         // a change that grows with refinement: not in the asymptotic range
-        let e = mesh_estimate(10.0, 1.0, 3.0, 4.0);
+        let e = mesh_estimate(10.0, 1.0, 3.0, 4.0, 0.0);
         assert_eq!((e.order, e.extrapolated), (None, None));
         assert!((e.error - 6.0).abs() < 1e-12);
         // a slow order below 0.5 is not extrapolated either
-        let e = mesh_estimate(10.0, 4.57, 2.41, 0.03);
+        let e = mesh_estimate(10.0, 4.57, 2.41, 0.03, 0.0);
         assert!(e.order.unwrap() < 0.5 && e.extrapolated.is_none() && (e.error - 3.0 * 2.16).abs() < 1e-9);
         // converged to round-off, and all zero: no division by zero
-        let e = mesh_estimate(10.0, 2.0, 2.0, 2.0);
+        let e = mesh_estimate(10.0, 2.0, 2.0, 2.0, 0.0);
         assert_eq!((e.error, e.relative_error, e.extrapolated), (0.0, 0.0, Some(2.0)));
-        let e = mesh_estimate(10.0, 0.0, 0.0, 0.0);
+        let e = mesh_estimate(10.0, 0.0, 0.0, 0.0, 0.0);
         assert!(e.error == 0.0 && e.relative_error == 0.0);
+        // relative to the larger of the result and the reference (the continuous design)
+        let e = mesh_estimate(10.0, 0.5, 0.7, 0.3, 5.0);
+        assert!((e.error - 0.6).abs() < 1e-12 && (e.relative_error - 0.12).abs() < 1e-12, "{e:?}");
     }
 
     #[test]

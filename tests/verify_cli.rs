@@ -90,7 +90,8 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
         };
         let error = fs * (f2 - f1).abs() / (2f64.powf(p) - 1.0);
         assert!((f(&e["error"]) - error).abs() < 1e-9 * (1.0 + error), "{e} vs {error}");
-        assert!((f(&e["relative_error"]) - error / f1.abs()).abs() < 1e-9 * (1.0 + error / f1.abs()));
+        let rel = error / f1.abs().max(perf(0)[k].abs());
+        assert!((f(&e["relative_error"]) - rel).abs() < 1e-9 * (1.0 + rel), "{e}");
         assert_eq!(e["extrapolated"].is_null(), !order.is_some_and(|p| p >= 0.5));
     }
     // textures are binarised at half stiff, the stripes exactly so

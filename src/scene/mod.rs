@@ -126,7 +126,7 @@ pub struct VerifySettings {
     /// Default 0.8.
     pub min_retention: f64,
     /// Warn when the textured result's estimated discretisation error (from its three meshes)
-    /// exceeds this share of it. Default 0.1.
+    /// exceeds this share of the larger of it and the continuous design's. Default 0.1.
     pub max_mesh_error: f64,
 }
 
