@@ -63,8 +63,14 @@ def panels(tabs):
     out.append(("Embroidery: shortest stitch", "stitches", "mean gap to reference, mm",
                 [(num(r["stitches"]), max(num(r["mean gap mm"]), 1e-4), r["min_stitch mm"].split(" ")[0] + " mm", "default" in r["min_stitch mm"]) for r in rows]))
     rows = find(tabs, "Mesh convergence of a textured pillow")
-    out.append(("Verify: textured mesh (twist at 30 kPa)", "case s", "twist, deg",
-                [(num(r["case s"]), num(r["twist 20 / 30 kPa, area-weighted (fspa)"].split("/")[1]), r["mesh h mm"].split(" ")[0] + " mm", "default" in r["mesh h mm"]) for r in rows]))
+    col = "+ harmonic vertex D (fspa)"
+    out.append(("Verify: textured twist at 30 kPa against dofs", "dofs", "twist, deg",
+                [(num(r["dofs"]), num(r[col].split("/")[1]), r["mesh h mm"] + "/" + r["edge mm"] + " mm", False)
+                 for r in rows if r[col].strip() not in ("", "-")]))
+    rows = find(tabs, "Mesh convergence of a C-bend texture")
+    out.append(("Verify: C-bend texture, bending at 20 kPa", "s per case", "bending, deg",
+                [(num(r["s per case"]), num(r["bending 20 / 30 kPa"].split("/")[0]), r["mesh h mm"] + "/" + r["edge mm"] + " mm", False)
+                 for r in rows]))
     return out
 
 
