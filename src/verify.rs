@@ -437,6 +437,14 @@ pub fn verify(
         Some(e) => format!("texture, {} mm mesh, {} mm at edges", f * h, f * e),
         None => format!("texture, {} mm mesh", f * h),
     };
+    // the texture on its mesh scaled by `f` (base and edges alike)
+    let textured = |kind: CaseKind, f: f64, label: String| CaseSpec {
+        kind,
+        label,
+        mesh_mm: f * h,
+        edge_mm: edge.map(|e| f * e),
+        designs: pair(&owned_tex),
+    };
     let mut specs = vec![
         CaseSpec {
             kind: CaseKind::Continuous,
@@ -445,27 +453,9 @@ pub fn verify(
             edge_mm: None,
             designs: pair(&owned),
         },
-        CaseSpec {
-            kind: CaseKind::Texture,
-            label: "texture as fabricated".into(),
-            mesh_mm: h,
-            edge_mm: edge,
-            designs: pair(&owned_tex),
-        },
-        CaseSpec {
-            kind: CaseKind::TextureCoarse,
-            label: coarse_label(2.0),
-            mesh_mm: 2.0 * h,
-            edge_mm: edge.map(|e| 2.0 * e),
-            designs: pair(&owned_tex),
-        },
-        CaseSpec {
-            kind: CaseKind::TextureCoarser,
-            label: coarse_label(4.0),
-            mesh_mm: 4.0 * h,
-            edge_mm: edge.map(|e| 4.0 * e),
-            designs: pair(&owned_tex),
-        },
+        textured(CaseKind::Texture, 1.0, "texture as fabricated".into()),
+        textured(CaseKind::TextureCoarse, 2.0, coarse_label(2.0)),
+        textured(CaseKind::TextureCoarser, 4.0, coarse_label(4.0)),
     ];
     // a scene that is the classical design already: its texture case is the baseline
     let same = stripes.as_ref().is_some_and(|st| {
