@@ -145,29 +145,20 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     assert!(json(&again.join("report.json"))["stages"]["verify"]["case_seconds"][1].as_f64().unwrap() > 0.0);
 }
 
+/// Transverse stripes on the top face, a bare bottom: the classical C-bend, `length_mm` long,
+/// verified at 20 kPa with `verify_extra` in its `[verify]` section.
+fn stripes_scene(length_mm: u32, verify_extra: &str) -> String {
+    format!(
+        "version = 1\n[sheet]\nlength_mm = {length_mm}\nwidth_mm = 24\nseal_band_mm = 4\n[sheet.valve]\nend = \"none\"\n\
+         [orientation.top]\nkind = \"stripes\"\nangle_deg = 90\n[orientation.bottom]\nkind = \"bare\"\n\
+         [pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 4\n[verify]\npressures_kpa = [20]\n{verify_extra}"
+    )
+}
+
 #[test]
 fn a_classical_scene_is_its_own_baseline() {
     let tmp = TempDir::new("verify-stripes");
-    let text = r#"version = 1
-[sheet]
-length_mm = 100
-width_mm = 24
-seal_band_mm = 4
-[sheet.valve]
-end = "none"
-[orientation.top]
-kind = "stripes"
-angle_deg = 90
-[orientation.bottom]
-kind = "bare"
-[pattern]
-pitch_mm = 8
-[simulation]
-mesh_size_mm = 4
-[verify]
-pressures_kpa = [20]
-texture_edge_mm = 2
-"#;
+    let text = &stripes_scene(100, "texture_edge_mm = 2\n");
     let scene = write_scene(tmp.path(), "c.toml", text);
     let out = tmp.path().join("out");
     ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
@@ -205,26 +196,7 @@ texture_edge_mm = 2
 #[test]
 fn edge_refined_textures_are_finer_along_the_patches_only() {
     let tmp = TempDir::new("verify-edges");
-    let text = r#"version = 1
-[sheet]
-length_mm = 64
-width_mm = 24
-seal_band_mm = 4
-[sheet.valve]
-end = "none"
-[orientation.top]
-kind = "stripes"
-angle_deg = 90
-[orientation.bottom]
-kind = "bare"
-[pattern]
-pitch_mm = 8
-[simulation]
-mesh_size_mm = 4
-[verify]
-pressures_kpa = [20]
-baseline = "none"
-"#;
+    let text = stripes_scene(64, "baseline = \"none\"\n");
     let run = |name: &str, extra: &str| {
         let scene = write_scene(tmp.path(), &format!("{name}.toml"), &format!("{text}{extra}"));
         let out = tmp.path().join(name);
