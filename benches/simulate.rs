@@ -59,6 +59,7 @@ fn main() {
                 materials: materials.clone(),
                 boundary: case.boundary,
                 bending: true,
+                model: fspa::fem::pillow::ShellModel::Fabric,
                 texture_edge_mm: None,
             };
             let ft = case.top.map(|a| FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0)));
@@ -135,6 +136,7 @@ fn load_steps(materials: &MaterialPair) {
         materials: materials.clone(),
         boundary: Boundary::ClampedStart { length_mm: 5.0 },
         bending: true,
+        model: fspa::fem::pillow::ShellModel::Fabric,
         texture_edge_mm: None,
     };
     let (ft, fb) = (

@@ -8,20 +8,34 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::progress::Progress;
 
-/// Progress bars on standard error (hidden when quiet or not a terminal).
+/// Progress bars on standard error (hidden when quiet or not a terminal); with `-v` and no
+/// terminal (a log file), one line per progress message instead.
 pub struct Bars {
     enabled: bool,
+    log: bool,
+    label: Mutex<String>,
     bar: Mutex<Option<ProgressBar>>,
 }
 
 impl Bars {
     pub fn new(enabled: bool) -> Self {
-        Self { enabled: enabled && std::io::stderr().is_terminal(), bar: Mutex::new(None) }
+        Self::with_log(enabled, false)
+    }
+
+    /// Bars when standard error is a terminal; otherwise, when `log`, plain lines.
+    pub fn with_log(enabled: bool, log: bool) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        Self { enabled: enabled && terminal, log: enabled && log && !terminal, label: Mutex::new(String::new()), bar: Mutex::new(None) }
     }
 }
 
 impl Progress for Bars {
     fn begin(&self, label: &str, total: u64) {
+        if self.log
+            && let Ok(mut l) = self.label.lock()
+        {
+            *l = label.to_string();
+        }
         if !self.enabled {
             return;
         }
@@ -35,6 +49,11 @@ impl Progress for Bars {
         }
     }
     fn set(&self, done: u64, message: &str) {
+        if self.log
+            && let Ok(l) = self.label.lock()
+        {
+            eprintln!("         {l}: {message}");
+        }
         if let Ok(b) = self.bar.lock()
             && let Some(pb) = b.as_ref()
         {

@@ -219,7 +219,7 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
             .into(),
         }));
     }
-    let bars = Bars::new(!global.quiet);
+    let bars = Bars::with_log(!global.quiet, global.verbose);
     let verify = match targets.verify {
         VerifyMode::Scene => plan.scene.verify.is_some(),
         VerifyMode::Skip => false,
@@ -274,7 +274,7 @@ fn export_inp(
 ) -> Result<()> {
     use crate::fem::pillow::{Boundary, FaceDesign, element_materials, pillow_mesh, supports};
     let (mut plan, out) = load_plan(&args.scene, args.out.as_deref(), targets)?;
-    let bars = Bars::new(!global.quiet);
+    let bars = Bars::with_log(!global.quiet, global.verbose);
     let mut sim = plan.scene.simulation.clone().unwrap_or_default();
     if texture {
         sim.design = SimDesign::Texture;

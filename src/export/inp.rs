@@ -41,10 +41,10 @@ pub struct InpModel<'a> {
 /// The material bin of an element: a stable name and the deck's definition.
 fn material_card(m: &ElementMaterial) -> (String, String) {
     match m {
-        ElementMaterial::Isotropic { e, nu } => {
+        ElementMaterial::Isotropic { e, nu, .. } => {
             (format!("ISO_{}", (e * 1e3).round() as i64), format!("*ELASTIC\n{e:.6e}, {nu:.6}\n"))
         }
-        ElementMaterial::Composite { b, a } => {
+        ElementMaterial::Composite { b, a, .. } => {
             let ang = a.angle().to_degrees();
             let s = a.trace();
             let (ab, sb) = ((ang / 2.0).round() * 2.0, (s / 0.05).round() * 0.05);
@@ -176,7 +176,11 @@ pub fn write(m: &InpModel) -> Vec<u8> {
             });
             mids[k] = nid;
         }
-        let (name, card) = material_card(&m.materials[ti]);
+        let (mut name, card) = material_card(&m.materials[ti]);
+        if t.zone == crate::mesh::Zone::Seal {
+            // the welded seal band: both layers (the half model holds one of them)
+            name += "_SEAL";
+        }
         cards.entry(name.clone()).or_insert(card);
         elements.push((elements.len() + 1, [id[t.n[0]], id[t.n[1]], id[t.n[2]], mids[0], mids[1], mids[2]], name));
     }
@@ -194,10 +198,8 @@ pub fn write(m: &InpModel) -> Vec<u8> {
         }
     }
     for (name, card) in &cards {
-        s += &format!(
-            "*MATERIAL, NAME={name}\n{card}*SHELL SECTION, ELSET=E_{name}, MATERIAL={name}\n{:.6}\n",
-            m.thickness_mm
-        );
+        let t = if name.ends_with("_SEAL") && !m.half { 2.0 * m.thickness_mm } else { m.thickness_mm };
+        s += &format!("*MATERIAL, NAME={name}\n{card}*SHELL SECTION, ELSET=E_{name}, MATERIAL={name}\n{t:.6}\n");
     }
     s += "*BOUNDARY\n";
     for &n in m.fixed_nodes {

@@ -8,23 +8,11 @@
 //! * **membrane** `U_m`: linear triangles, Total Lagrangian, Green-Lagrange strain from the
 //!   deformation gradient of the flat reference, St. Venant-Kirchhoff with each triangle's
 //!   plane-stress stiffness `Q` ([`crate::material`]) and thickness;
-//! * **bending** `U_b`: the quadratic bending energy of a flat reference (Bergou et al. 2006): at
-//!   every interior vertex i of a face, the cotangent Laplacian `L_i = sum_j w_ij (x_j - x_i)`
-//!   (`w_ij = (cot a_ij + cot b_ij) / 2`) over the barycentric area `A_i` is the mean-curvature
-//!   normal, and `U_b = sum_i D_i |L_i|^2 / (2 A_i)`, exact for cylindrical bending on any mesh
-//!   (an edge-hinge energy was tried and is off by a factor of 3 to 6 depending on the bending
-//!   direction relative to the mesh). `D_i` is the area-weighted *harmonic* mean of the
-//!   surrounding triangles' `D_T = t^3/12` times the plate stiffness averaged over directions,
-//!   `(3 Q11 + 3 Q22 + 2 Q12 + 4 Q66) / 8`. Harmonic, because across a jump of stiffness the
-//!   bending moment is continuous and the curvature concentrates on the soft side, as in springs
-//!   in series: with the arithmetic mean every vertex on a stiff patch's edge is nearly as stiff
-//!   as the patch, which stiffens the soft base's boundary layer there, and a textured pillow's
-//!   twist converged at an observed order of 0.7 (still 30 % off with 0.125 mm triangles at the
-//!   edges); with the harmonic mean it settles within 1 % at 0.5 mm (BENCHMARKS.md). For smooth
-//!   stiffness the two means agree to second order. Bending is isotropic in this model (it gives the flat sheet out-of-plane stiffness and regularises
-//!   compressed, wrinkling regions; the anisotropy that drives the actuation is the membrane's).
-//!   Its Hessian is constant. Vertices on a face's boundary (the seam) carry no bending: the seam
-//!   folds freely;
+//! * **bending** `U_b`: Kirchhoff-Love bending of each face, `1/2 A_T kappa^T D_T kappa` per
+//!   triangle with the curvature of its quadratic patch and the triangle's 3 x 3 bending stiffness
+//!   `D_T` (N mm; [`bending`] explains the element and the hinged seam). `D_T` comes with the
+//!   section: `t^3/12 Q` for a plate of the material (the shell model), or a fabric's measured
+//!   rigidity ([`pillow`]);
 //! * **pressure** `-p V`: `V = 1/6 sum x1 . (x2 x x3)` over the outward triangles of the closed
 //!   surface is the enclosed volume, so the follower load `p/6 (x2 - x1) x (x3 - x1)` per node is
 //!   conservative and the tangent is symmetric.
@@ -41,6 +29,7 @@
 //! energy norm `|R . dx|` is at round-off. Every evaluation is checked for non-finite values; a
 //! NaN is a failed step, never a result.
 
+pub mod bending;
 pub mod limits;
 pub mod measures;
 pub mod pillow;
@@ -72,11 +61,25 @@ pub enum SolveError {
     Linear(String),
 }
 
-/// Per-triangle material: plane-stress stiffness (MPa) and thickness (mm).
+/// Per-triangle material: plane-stress stiffness (MPa), thickness (mm) and bending stiffness
+/// (N mm, the plate's `D` matrix in the Voigt order of the curvature `(k11, k22, 2 k12)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Section {
     pub q: Q3,
     pub thickness: f64,
+    pub d: Q3,
+}
+
+impl Section {
+    /// A plate of the material: `D = t^3 / 12 Q`.
+    pub fn plate(q: Q3, thickness: f64) -> Section {
+        Section { q, thickness, d: plate_bending(&q, thickness) }
+    }
+}
+
+/// The bending stiffness of a plate of plane-stress stiffness `q` and thickness `t`: `t^3/12 Q`.
+pub fn plate_bending(q: &Q3, t: f64) -> Q3 {
+    q.map(|r| r.map(|v| v * t.powi(3) / 12.0))
 }
 
 /// Solver settings.
@@ -160,26 +163,18 @@ struct TriRef {
     /// Gradients of the linear shape functions in the reference plane.
     g: [[f64; 2]; 3],
     section: Section,
-}
-
-/// A bending stencil: a vertex and its one-ring, the Laplacian weights and the coefficient `c`
-/// (energy `c |sum k_i x_i|^2`).
-#[derive(Debug, Clone)]
-struct HingeRef {
-    n: Vec<usize>,
-    k: Vec<f64>,
-    c: f64,
-    /// The vertex's barycentric area and the triangles around it with their area shares (the
-    /// vertex's stiffness is the area-weighted mean of theirs).
-    area: f64,
-    tris: Vec<(usize, f64)>,
+    /// Part of the closed surface the pressure acts on (not a welded seal band).
+    pressurised: bool,
 }
 
 /// The discretised model: mesh, sections, constraints.
 pub struct Model {
     pub mesh: Mesh,
     tris: Vec<TriRef>,
-    hinges: Vec<HingeRef>,
+    /// Bending stencils ([`bending::Patch`]) and, per stencil, its triangle's stiffness with the
+    /// hinge modes condensed out and the map that takes sensitivities back through that.
+    patches: Vec<bending::Patch>,
+    bend: Vec<(Q3, Q3)>,
     /// Free index of each dof (3 per node), or None when fixed.
     free: Vec<Option<usize>>,
     nfree: usize,
@@ -193,20 +188,6 @@ pub struct Model {
     relax: bool,
 }
 
-/// The isotropic plate bending stiffness of a section: t^3/12 times the directional plate
-/// stiffness averaged over directions.
-pub fn bending_stiffness(s: &Section) -> f64 {
-    let q = &s.q;
-    s.thickness.powi(3) / 12.0 * (3.0 * q[0][0] + 3.0 * q[1][1] + 2.0 * q[0][1] + 4.0 * q[2][2]) / 8.0
-}
-
-/// A vertex's bending stiffness: the harmonic mean of its triangles' `d_of(t)` with the area
-/// shares `w` (see the module documentation).
-fn vertex_stiffness(tris: &[(usize, f64)], d_of: impl Fn(usize) -> f64) -> f64 {
-    let compliance: f64 = tris.iter().map(|&(t, w)| w / d_of(t)).sum();
-    if compliance > 0.0 && compliance.is_finite() { 1.0 / compliance } else { 0.0 }
-}
-
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
@@ -215,8 +196,8 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// The per-entry layout of the assembled matrix: for each triangle its 9 x 9 block, for each
-/// hinge its 12 x 12 block, then the diagonal (for the damping), restricted to free dofs.
-fn pattern(mesh: &Mesh, hinges: &[HingeRef], free: &[Option<usize>]) -> Vec<Pair<usize, usize>> {
+/// bending stencil its block, then the diagonal (for the damping), restricted to free dofs.
+fn pattern(mesh: &Mesh, patches: &[bending::Patch], free: &[Option<usize>]) -> Vec<Pair<usize, usize>> {
     let mut pairs = Vec::new();
     let mut block = |nodes: &[usize]| {
         for &a in nodes {
@@ -235,8 +216,8 @@ fn pattern(mesh: &Mesh, hinges: &[HingeRef], free: &[Option<usize>]) -> Vec<Pair
     for t in &mesh.tris {
         block(&t.n);
     }
-    for h in hinges {
-        block(&h.n);
+    for p in patches {
+        block(&p.nodes);
     }
     let n = free.iter().flatten().count();
     for i in 0..n {
@@ -266,72 +247,17 @@ impl Model {
             let g2 = inv[0];
             let g3 = inv[1];
             let g1 = [-g2[0] - g3[0], -g2[1] - g3[1]];
-            tris.push(TriRef { n: t.n, area: 0.5 * det.abs(), g: [g1, g2, g3], section: *s });
+            tris.push(TriRef {
+                n: t.n,
+                area: 0.5 * det.abs(),
+                g: [g1, g2, g3],
+                section: *s,
+                pressurised: t.zone != crate::mesh::Zone::Seal,
+            });
         }
-        // bending stencils: the cotangent Laplacian at every interior vertex of each face
-        let mut hinges = Vec::new();
-        if bending {
-            use std::collections::{BTreeMap, HashMap};
-            for face in [crate::field::Face::Top, crate::field::Face::Bottom] {
-                let tris_f: Vec<usize> = (0..mesh.tris.len()).filter(|&t| mesh.tris[t].face == face).collect();
-                if tris_f.is_empty() {
-                    continue;
-                }
-                let mut edge_count: HashMap<(usize, usize), usize> = HashMap::new();
-                for &t in &tris_f {
-                    let n = mesh.tris[t].n;
-                    for k in 0..3 {
-                        let (a, b) = (n[k], n[(k + 1) % 3]);
-                        *edge_count.entry((a.min(b), a.max(b))).or_default() += 1;
-                    }
-                }
-                let mut boundary = std::collections::HashSet::new();
-                for (&(a, b), &c) in &edge_count {
-                    if c == 1 {
-                        boundary.insert(a);
-                        boundary.insert(b);
-                    }
-                }
-                // per vertex: neighbour weights, area, stiffness
-                let mut w: BTreeMap<usize, BTreeMap<usize, f64>> = BTreeMap::new();
-                let mut area: HashMap<usize, f64> = HashMap::new();
-                // the area of the triangles around each vertex (their shares weight its stiffness)
-                let mut stiff: HashMap<usize, f64> = HashMap::new();
-                let mut around: HashMap<usize, Vec<(usize, f64)>> = HashMap::new();
-                for &t in &tris_f {
-                    let tr = &tris[t];
-                    let p = tr.n.map(|k| mesh.nodes[k]);
-                    for k in 0..3 {
-                        let (i, j, o) = (k, (k + 1) % 3, (k + 2) % 3);
-                        // angle at o, opposite edge i-j
-                        let (u, v) = ([p[i][0] - p[o][0], p[i][1] - p[o][1]], [p[j][0] - p[o][0], p[j][1] - p[o][1]]);
-                        let cot = (u[0] * v[0] + u[1] * v[1]) / (u[0] * v[1] - u[1] * v[0]).abs();
-                        let (a, b) = (tr.n[i], tr.n[j]);
-                        *w.entry(a).or_default().entry(b).or_default() += 0.5 * cot;
-                        *w.entry(b).or_default().entry(a).or_default() += 0.5 * cot;
-                        *area.entry(tr.n[k]).or_default() += tr.area / 3.0;
-                        *stiff.entry(tr.n[k]).or_default() += tr.area;
-                        around.entry(tr.n[k]).or_default().push((t, tr.area));
-                    }
-                }
-                for (&i, nb) in &w {
-                    if boundary.contains(&i) {
-                        continue;
-                    }
-                    let a = area[&i];
-                    let aa = stiff[&i];
-                    let mut n = vec![i];
-                    let mut k = vec![-nb.values().sum::<f64>()];
-                    for (&j, &wij) in nb {
-                        n.push(j);
-                        k.push(wij);
-                    }
-                    let tris_i: Vec<(usize, f64)> = around[&i].iter().map(|&(t, ar)| (t, ar / aa)).collect();
-                    let d = vertex_stiffness(&tris_i, |t| bending_stiffness(&tris[t].section));
-                    hinges.push(HingeRef { n, k, c: 0.5 * d / a, area: a, tris: tris_i });
-                }
-            }
-        }
+        // bending stencils: every triangle's quadratic patch
+        let patches = if bending { bending::patches(&mesh).map_err(SolveError::Linear)? } else { Vec::new() };
+        let bend = patches.iter().map(|p| bending::condensed(&tris[p.tri].section.d, &p.free)).collect();
         let mut free = vec![Some(0usize); 3 * mesh.nodes.len()];
         for &n in fixed_nodes {
             for i in 0..3 {
@@ -348,13 +274,14 @@ impl Model {
                 k += 1;
             }
         }
-        let pairs = pattern(&mesh, &hinges, &free);
+        let pairs = pattern(&mesh, &patches, &free);
         let (symbolic, argsort) = SymbolicSparseColMat::try_new_from_indices(k, k, &pairs)
             .map_err(|e| SolveError::Linear(format!("{e:?}")))?;
         Ok(Model {
             mesh,
             tris,
-            hinges,
+            patches,
+            bend,
             free,
             nfree: k,
             pairs,
@@ -376,9 +303,8 @@ impl Model {
         for (t, s) in self.tris.iter_mut().zip(sections) {
             t.section = *s;
         }
-        for h in self.hinges.iter_mut() {
-            let d = vertex_stiffness(&h.tris, |t| bending_stiffness(&self.tris[t].section));
-            h.c = 0.5 * d / h.area;
+        for (p, b) in self.patches.iter().zip(self.bend.iter_mut()) {
+            *b = bending::condensed(&self.tris[p.tri].section.d, &p.free);
         }
     }
 
@@ -395,11 +321,11 @@ impl Model {
         }
     }
 
-    /// The design sensitivity of `lambda^T R` at state `x`: for each triangle the 3x3 matrix G
-    /// with `d(lambda^T R)/dQ_ij = G_ij` (membrane) and the scalar g with
-    /// `d(lambda^T R)/dD = g` for its bending stiffness D (through the vertices around it).
-    /// `lambda` is over free dofs.
-    pub fn section_sensitivity(&self, x: &[[f64; 3]], lambda: &[f64]) -> (Vec<[[f64; 3]; 3]>, Vec<f64>) {
+    /// The design sensitivity of `lambda^T R` at state `x`: for each triangle the 3x3 matrices
+    /// with `d(lambda^T R)/dQ_ij` (membrane) and `d(lambda^T R)/dD_ij` (bending). `lambda` is
+    /// over free dofs.
+    #[allow(clippy::type_complexity)]
+    pub fn section_sensitivity(&self, x: &[[f64; 3]], lambda: &[f64]) -> (Vec<[[f64; 3]; 3]>, Vec<[[f64; 3]; 3]>) {
         let lam = |node: usize, i: usize| self.free[3 * node + i].map(|k| lambda[k]).unwrap_or(0.0);
         let mut g_mem = Vec::with_capacity(self.tris.len());
         for t in &self.tris {
@@ -442,23 +368,27 @@ impl Model {
             }
             g_mem.push(g);
         }
-        let mut g_bend = vec![0.0; self.tris.len()];
-        for h in &self.hinges {
-            let mut jx = [0.0; 3];
+        let mut g_bend = vec![[[0.0; 3]; 3]; self.tris.len()];
+        for (p, (_, pm)) in self.patches.iter().zip(&self.bend) {
+            // lambda^T R_b = A kappa^T D' (J lambda): d/dD' = A sym(kappa (J lambda)^T), then
+            // back through the condensation, d/dD = P (d/dD') P^T
+            let k = bending::kinematics(p, x, false);
             let mut jl = [0.0; 3];
-            for m in 0..h.n.len() {
-                for i in 0..3 {
-                    jx[i] += h.k[m] * x[h.n[m]][i];
-                    jl[i] += h.k[m] * lam(h.n[m], i);
+            for (j, &node) in p.nodes.iter().enumerate() {
+                for c in 0..3 {
+                    let l = lam(node, c);
+                    for (i, v) in jl.iter_mut().enumerate() {
+                        *v += k.grad[j][i][c] * l;
+                    }
                 }
             }
-            // lambda^T dR/dc = 2 (L lambda) . (L x); c = D / (2 A), 1 / D = sum_T w_T / D_T,
-            // so dD / dD_T = w_T (D / D_T)^2
-            let dc = 2.0 * dot(jx, jl) * 0.5 / h.area;
-            let d = vertex_stiffness(&h.tris, |t| bending_stiffness(&self.tris[t].section));
-            for &(t, wt) in &h.tris {
-                let dt = bending_stiffness(&self.tris[t].section);
-                g_bend[t] += dc * wt * (d / dt).powi(2);
+            let gp = nalgebra::Matrix3::from_fn(|a, b| 0.5 * p.area * (k.kappa[a] * jl[b] + k.kappa[b] * jl[a]));
+            let pmm = nalgebra::Matrix3::from_fn(|a, b| pm[a][b]);
+            let g = pmm * gp * pmm.transpose();
+            for a in 0..3 {
+                for b in 0..3 {
+                    g_bend[p.tri][a][b] += g[(a, b)];
+                }
             }
         }
         (g_mem, g_bend)
@@ -476,7 +406,7 @@ impl Model {
 
     /// Enclosed volume of the surface at positions `x` (mm^3).
     pub fn volume(&self, x: &[[f64; 3]]) -> f64 {
-        self.tris.iter().map(|t| dot(x[t.n[0]], cross(x[t.n[1]], x[t.n[2]])) / 6.0).sum()
+        self.tris.iter().filter(|t| t.pressurised).map(|t| dot(x[t.n[0]], cross(x[t.n[1]], x[t.n[2]])) / 6.0).sum()
     }
 
     /// Energy, gradient over free dofs and (optionally) the matrix values in pattern order.
@@ -512,7 +442,8 @@ impl Model {
                 ]
             };
             let bs = [b(0), b(1), b(2)];
-            // pressure: V_t = 1/6 x1 . (x2 x x3)
+            // pressure: V_t = 1/6 x1 . (x2 x x3), on the closed surface only
+            let p = if t.pressurised { p } else { 0.0 };
             let dv = [cross(xs[1], xs[2]), cross(xs[2], xs[0]), cross(xs[0], xs[1])];
             energy -= p * dot(xs[0], dv[0]) / 6.0;
             for a in 0..3 {
@@ -567,33 +498,36 @@ impl Model {
                 }
             }
         }
-        for h in &self.hinges {
-            let mut j = [0.0; 3];
-            for m in 0..h.n.len() {
-                for i in 0..3 {
-                    j[i] += h.k[m] * x[h.n[m]][i];
-                }
-            }
-            energy += h.c * dot(j, j);
-            for m in 0..h.n.len() {
-                for i in 0..3 {
-                    if let Some(r) = free[3 * h.n[m] + i] {
-                        grad[r] += 2.0 * h.c * h.k[m] * j[i];
+        for (p, (dc, _)) in self.patches.iter().zip(&self.bend) {
+            let k = bending::kinematics(p, x, hessian);
+            let m: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dc[i][j] * k.kappa[j]).sum());
+            energy += 0.5 * p.area * (0..3).map(|i| m[i] * k.kappa[i]).sum::<f64>();
+            for (j, &node) in p.nodes.iter().enumerate() {
+                for c in 0..3 {
+                    if let Some(r) = free[3 * node + c] {
+                        grad[r] += p.area * (0..3).map(|i| m[i] * k.grad[j][i][c]).sum::<f64>();
                     }
                 }
             }
-            if hessian {
-                for m in 0..h.n.len() {
-                    for i in 0..3 {
-                        if free[3 * h.n[m] + i].is_none() {
+            if let Some(hs) = &k.hess {
+                let n = p.nodes.len();
+                for (j, &nj) in p.nodes.iter().enumerate() {
+                    for c in 0..3 {
+                        if free[3 * nj + c].is_none() {
                             continue;
                         }
-                        for l in 0..h.n.len() {
-                            for jj in 0..3 {
-                                if free[3 * h.n[l] + jj].is_none() {
+                        // D' J_l for this row's J_j: sum_ab D'_ab J[j][a][c] J[l][b][c2]
+                        let dj: [f64; 3] = std::array::from_fn(|b| (0..3).map(|a| dc[a][b] * k.grad[j][a][c]).sum());
+                        for (l, &nl) in p.nodes.iter().enumerate() {
+                            for c2 in 0..3 {
+                                if free[3 * nl + c2].is_none() {
                                     continue;
                                 }
-                                vals.push(if i == jj { 2.0 * h.c * h.k[m] * h.k[l] } else { 0.0 });
+                                let mut v: f64 = (0..3).map(|b| dj[b] * k.grad[l][b][c2]).sum();
+                                for (i, hi) in hs.iter().enumerate() {
+                                    v += m[i] * hi[j * n + l][(c, c2)];
+                                }
+                                vals.push(p.area * v);
                             }
                         }
                     }
@@ -861,7 +795,10 @@ impl Model {
                 Some(xn) => {
                     prev = Some((std::mem::replace(&mut x, xn), p));
                     p = next;
-                    progress.set((p * 1000.0) as u64, &format!("{p:.2} kPa, {iters} iterations"));
+                    progress.set(
+                        (p * 1000.0) as u64,
+                        &format!("{p:.2} kPa, {iters} iterations ({} rejected)", step.rejected_steps),
+                    );
                     if (p - target).abs() < 1e-12 {
                         out.push(Equilibrium { p_kpa: p, volume: self.volume(&x), x: x.clone() });
                         ti += 1;
@@ -873,6 +810,13 @@ impl Model {
                 None => {
                     report.cutbacks += 1;
                     dp *= 0.5;
+                    progress.set(
+                        (p * 1000.0) as u64,
+                        &format!(
+                            "{next:.3} kPa not reached in {} iterations ({} rejected, residual {:.2e} of {:.2e}): step cut to {dp:.3} kPa",
+                            step.iterations, step.rejected_steps, step.residual, step.reference
+                        ),
+                    );
                     if dp < s.min_step_kpa {
                         progress.finish();
                         report.total_seconds = t0.elapsed().as_secs_f64();
@@ -958,7 +902,7 @@ mod tests {
     use crate::progress::Silent;
 
     fn iso(e: f64, t: f64) -> Section {
-        Section { q: isotropic_q(e, 0.3), thickness: t }
+        Section::plate(isotropic_q(e, 0.3), t)
     }
 
     #[test]
@@ -1027,23 +971,17 @@ mod tests {
 
     #[test]
     fn cylindrical_bending_energy_matches_the_plate_theory_in_every_direction() {
-        // wrap a plate onto a cylinder of radius R about an axis at angle phi; the energy of the
-        // interior vertices' areas must be 1/2 D / R^2 per unit area, whatever phi
+        // wrap a plate onto a cylinder of radius R about an axis at angle phi: away from the free
+        // edges every triangle holds 1/2 (v^T D v) / R^2 per unit area, v = (c^2, s^2, 2 c s) the
+        // curvature's direction, for an anisotropic D too (a fibre composite at 30 degrees)
         let (l, w, r) = (20.0, 10.0, 40.0);
-        let sec = iso(10.0, 0.3);
-        let q = sec.q;
-        let d = sec.thickness.powi(3) / 12.0 * (3.0 * q[0][0] + 3.0 * q[1][1] + 2.0 * q[0][1] + 4.0 * q[2][2]) / 8.0;
-        assert!(
-            (d - sec.thickness.powi(3) / 12.0 * q[0][0]).abs() < 1e-12,
-            "isotropic: the mean is the plate stiffness"
-        );
+        let b = crate::material::composite(4000.0, 0.3, 10.0, 0.45, 0.5, Default::default()).coefficients();
+        let q = crate::material::q_of(&b, &crate::field::Tensor2::from_angle(0.5, 1.0));
+        let sec = Section::plate(q, 0.3);
         for phi in [0.0f64, 0.5, std::f64::consts::FRAC_PI_4, 1.2, std::f64::consts::FRAC_PI_2] {
             let mesh = Mesh::plate(l, w, 40, 20);
-            let n = mesh.tris.len();
-            let m = Model::new(mesh, &vec![sec; n], &[], &[], true).unwrap();
             let (c, s) = (phi.cos(), phi.sin());
-            let x: Vec<[f64; 3]> = m
-                .mesh
+            let x: Vec<[f64; 3]> = mesh
                 .nodes
                 .iter()
                 .map(|p| {
@@ -1052,10 +990,16 @@ mod tests {
                     [c * uu - s * v, s * uu + c * v, z]
                 })
                 .collect();
-            let (e, _) = m.gradient(&x, 0.0);
-            // interior vertices hold (nx - 1)(ny - 1) of the (nx ny) cells' area
-            let interior_area = l * w * (39.0 * 19.0) / (40.0 * 20.0);
-            let want = 0.5 * d / (r * r) * interior_area;
+            let d = sec.d;
+            let v = [c * c, s * s, 2.0 * c * s];
+            let dv: f64 = (0..3).map(|i| (0..3).map(|j| v[i] * d[i][j] * v[j]).sum::<f64>()).sum();
+            let (mut e, mut area) = (0.0, 0.0);
+            for p in bending::patches(&mesh).unwrap().iter().filter(|p| p.free.is_empty()) {
+                let k = bending::kinematics(p, &x, false).kappa;
+                e += 0.5 * p.area * (0..3).map(|i| (0..3).map(|j| k[i] * d[i][j] * k[j]).sum::<f64>()).sum::<f64>();
+                area += p.area;
+            }
+            let want = 0.5 * dv / (r * r) * area;
             assert!((e / want - 1.0).abs() < 0.01, "phi {phi}: {e} vs {want}");
         }
     }
@@ -1068,7 +1012,7 @@ mod tests {
         let rim = mesh.sets.near_edge.clone();
         let n = mesh.tris.len();
         let mut m =
-            Model::new(mesh, &vec![Section { q: isotropic_q(e, nu), thickness: t }; n], &rim, &[], false).unwrap();
+            Model::new(mesh, &vec![Section::plate(isotropic_q(e, nu), t); n], &rim, &[], false).unwrap();
         let p_kpa = 1.0;
         let s = SolverSettings { initial_step_kpa: 0.25, bending: false, ..Default::default() };
         let start = m.bumped_start(1e-3 * a, &vec![1; m.mesh.nodes.len()]);
@@ -1089,7 +1033,7 @@ mod tests {
             let rim = mesh.sets.near_edge.clone();
             let n = mesh.tris.len();
             let mut m =
-                Model::new(mesh, &vec![Section { q: isotropic_q(e, nu), thickness: t }; n], &rim, &[], false).unwrap();
+                Model::new(mesh, &vec![Section::plate(isotropic_q(e, nu), t); n], &rim, &[], false).unwrap();
             let s = SolverSettings { initial_step_kpa: 0.125, bending: false, ..Default::default() };
             let start = m.bumped_start(1e-3 * a, &vec![1; m.mesh.nodes.len()]);
             let (eq, _) = m.solve(&[p_kpa], &s, &start, &Silent).map_err(|e| e.0).unwrap();

@@ -14,10 +14,13 @@
 //!   as the patch across the edge;
 //! * seal band, valve zone and bare faces are the soft base.
 
+use serde::{Deserialize, Serialize};
+
 use crate::field::{Face, FaceField, Tensor2};
 use crate::geom::RectMm;
-use crate::material::MaterialPair;
-use crate::material::{Q3, composite, isotropic_q, laminate_q, q_of};
+use crate::material::{
+    MaterialPair, Q3, composite, isotropic_bending, isotropic_q, laminate_q, laminate_rigidity, q_of,
+};
 use crate::mesh::{Mesh, Zone};
 use crate::pattern::FacePattern;
 
@@ -44,6 +47,35 @@ pub enum Boundary {
     ClampedStart { length_mm: f64 },
 }
 
+/// The physics of the faces ([`Section`]s): which membrane law and which bending stiffness.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShellModel {
+    /// The faces as fabrics: a tension-field membrane (compression wrinkles the sheet instead of
+    /// loading it) and each material's bending rigidity ([`fabric_bending`]).
+    #[default]
+    Fabric,
+    /// The thin shells CalculiX's S6 and S8R elements solve: full membrane stiffness in
+    /// compression and the anisotropic plate bending `D = t^3 / 12 Q` of the rotated material,
+    /// so that the implementation can be verified against an independent code on identical
+    /// equations.
+    Shell,
+}
+
+impl ShellModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            ShellModel::Fabric => "fabric",
+            ShellModel::Shell => "shell",
+        }
+    }
+
+    /// Whether the membrane is tension-field (relaxed).
+    pub fn relaxed(self) -> bool {
+        self == ShellModel::Fabric
+    }
+}
+
 /// Geometry and materials of a pillow.
 #[derive(Debug, Clone)]
 pub struct PillowSpec {
@@ -55,6 +87,8 @@ pub struct PillowSpec {
     pub materials: MaterialPair,
     pub boundary: Boundary,
     pub bending: bool,
+    /// Membrane law and bending stiffness of the faces.
+    pub model: ShellModel,
     /// Refine textured faces along the texture's edges (stiff/soft interfaces, including where
     /// a patch meets the seal band) down to triangles of this size, mm ([`pillow_mesh`]). None:
     /// the uniform mesh of `mesh_size_mm`.
@@ -75,10 +109,11 @@ fn centroid(mesh: &Mesh, n: [usize; 3]) -> (f64, f64) {
 /// What a triangle is made of.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ElementMaterial {
-    /// An isotropic material (the soft base, or the stiff laminate of a textured face).
-    Isotropic { e: f64, nu: f64 },
-    /// The homogenised composite (eq 7 coefficients) at orientation `a`.
-    Composite { b: [f64; 5], a: Tensor2 },
+    /// An isotropic material: the soft base (`phi` 0), the stiff laminate of a textured face
+    /// (`phi` 1), or their area-weighted mixture with stiff share `phi`.
+    Isotropic { e: f64, nu: f64, phi: f64 },
+    /// The homogenised composite (eq 7 coefficients) at orientation `a` and stiff fraction `vf`.
+    Composite { b: [f64; 5], a: Tensor2, vf: f64 },
     /// A textured triangle the texture's edge crosses: the laminate of the stiff phase (share
     /// `phi`) and the soft base with layers along `theta` (radians from x), stiffness `q`
     /// ([`crate::material::laminate_q`]).
@@ -89,17 +124,59 @@ impl ElementMaterial {
     /// Plane-stress stiffness.
     pub fn q(&self) -> Q3 {
         match self {
-            ElementMaterial::Isotropic { e, nu } => isotropic_q(*e, *nu),
-            ElementMaterial::Composite { b, a } => q_of(b, a),
+            ElementMaterial::Isotropic { e, nu, .. } => isotropic_q(*e, *nu),
+            ElementMaterial::Composite { b, a, .. } => q_of(b, a),
             ElementMaterial::Laminate { q, .. } => *q,
+        }
+    }
+}
+
+/// Which phases a triangle holds, for its bending stiffness ([`fabric_bending`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Phase {
+    Soft,
+    Stiff,
+    /// The homogenised composite at stiff fraction `vf`.
+    Composite { vf: f64 },
+    /// A texture's edge: the laminate of share `phi` of the stiff phase along direction `theta`.
+    Laminate { phi: f64, theta: f64 },
+}
+
+/// The bending stiffness (N mm) of a triangle of `phase` as fabrics: the soft base's rigidity
+/// and the patch bonded on it ([`crate::material::laminate_rigidity`]), each an isotropic plate
+/// with its material's Poisson's ratio; a texture's edge triangle the laminate of the two along the
+/// edge (the rule of [`laminate_q`]: curvature along the edge and moments across it continuous);
+/// the homogenised composite the stiff fraction's mixture `vf D_s + (1 - vf) D_m`, independent of
+/// the orientation (fabric rigidities are small beside the membrane's work, and this keeps the
+/// optimiser's design free of a bending law the texture cannot follow).
+pub fn fabric_bending(m: &MaterialPair, phase: Phase) -> Q3 {
+    let ds = isotropic_bending(laminate_rigidity(&m.stiff, &m.soft), m.stiff.poisson_ratio);
+    let dm = isotropic_bending(m.soft.rigidity(), m.soft.poisson_ratio);
+    match phase {
+        Phase::Soft => dm,
+        Phase::Stiff => ds,
+        Phase::Composite { vf } => std::array::from_fn(|i| std::array::from_fn(|j| vf * ds[i][j] + (1.0 - vf) * dm[i][j])),
+        Phase::Laminate { phi, theta } => laminate_q(&ds, &dm, phi, theta),
+    }
+}
+
+impl ElementMaterial {
+    /// The phases of this material ([`Phase`]).
+    pub fn phase(&self) -> Phase {
+        match self {
+            ElementMaterial::Isotropic { phi, .. } if *phi <= 0.0 => Phase::Soft,
+            ElementMaterial::Isotropic { phi, .. } if *phi >= 1.0 => Phase::Stiff,
+            ElementMaterial::Isotropic { phi, .. } => Phase::Composite { vf: *phi },
+            ElementMaterial::Composite { vf, .. } => Phase::Composite { vf: *vf },
+            ElementMaterial::Laminate { phi, theta, .. } => Phase::Laminate { phi: *phi, theta: *theta },
         }
     }
 }
 
 /// The material of a face design at the sheet point (x, y).
 pub fn material_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: Zone) -> ElementMaterial {
-    let soft = ElementMaterial::Isotropic { e: m.soft.youngs_modulus_mpa, nu: m.soft.poisson_ratio };
-    if zone == Zone::Bare {
+    let soft = ElementMaterial::Isotropic { e: m.soft.youngs_modulus_mpa, nu: m.soft.poisson_ratio, phi: 0.0 };
+    if zone != Zone::Texture {
         return soft;
     }
     let es = stiff_modulus(m);
@@ -115,11 +192,11 @@ pub fn material_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: 
                 m.micromechanics,
             )
             .coefficients();
-            ElementMaterial::Composite { b, a: field.at(x, y) }
+            ElementMaterial::Composite { b, a: field.at(x, y), vf: *vf }
         }
         FaceDesign::Texture(p) => {
             if stiff_at(p, x, y) {
-                ElementMaterial::Isotropic { e: es, nu: m.stiff.poisson_ratio }
+                ElementMaterial::Isotropic { e: es, nu: m.stiff.poisson_ratio, phi: 1.0 }
             } else {
                 soft
             }
@@ -223,6 +300,7 @@ pub fn element_materials(
                         return ElementMaterial::Isotropic {
                             e: if phi >= 1.0 { es } else { em },
                             nu: if phi >= 1.0 { nus } else { num },
+                            phi: if phi >= 1.0 { 1.0 } else { 0.0 },
                         };
                     }
                     match edge_direction(p, x, y) {
@@ -234,6 +312,7 @@ pub fn element_materials(
                         None => ElementMaterial::Isotropic {
                             e: phi * es + (1.0 - phi) * em,
                             nu: phi * nus + (1.0 - phi) * num,
+                            phi,
                         },
                     }
                 }
@@ -252,7 +331,7 @@ pub fn phase_shares(mesh: &Mesh, top: &FaceDesign, bottom: &FaceDesign) -> Vec<f
     mesh.tris
         .iter()
         .map(|tr| match (if tr.face == Face::Top { top } else { bottom }, tr.zone) {
-            (_, Zone::Bare) | (FaceDesign::Bare, _) => 0.0,
+            (_, Zone::Bare | Zone::Seal) | (FaceDesign::Bare, _) => 0.0,
             (FaceDesign::Texture(p), Zone::Texture) => texture_share(p, tr.n.map(|k| mesh.nodes[k])),
             (FaceDesign::Continuous { .. }, Zone::Texture) => f64::NAN,
         })
@@ -325,12 +404,44 @@ pub fn supports(mesh: &Mesh, boundary: Boundary) -> (Vec<usize>, Vec<(usize, usi
     }
 }
 
+/// The section of a triangle of material `em`: its membrane stiffness and, by the model, its
+/// bending stiffness (the plate's `t^3/12 Q` for `shell`, the fabrics' rigidities for `fabric`).
+pub fn section_of(spec: &PillowSpec, em: &ElementMaterial) -> Section {
+    let t = spec.materials.soft.thickness_mm;
+    match spec.model {
+        ShellModel::Shell => Section::plate(em.q(), t),
+        ShellModel::Fabric => Section { q: em.q(), thickness: t, d: fabric_bending(&spec.materials, em.phase()) },
+    }
+}
+
+/// The section of the welded seal band: the soft base twice, bonded (membrane `2 E t`; bending
+/// of the bonded pair, [`crate::material::laminate_rigidity`], or the plate of thickness `2 t`).
+pub fn seal_section(spec: &PillowSpec) -> Section {
+    let m = &spec.materials.soft;
+    let (q, t) = (isotropic_q(m.youngs_modulus_mpa, m.poisson_ratio), m.thickness_mm);
+    match spec.model {
+        ShellModel::Shell => Section::plate(q, 2.0 * t),
+        ShellModel::Fabric => Section {
+            q,
+            thickness: 2.0 * t,
+            d: isotropic_bending(laminate_rigidity(m, m), m.poisson_ratio),
+        },
+    }
+}
+
+/// Every triangle's section, in mesh order.
+pub fn sections(mesh: &Mesh, spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Vec<Section> {
+    element_materials(mesh, spec, top, bottom)
+        .iter()
+        .zip(&mesh.tris)
+        .map(|(m, t)| if t.zone == Zone::Seal { seal_section(spec) } else { section_of(spec, m) })
+        .collect()
+}
+
 /// Builds the pillow model; returns it with its bumped start positions.
 pub fn build(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result<(Model, Vec<[f64; 3]>), SolveError> {
     let mesh = pillow_mesh(spec, top, bottom);
-    let t = spec.materials.soft.thickness_mm;
-    let sections: Vec<Section> =
-        element_materials(&mesh, spec, top, bottom).iter().map(|m| Section { q: m.q(), thickness: t }).collect();
+    let sections = sections(&mesh, spec, top, bottom);
     let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
     // which face each node bumps toward: +1 top interior, -1 bottom interior, 0 seam
     let sign: Vec<i8> = mesh
@@ -342,7 +453,8 @@ pub fn build(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result
             None => 0,
         })
         .collect();
-    let model = Model::new(mesh, &sections, &fixed_nodes, &fixed_dofs, spec.bending)?;
+    let mut model = Model::new(mesh, &sections, &fixed_nodes, &fixed_dofs, spec.bending)?;
+    model.set_relaxed(spec.model.relaxed());
     let start = model.bumped_start(0.1 * spec.width_mm.min(spec.length_mm), &sign);
     Ok((model, start))
 }
@@ -366,6 +478,7 @@ mod tests {
             materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
             boundary,
             bending: true,
+            model: ShellModel::Fabric,
             texture_edge_mm: None,
         }
     }
@@ -379,13 +492,14 @@ mod tests {
         assert!(rep.cutbacks == 0 && rep.newton_iterations < 200, "{rep:?}");
         let _ = t;
         let (m5, m10) = (measure(&m.mesh, &eq[0].x, 5.0, eq[0].volume), measure(&m.mesh, &eq[1].x, 10.0, eq[1].volume));
-        // a bare pillow is symmetric: no twist, no bending, height near the inextensible 2 w / pi
+        // a bare pillow is symmetric: no twist, no bending, height near the inextensible 2 c / pi
+        // of its chamber (the sheet inside the 5 mm welded seal band, c = 30 mm)
         for ms in [&m5, &m10] {
             assert!(ms.twist_deg.abs() < 1e-6, "{ms:?}");
             assert!(ms.end_tangent_turn_deg.abs() < 0.5, "{ms:?}");
         }
         assert!(
-            m10.inflation_height_mm > 2.0 * 40.0 / std::f64::consts::PI * 0.9
+            m10.inflation_height_mm > 2.0 * 30.0 / std::f64::consts::PI * 0.9
                 && m10.inflation_height_mm > m5.inflation_height_mm,
             "{m10:?}"
         );
@@ -407,16 +521,22 @@ mod tests {
 
     #[test]
     fn a_long_pillow_inflates_to_the_circular_section() {
-        // a flat tube of flat width w of (nearly) inextensible sheet inflates to R = w / pi
+        // a flat tube of flat width w of (nearly) inextensible sheet inflates to R = w / pi; here
+        // w is the chamber inside the welded seal band
         // a thin, stiff sheet: membrane stiffness 300 N/mm (hoop strain 2e-4), little bending
-        let mut sp = spec(200.0, 30.0, 3.0, Boundary::Free);
+        let mut sp = spec(200.0, 40.0, 3.0, Boundary::Free);
         sp.materials.soft.youngs_modulus_mpa = 6000.0;
         sp.materials.soft.thickness_mm = 0.05;
         let (m, eq) = solve(&sp, &FaceDesign::Bare, &FaceDesign::Bare, &[5.0]);
         let x = &eq[0].x;
-        // the cross-section at mid length: every node of both faces at x = L/2
-        let ring: Vec<[f64; 3]> =
-            (0..m.mesh.nodes.len()).filter(|&k| (m.mesh.nodes[k][0] - 100.0).abs() < 1e-9).map(|k| x[k]).collect();
+        // the cross-section at mid length: every chamber node of both faces at x = L/2
+        let ring: Vec<[f64; 3]> = (0..m.mesh.nodes.len())
+            .filter(|&k| {
+                let n = m.mesh.nodes[k];
+                (n[0] - 100.0).abs() < 1e-9 && n[1] > 5.0 - 1e-9 && n[1] < 35.0 + 1e-9
+            })
+            .map(|k| x[k])
+            .collect();
         let c =
             ring.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]).map(|v| v / ring.len() as f64);
         let radii: Vec<f64> = ring.iter().map(|p| ((p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()).collect();
@@ -498,6 +618,61 @@ mod tests {
                 assert!(eq[0].x.iter().flatten().all(|v| v.is_finite()));
             }
             Err((e, _)) => assert!(e.to_string().contains("did not converge") && e.to_string().contains("Fix"), "{e}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tangent_tests {
+    use super::*;
+    use crate::scene::MaterialPreset;
+
+    /// The whole pillow's gradient and tangent (membrane, patch bending with hinged seams, the
+    /// welded seal band, pressure) against central differences of the energy, in both models.
+    #[test]
+    fn the_pillows_gradient_and_tangent_match_finite_differences() {
+        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+        for model in [ShellModel::Fabric, ShellModel::Shell] {
+            let spec = PillowSpec {
+                length_mm: 24.0,
+                width_mm: 16.0,
+                mesh_size_mm: 4.0,
+                zone: RectMm { x0: 4.0, y0: 4.0, x1: 20.0, y1: 12.0 },
+                valve: None,
+                materials: MaterialPair { stiff: stiff.clone(), soft: soft.clone(), stiff_fraction: 0.5, micromechanics: Default::default() },
+                boundary: Boundary::Free,
+                bending: true,
+                model,
+                texture_edge_mm: None,
+            };
+            let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
+            let (m, start) = build(&spec, &FaceDesign::Continuous { field: &field, vf: 0.5 }, &FaceDesign::Bare).unwrap();
+            assert!(m.mesh.tris.iter().any(|t| t.zone == Zone::Seal));
+            // a generic inflated-looking state: the bump, stretched and sheared
+            let x: Vec<[f64; 3]> = start
+                .iter()
+                .map(|p| [1.02 * p[0] + 0.01 * p[1], 0.98 * p[1] + 0.2 * (0.3 * p[0]).sin(), 3.0 * p[2] + 0.05 * p[0]])
+                .collect();
+            let p_kpa = 7.0;
+            let (_, g) = m.gradient(&x, p_kpa);
+            let u = m.unknowns_of(&x);
+            let kd = m.dense_tangent(&x, p_kpa);
+            let h = 1e-6;
+            let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for k in (0..u.len()).step_by(7) {
+                let (mut up, mut dn) = (u.clone(), u.clone());
+                up[k] += h;
+                dn[k] -= h;
+                let (ep, gp) = m.gradient(&m.with_unknowns(&x, &up), p_kpa);
+                let (em, gm) = m.gradient(&m.with_unknowns(&x, &dn), p_kpa);
+                let fd = (ep - em) / (2.0 * h);
+                assert!((fd - g[k]).abs() <= 1e-5 * gmax.max(1e-6), "{model:?} grad {k}: {fd} vs {}", g[k]);
+                let kmax = kd[k].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                for j in 0..u.len() {
+                    let fdk = (gp[j] - gm[j]) / (2.0 * h);
+                    assert!((fdk - kd[j][k]).abs() <= 1e-5 * kmax.max(1e-6), "{model:?} K[{j}][{k}]: {fdk} vs {}", kd[j][k]);
+                }
+            }
         }
     }
 }

@@ -41,10 +41,53 @@ pub struct Material {
     pub poisson_ratio: f64,
     /// Thickness, mm.
     pub thickness_mm: f64,
+    /// Bending rigidity, N mm (the plate bending stiffness D per unit width: moment per unit
+    /// width over curvature), as a cantilever (ASTM D1388: `G = w c^3`) or KES-FB2 pure-bending
+    /// test measures it. None: the plate value `E t^3 / (12 (1 - nu^2))` of a solid layer of the
+    /// material ([`Material::rigidity`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bending_rigidity_nmm: Option<f64>,
 }
 
 fn default_poisson() -> f64 {
     0.49
+}
+
+impl Material {
+    /// The plate bending stiffness of a solid layer of the material, `E t^3 / (12 (1 - nu^2))`,
+    /// N mm.
+    pub fn plate_rigidity(&self) -> f64 {
+        self.youngs_modulus_mpa * self.thickness_mm.powi(3) / (12.0 * (1.0 - self.poisson_ratio.powi(2)))
+    }
+
+    /// The bending rigidity: the given one, else the plate value.
+    pub fn rigidity(&self) -> f64 {
+        self.bending_rigidity_nmm.unwrap_or_else(|| self.plate_rigidity())
+    }
+}
+
+/// The bending rigidity of a stiff patch bonded on the soft base, N mm: the two layers bend about
+/// their common neutral plane (parallel-axis theorem), each with its own rigidity, plus the
+/// membrane stiffnesses `(E t)` of the layers at their distance `d = (t_s + t_m) / 2` apart:
+///
+/// ```text
+/// D = D_s + D_m + (E t)_s (E t)_m / ((E t)_s + (E t)_m) d^2
+/// ```
+///
+/// With plate rigidities for both layers this is the exact bending stiffness of a bonded
+/// two-layer plate (without the membrane-bending coupling of its offset neutral plane). A fabric
+/// patch bends by the sliding of its fibres, so its measured rigidity replaces `E t^3 / 12`,
+/// while it still carries the bonded base's membrane force at the offset.
+pub fn laminate_rigidity(stiff: &Material, soft: &Material) -> f64 {
+    let (es, em) = (stiff.youngs_modulus_mpa * stiff.thickness_mm, soft.youngs_modulus_mpa * soft.thickness_mm);
+    let d = 0.5 * (stiff.thickness_mm + soft.thickness_mm);
+    stiff.rigidity() + soft.rigidity() + es * em / (es + em) * d * d
+}
+
+/// The bending stiffness matrix (N mm, Voigt order of the curvature `(k11, k22, 2 k12)`) of an
+/// isotropic plate of rigidity `d` and Poisson's ratio `nu`.
+pub fn isotropic_bending(d: f64, nu: f64) -> Q3 {
+    [[d, nu * d, 0.0], [nu * d, d, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu) * d]]
 }
 
 /// Homogenisation law for the stiff/soft composite.

@@ -33,8 +33,11 @@ use crate::geom::RectMm;
 pub enum Zone {
     /// Inside the texture zone: its material comes from the design.
     Texture,
-    /// Seal band or valve zone: bare soft material.
+    /// The valve zone, or a seal band too narrow to mesh: bare soft material of one face.
     Bare,
+    /// The seal band: the two faces welded together, meshed once (face `Top` by convention),
+    /// flat and not pressurised.
+    Seal,
 }
 
 /// The zone of the sheet point (x, y): inside the texture zone and outside the valve zone, or not.
@@ -77,48 +80,85 @@ pub struct Mesh {
 }
 
 impl Mesh {
-    /// The two-face pillow of an `l` x `w` mm sheet with cells of about `h` mm; triangles whose
-    /// centroid lies outside `texture` (the texture zone) or inside `valve` are bare.
+    /// The two-face pillow of an `l` x `w` mm sheet with cells of about `h` mm. `texture` is the
+    /// texture zone, the sheet inside the seal band: the inflating chamber. Triangles whose centroid
+    /// lies inside `valve` are bare.
+    ///
+    /// The seal band (the sheet outside `texture`, as wide as `texture.x0`) is where the two faces
+    /// are welded together: one row of cells all round, meshed once ([`Zone::Seal`]), flat between
+    /// the faces, not pressurised; the faces meet it at the chamber's edge. A band narrower than a
+    /// quarter of a cell is no band: the faces then meet at the sheet's outline.
     pub fn pillow(l: f64, w: f64, h: f64, texture: &RectMm, valve: Option<RectMm>) -> Mesh {
         let even = |n: f64| ((n / 2.0).round() as usize * 2).max(2);
-        let (nx, ny) = (even(l / h), even(w / h));
-        let (dx, dy) = (l / nx as f64, w / ny as f64);
+        let seal = texture.x0.min(texture.y0).min(l - texture.x1).min(w - texture.y1).max(0.0);
+        let fin = seal >= 0.25 * h && seal > 1e-9;
+        // grid lines: the chamber uniform, the seal band one cell wide on each side
+        let lines = |len: f64| -> Vec<f64> {
+            if fin {
+                let n = even((len - 2.0 * seal) / h);
+                let d = (len - 2.0 * seal) / n as f64;
+                std::iter::once(0.0).chain((0..=n).map(|i| seal + i as f64 * d)).chain(std::iter::once(len)).collect()
+            } else {
+                let n = even(len / h);
+                (0..=n).map(|i| i as f64 * len / n as f64).collect()
+            }
+        };
+        let (xs, ys) = (lines(l), lines(w));
+        let (nx, ny) = (xs.len() - 1, ys.len() - 1);
         let mut nodes = Vec::new();
-        for j in 0..=ny {
-            for i in 0..=nx {
-                nodes.push([i as f64 * dx, j as f64 * dy, 0.0]);
+        for &y in &ys {
+            for &x in &xs {
+                nodes.push([x, y, 0.0]);
             }
         }
         let top = |i: usize, j: usize| j * (nx + 1) + i;
+        // the chamber's interior grid nodes: one node per face; the rest (outline, seal band and
+        // the chamber's edge) are shared
+        let band = usize::from(fin);
+        let interior = |i: usize, j: usize| i > band && j > band && i < nx - band && j < ny - band;
         let mut bottom_index = vec![usize::MAX; (nx + 1) * (ny + 1)];
         for j in 0..=ny {
             for i in 0..=nx {
-                bottom_index[top(i, j)] = if i == 0 || j == 0 || i == nx || j == ny {
-                    top(i, j)
-                } else {
-                    nodes.push([i as f64 * dx, j as f64 * dy, 0.0]);
+                bottom_index[top(i, j)] = if interior(i, j) {
+                    nodes.push([xs[i], ys[j], 0.0]);
                     nodes.len() - 1
+                } else {
+                    top(i, j)
                 };
             }
         }
         let bottom = |i: usize, j: usize| bottom_index[top(i, j)];
+        let seal_cell = |i: usize, j: usize| fin && (i == 0 || j == 0 || i == nx - 1 || j == ny - 1);
         let zone_of = |c: (f64, f64)| zone_at(texture, valve, c.0, c.1);
         let mut tris = Vec::new();
+        let cell_pair = |i: usize, j: usize, id: &dyn Fn(usize, usize) -> usize| {
+            let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            let diag = (2 * i < nx) == (2 * j < ny);
+            if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] }
+        };
         for face in Face::BOTH {
             let id = |i: usize, j: usize| if face == Face::Top { top(i, j) } else { bottom(i, j) };
             for j in 0..ny {
                 for i in 0..nx {
-                    let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-                    let diag = (2 * i < nx) == (2 * j < ny);
-                    let pair =
-                        if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] };
-                    for t in pair {
+                    if seal_cell(i, j) {
+                        continue;
+                    }
+                    for t in cell_pair(i, j, &id) {
                         let c = (
                             (nodes[t[0]][0] + nodes[t[1]][0] + nodes[t[2]][0]) / 3.0,
                             (nodes[t[0]][1] + nodes[t[1]][1] + nodes[t[2]][1]) / 3.0,
                         );
                         let n = if face == Face::Top { t } else { [t[0], t[2], t[1]] };
                         tris.push(Tri { n, face, zone: zone_of(c) });
+                    }
+                }
+            }
+        }
+        for j in 0..ny {
+            for i in 0..nx {
+                if seal_cell(i, j) {
+                    for n in cell_pair(i, j, &top) {
+                        tris.push(Tri { n, face: Face::Top, zone: Zone::Seal });
                     }
                 }
             }
@@ -211,6 +251,9 @@ impl Mesh {
     /// too.
     pub fn assign_zones(&mut self, texture: &RectMm, valve: Option<RectMm>) {
         for i in 0..self.tris.len() {
+            if self.tris[i].zone == Zone::Seal {
+                continue;
+            }
             let c = self.tris[i].n.map(|k| self.nodes[k]);
             let (x, y) = ((c[0][0] + c[1][0] + c[2][0]) / 3.0, (c[0][1] + c[1][1] + c[2][1]) / 3.0);
             self.tris[i].zone = zone_at(texture, valve, x, y);
@@ -223,9 +266,11 @@ impl Mesh {
         let mut seen = vec![(false, false); self.nodes.len()];
         for t in &self.tris {
             for &k in &t.n {
-                if t.face == Face::Top {
+                // the welded seal band belongs to both faces
+                if t.face == Face::Top || t.zone == Zone::Seal {
                     seen[k].0 = true;
-                } else {
+                }
+                if t.face == Face::Bottom || t.zone == Zone::Seal {
                     seen[k].1 = true;
                 }
             }
@@ -339,34 +384,46 @@ mod tests {
         let z = RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 25.0 };
         let m = Mesh::pillow(100.0, 30.0, 5.0, &z, None);
         let (nx, ny) = m.cells;
+        // the chamber's 18 x 4 cells and the seal band's row of cells all round
         assert_eq!((nx, ny), (20, 6));
-        assert_eq!(m.nodes.len(), (nx + 1) * (ny + 1) + (nx - 1) * (ny - 1));
-        assert_eq!(m.tris.len(), 4 * nx * ny);
-        // orientation: top areas positive, bottom negative, total zero (two coincident faces)
-        let top: f64 = m.tris.iter().filter(|t| t.face == Face::Top).map(|t| m.ref_area(t)).sum();
-        let bottom: f64 = m.tris.iter().filter(|t| t.face == Face::Bottom).map(|t| m.ref_area(t)).sum();
-        assert!((top - 3000.0).abs() < 1e-9 && (bottom + 3000.0).abs() < 1e-9);
-        // every seam edge is in exactly two triangles (one per face): the surface is closed
-        use std::collections::HashMap;
-        let mut count: HashMap<(usize, usize), usize> = HashMap::new();
-        for t in &m.tris {
-            for k in 0..3 {
-                let (a, b) = (t.n[k], t.n[(k + 1) % 3]);
-                *count.entry((a.min(b), a.max(b))).or_default() += 1;
-            }
+        assert_eq!(m.nodes.len(), (nx + 1) * (ny + 1) + 17 * 3);
+        let seal = m.tris.iter().filter(|t| t.zone == Zone::Seal).count();
+        assert_eq!(seal, 2 * (nx * ny - 18 * 4));
+        assert_eq!(m.tris.len(), 4 * 18 * 4 + seal);
+        // orientation: top areas positive, bottom negative; the faces cover the chamber, the
+        // seal band is meshed once
+        let area = |f: Face, z: Zone| m.tris.iter().filter(|t| t.face == f && t.zone == z).map(|t| m.ref_area(t)).sum::<f64>();
+        let chamber = |f: Face| area(f, Zone::Texture) + area(f, Zone::Bare);
+        assert!((chamber(Face::Top) - 1800.0).abs() < 1e-9 && (chamber(Face::Bottom) + 1800.0).abs() < 1e-9);
+        assert!((area(Face::Top, Zone::Seal) - 1200.0).abs() < 1e-9);
+        // the pressurised faces close: every edge in exactly two of them
+        assert_closed_and_oriented(&m);
+        // the seal band's nodes belong to both faces; the chamber's interior nodes to one
+        let faces = m.node_faces();
+        for (k, p) in m.nodes.iter().enumerate() {
+            let inside = p[0] > 5.0 + 1e-9 && p[0] < 95.0 - 1e-9 && p[1] > 5.0 + 1e-9 && p[1] < 25.0 - 1e-9;
+            assert_eq!(faces[k].is_some(), inside, "node {k} at {p:?}");
         }
-        assert!(count.values().all(|&c| c == 2), "closed surface");
-        // mirror symmetry of the diagonals about x = L/2
-        let diag_of = |i: usize, j: usize| {
-            let t = &m.tris[2 * (j * nx + i)];
-            t.n.contains(&(j * (nx + 1) + i)) && t.n.contains(&((j + 1) * (nx + 1) + i + 1))
+        // mirror symmetry of the mesh about x = L/2: every triangle has its mirror image
+        let key = |t: &Tri, mirror: bool| {
+            let mut c: Vec<(i64, i64)> = t
+                .n
+                .iter()
+                .map(|&k| {
+                    let x = if mirror { 100.0 - m.nodes[k][0] } else { m.nodes[k][0] };
+                    ((x * 1e6).round() as i64, (m.nodes[k][1] * 1e6).round() as i64)
+                })
+                .collect();
+            c.sort();
+            (t.face == Face::Top, c)
         };
-        for j in 0..ny {
-            for i in 0..nx {
-                assert_eq!(diag_of(i, j), !diag_of(nx - 1 - i, j));
-            }
-        }
-        assert!(m.tris.iter().any(|t| t.zone == Zone::Bare) && m.tris.iter().any(|t| t.zone == Zone::Texture));
+        let all: std::collections::HashSet<_> = m.tris.iter().map(|t| key(t, false)).collect();
+        assert!(m.tris.iter().all(|t| all.contains(&key(t, true))), "the mesh is mirror-symmetric");
+        assert!(m.tris.iter().any(|t| t.zone == Zone::Texture));
+        // a seal band narrower than a quarter of a cell is none: the faces meet at the outline
+        let thin = Mesh::pillow(100.0, 30.0, 5.0, &RectMm { x0: 0.1, y0: 0.1, x1: 99.9, y1: 29.9 }, None);
+        assert!(thin.tris.iter().all(|t| t.zone != Zone::Seal) && thin.cells == (20, 6));
+        assert_closed_and_oriented(&thin);
     }
 
     /// Every edge of a closed pillow is in exactly two triangles, and the two use it in opposite
@@ -374,7 +431,7 @@ mod tests {
     fn assert_closed_and_oriented(m: &Mesh) {
         use std::collections::HashMap;
         let mut count: HashMap<(usize, usize), i32> = HashMap::new();
-        for t in &m.tris {
+        for t in m.tris.iter().filter(|t| t.zone != Zone::Seal) {
             for k in 0..3 {
                 *count.entry((t.n[k], t.n[(k + 1) % 3])).or_default() += 1;
             }
@@ -387,8 +444,8 @@ mod tests {
 
     #[test]
     fn bisection_refines_conformingly_and_keeps_the_triangles_similar() {
-        let z = RectMm { x0: 4.0, y0: 4.0, x1: 56.0, y1: 16.0 };
-        let mut m = Mesh::pillow(60.0, 20.0, 5.0, &z, Some(RectMm { x0: 50.0, y0: 4.0, x1: 56.0, y1: 16.0 }));
+        let z = RectMm { x0: 5.0, y0: 5.0, x1: 55.0, y1: 15.0 };
+        let mut m = Mesh::pillow(60.0, 20.0, 5.0, &z, Some(RectMm { x0: 50.0, y0: 5.0, x1: 55.0, y1: 15.0 }));
         let (nodes0, sets0) = (m.nodes.clone(), m.sets.clone());
         let area = |m: &Mesh, f: Face| m.tris.iter().filter(|t| t.face == f).map(|t| m.ref_area(t)).sum::<f64>();
         let bare = |m: &Mesh| m.tris.iter().filter(|t| t.zone == Zone::Bare).map(|t| m.ref_area(t).abs()).sum::<f64>();
@@ -408,7 +465,7 @@ mod tests {
             m = m.bisect(&marked);
             assert!(m.tris.len() > before, "round {round} refined nothing");
             assert_closed_and_oriented(&m);
-            assert!((area(&m, Face::Top) - 1200.0).abs() < 1e-9 && (area(&m, Face::Bottom) + 1200.0).abs() < 1e-9);
+            assert!((area(&m, Face::Top) - 1200.0).abs() < 1e-9 && (area(&m, Face::Bottom) + 500.0).abs() < 1e-9);
             assert!((bare(&m) - bare0).abs() < 1e-9, "zones are inherited");
             // right isosceles triangles stay right isosceles: the smallest angle is 45 degrees
             for t in &m.tris {
@@ -436,7 +493,8 @@ mod tests {
         // children take the zone of their own centroid: the texture zone's edge is resolved as
         // the mesh is refined (here a zone whose edges fall inside the 5 mm cells)
         let z2 = RectMm { x0: 7.0, y0: 7.0, x1: 53.0, y1: 13.0 };
-        let mut r = Mesh::pillow(60.0, 20.0, 5.0, &z2, None);
+        let mut r = Mesh::pillow(60.0, 20.0, 5.0, &RectMm { x0: 0.5, y0: 0.5, x1: 59.5, y1: 19.5 }, None);
+        r.assign_zones(&z2, None);
         let exact = 2.0 * (1200.0 - 46.0 * 6.0);
         let error0 = (bare(&r) - exact).abs();
         for _ in 0..4 {

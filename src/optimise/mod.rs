@@ -38,8 +38,8 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::fem::measures::{Measures, measure};
-use crate::fem::pillow::{FaceDesign, PillowSpec, build, element_materials, stiff_modulus};
-use crate::fem::{Model, Section, SolveError, SolverSettings, bending_stiffness};
+use crate::fem::pillow::{FaceDesign, PillowSpec, ShellModel, build, sections, stiff_modulus};
+use crate::fem::{Model, Section, SolveError, SolverSettings, plate_bending};
 use crate::field::{Face, FaceField, GridField, Tensor2};
 use crate::material::{Q3, composite, q_and_dq};
 use crate::mesh::Zone;
@@ -196,6 +196,8 @@ pub struct Evaluator {
     base: Vec<Section>,
     coefficients: [f64; 5],
     thickness: f64,
+    /// The bending stiffness follows the membrane's (`t^3/12 Q`, the shell model).
+    plate: bool,
     pressures: Vec<f64>,
     solver: SolverSettings,
     /// Equilibria of the last evaluated design (warm starts).
@@ -219,10 +221,10 @@ impl Evaluator {
         let (top, bottom) = (design_of(0), design_of(1));
         let (model, start) = build(&problem.pillow, &top, &bottom).map_err(OptimiseError::Initial)?;
         let thickness = m.soft.thickness_mm;
-        let base: Vec<Section> = element_materials(&model.mesh, &problem.pillow, &top, &bottom)
-            .iter()
-            .map(|e| Section { q: e.q(), thickness })
-            .collect();
+        let base: Vec<Section> = sections(&model.mesh, &problem.pillow, &top, &bottom);
+        // the shell model's bending follows the design (D = t^3/12 Q); the fabric model's is the
+        // phases' mixture, whatever the orientation
+        let plate = problem.pillow.model == ShellModel::Shell;
         let coefficients = composite(
             stiff_modulus(m),
             m.stiff.poisson_ratio,
@@ -276,6 +278,7 @@ impl Evaluator {
             base,
             coefficients,
             thickness,
+            plate,
             pressures,
             solver: problem.solver,
             warm: None,
@@ -357,6 +360,9 @@ impl Evaluator {
             let a = d.weights.iter().fold(Tensor2::ZERO, |acc, &(k, w)| acc.add(&nodal[d.slot].0[k].scale(w)));
             let (q, dqa) = q_and_dq(&self.coefficients, &a);
             sections[d.tri].q = q;
+            if self.plate {
+                sections[d.tri].d = plate_bending(&q, self.thickness);
+            }
             dq.push(dqa);
         }
         self.model.set_sections(&sections);
@@ -382,8 +388,8 @@ impl Evaluator {
             let (gm, gb) = self.model.section_sensitivity(xp, &lambda);
             for (e, d) in self.tris.iter().enumerate() {
                 for c in 0..3 {
-                    let dd = bending_stiffness(&Section { q: dq[e][c], thickness: self.thickness });
-                    dja[e][c] -= ddot(&gm[d.tri], &dq[e][c]) + gb[d.tri] * dd;
+                    let bending = if self.plate { ddot(&gb[d.tri], &plate_bending(&dq[e][c], self.thickness)) } else { 0.0 };
+                    dja[e][c] -= ddot(&gm[d.tri], &dq[e][c]) + bending;
                 }
             }
         }
@@ -602,6 +608,10 @@ mod tests {
     use crate::scene::{MaterialPreset, ObjectiveKind, TargetPoint};
 
     fn problem(kind: ObjectiveKind, boundary: Boundary, tied: bool) -> OptimisationProblem<'static> {
+        problem_in(kind, boundary, tied, ShellModel::Fabric)
+    }
+
+    fn problem_in(kind: ObjectiveKind, boundary: Boundary, tied: bool, model: ShellModel) -> OptimisationProblem<'static> {
         let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
         let (l, w) = (60.0, 20.0);
         let mut settings =
@@ -624,6 +634,7 @@ mod tests {
                 materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
                 boundary,
                 bending: true,
+                model,
                 texture_edge_mm: None,
             },
             solver: SolverSettings { tol: 1e-13, ..Default::default() },
@@ -689,14 +700,28 @@ mod tests {
     }
 
     #[test]
+    fn adjoint_gradients_match_central_differences_in_the_shell_model() {
+        // the shell model's bending follows the design (D = t^3/12 Q): its sensitivity is in
+        // the gradient too
+        for (kind, boundary, tied) in [
+            (ObjectiveKind::CBend, Boundary::Free, false),
+            (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 }, false),
+        ] {
+            let worst = check_gradient(&problem_in(kind, boundary, tied, ShellModel::Shell));
+            eprintln!("shell {kind:?}: largest relative gradient error {worst:.2e}");
+        }
+    }
+
+    #[test]
     fn a_short_c_bend_run_lowers_the_objective() {
         let mut p = problem(ObjectiveKind::CBend, Boundary::Free, false);
         p.settings.max_iterations = 6;
         p.settings.pressures_kpa = vec![12.0];
         p.solver.tol = 1e-8;
         let o = optimise(&p, &Silent).unwrap();
-        // the homogenised C-bend of this short pillow is weak: 1.4 % in six iterations
-        assert!(o.report.final_objective < 0.99 * o.report.initial_objective, "{:?}", o.report);
+        // the homogenised C-bend of this short pillow, with its welded seal band, is weak: 1.0 %
+        // in six iterations
+        assert!(o.report.final_objective < 0.995 * o.report.initial_objective, "{:?}", o.report);
         assert!(o.fields[0].is_some() && o.fields[1].is_some());
         for f in o.fields.iter().flatten() {
             assert!(f.values.iter().all(|t| t.check(1e-9).is_ok()));

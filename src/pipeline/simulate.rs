@@ -71,6 +71,7 @@ pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate
             }
         },
         bending: sim.bending,
+        model: sim.model,
         texture_edge_mm: sim.texture_edge_mm,
     }
 }

@@ -17,9 +17,25 @@ pub enum MaterialPreset {
     KevlarSpandex,
 }
 
+/// Bending rigidity of a fabric from Peirce's cantilever test (ASTM D1388): `G = w c^3`, with
+/// `w` the weight per area (g/m^2, as a force per area) and `c` the bending length (mm); N mm.
+pub fn cantilever_rigidity(grams_per_m2: f64, bending_length_mm: f64) -> f64 {
+    // w in N/mm^2 (1 g/m^2 = 9.80665e-9 N/mm^2) times c^3 in mm^3
+    grams_per_m2 * 9.806_65e-9 * bending_length_mm.powi(3)
+}
+
 impl MaterialPreset {
-    /// The preset's (stiff, soft) materials.
+    /// The preset's (stiff, soft) materials. The bending rigidities (docs/scene.md gives each
+    /// source):
+    /// * Dyneema patch: a stiff technical fabric, `w c^3` with 180 g/m^2 and a 40 mm bending
+    ///   length (0.11 N mm, the upper end of the 1e-3 to 1e-1 N mm of woven fabrics);
+    /// * TPU film: a solid film, the plate value `E t^3 / (12 (1 - nu^2))` (0.030 N mm);
+    /// * Kevlar tatami: the filaments of each thread bending on their own (about 460 filaments of
+    ///   12 um at 70 GPa, 0.033 N mm^2 per thread), rows every 0.7 mm, averaged over the
+    ///   directions of curvature (3/8 of the value along the rows): 0.018 N mm;
+    /// * spandex knit: `w c^3` with 200 g/m^2 and a 10 mm bending length (0.002 N mm).
     pub fn materials(self) -> (Material, Material) {
+        let film = |e: f64, nu: f64, t: f64| e * t.powi(3) / (12.0 * (1.0 - nu * nu));
         match self {
             MaterialPreset::DyneemaTpu => (
                 Material {
@@ -27,8 +43,15 @@ impl MaterialPreset {
                     youngs_modulus_mpa: 8000.0,
                     poisson_ratio: 0.49,
                     thickness_mm: 0.25,
+                    bending_rigidity_nmm: Some(cantilever_rigidity(180.0, 40.0)),
                 },
-                Material { name: "TPU".into(), youngs_modulus_mpa: 10.0, poisson_ratio: 0.49, thickness_mm: 0.3 },
+                Material {
+                    name: "TPU".into(),
+                    youngs_modulus_mpa: 10.0,
+                    poisson_ratio: 0.49,
+                    thickness_mm: 0.3,
+                    bending_rigidity_nmm: Some(film(10.0, 0.49, 0.3)),
+                },
             ),
             MaterialPreset::KevlarSpandex => (
                 Material {
@@ -36,11 +59,32 @@ impl MaterialPreset {
                     youngs_modulus_mpa: 70000.0,
                     poisson_ratio: 0.49,
                     thickness_mm: 0.012,
+                    bending_rigidity_nmm: Some(kevlar_tatami_rigidity()),
                 },
-                Material { name: "Spandex".into(), youngs_modulus_mpa: 10.0, poisson_ratio: 0.49, thickness_mm: 0.2 },
+                Material {
+                    name: "Spandex".into(),
+                    youngs_modulus_mpa: 10.0,
+                    poisson_ratio: 0.49,
+                    thickness_mm: 0.2,
+                    bending_rigidity_nmm: Some(cantilever_rigidity(200.0, 10.0)),
+                },
             ),
         }
     }
+}
+
+/// The bending rigidity of a tatami fill of Kevlar K-tech 75 Tex, N mm: a thread of n filaments
+/// of diameter d that bend on their own has `EI = n E pi d^4 / 64`; 75 tex of filaments of
+/// 12 um (1.44 g/cm^3) is about 460 of them; rows 0.7 mm apart; a fill is stiff only along its
+/// rows, and the isotropic value is the mean over the directions of curvature, 3/8 of the value
+/// along them.
+fn kevlar_tatami_rigidity() -> f64 {
+    let (e, d, density, tex, rows) = (70_000.0, 0.012, 1.44e-3, 75.0, 0.7);
+    // filament linear density, g/km (tex): density (g/mm^3) * area (mm^2) * 1e6 mm/km
+    let filament_tex = density * std::f64::consts::PI * d * d / 4.0 * 1e6;
+    let n = tex / filament_tex;
+    let ei = n * e * std::f64::consts::PI * d.powi(4) / 64.0;
+    3.0 / 8.0 * ei / rows
 }
 
 impl Materials {

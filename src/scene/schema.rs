@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::fem::pillow::ShellModel;
 use crate::material::{Material, Micromechanics};
 use crate::pattern::PatternSettings;
 
@@ -286,6 +287,10 @@ pub struct SimulationSettings {
     /// of this size, mm. Default: none (the uniform mesh).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub texture_edge_mm: Option<f64>,
+    /// The faces' physics: `fabric` (a tension-field membrane, bending from the materials'
+    /// rigidities) or `shell` (the thin shells CalculiX solves: full membrane stiffness in
+    /// compression, plate bending `t^3/12 Q` of the rotated material). Default `fabric`.
+    pub model: ShellModel,
     /// Include the bending energy. Default true.
     pub bending: bool,
     /// Relative residual tolerance. Default 1e-8.
@@ -306,6 +311,7 @@ impl Default for SimulationSettings {
             boundary: SimBoundary::Free,
             design: SimDesign::Continuous,
             texture_edge_mm: None,
+            model: ShellModel::Fabric,
             bending: true,
             tolerance: 1e-8,
             initial_step_kpa: 1.0,
