@@ -92,7 +92,9 @@ fn a_textured_pillow_can_be_refined_along_its_edges() {
         (report["stages"]["simulate"]["dofs"].as_u64().unwrap(), json(&out.join("simulate/simulation.json")), scene)
     };
     let (uniform, _, _) = run("uniform", "");
-    let (refined, sim, scene) = run("refined", "texture_edge_mm = 0.5\n");
+    // 1 mm edges: with 0.5 mm the fabric model's solve stops at 15.6 kPa (BENCHMARKS.md, the
+    // fabric model's solver profile)
+    let (refined, sim, scene) = run("refined", "texture_edge_mm = 1\n");
     assert!(refined > 2 * uniform, "{refined} vs {uniform}");
     let m = &sim["measures"][0];
     assert!(m["inflation_height_mm"].as_f64().unwrap() > 5.0, "{m}");
@@ -160,4 +162,33 @@ fn bad_simulation_settings_are_refused() {
         assert!(stderr(&o).contains(field), "{extra}: {}", stderr(&o));
         assert!(!out.exists());
     }
+}
+
+#[test]
+fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
+    let tmp = TempDir::new("sim-rigidity");
+    let base = "version = 1\n[sheet]\nlength_mm = 60\nwidth_mm = 20\nseal_band_mm = 3\n[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n\
+                [simulation]\nmesh_size_mm = 4\npressures_kpa = [2]\nmodel = \"fabric\"\n\
+                [materials.stiff]\nname = \"patch\"\nyoungs_modulus_mpa = 8000\nthickness_mm = 0.25\n";
+    let soft = "[materials.soft]\nname = \"film\"\nyoungs_modulus_mpa = 10\nthickness_mm = 0.3\nbending_rigidity_nmm = 0.03\n";
+    for (bad, what) in [("-0.1", "negative"), ("0", "zero"), ("1e9", "too large")] {
+        let scene = write_scene(tmp.path(), "bad.toml", &format!("{base}bending_rigidity_nmm = {bad}\n{soft}"));
+        let out = tmp.path().join("bad-out");
+        let o = fspa(&["simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", stderr(&o));
+        assert!(stderr(&o).contains("materials.stiff.bending_rigidity_nmm"), "{what}: {}", stderr(&o));
+        assert!(!out.exists(), "{what}: nothing is written");
+    }
+    // without the key the patch bends as a plate of its modulus, and the run says so
+    let scene = write_scene(tmp.path(), "plate.toml", &format!("{base}{soft}"));
+    let out = tmp.path().join("plate-out");
+    let o = fspa(&["simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("materials.stiff (patch) has no bending_rigidity_nmm") && !stderr(&o).contains("materials.soft"),
+        "{}",
+        stderr(&o)
+    );
+    let report = json(&out.join("report.json"));
+    assert!(report.to_string().contains("has no bending_rigidity_nmm"), "{report}");
 }

@@ -124,7 +124,7 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
         let sv = v.singular_values();
         let (smax, smin) = (sv.max(), sv.min());
         // rows of the fit: inv[(coefficient, point)]
-        let inv: nalgebra::DMatrix<f64> = if smin > 1e-6 * smax {
+        let inv: nalgebra::DMatrix<f64> = if smin > 1e-3 * smax {
             let i6 = v.try_inverse().ok_or_else(|| format!("triangle {t}: its bending patch is singular"))?;
             nalgebra::DMatrix::from_fn(6, 6, |r, col| i6[(r, col)])
         } else {

@@ -41,7 +41,7 @@ use faer::Mat;
 use faer::Side;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
-use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
+use faer::sparse::{Pair, SparseColMatRef, SymbolicSparseColMat};
 use serde::{Deserialize, Serialize};
 
 use crate::material::Q3;
@@ -179,9 +179,13 @@ pub struct Model {
     free: Vec<Option<usize>>,
     nfree: usize,
     /// Fixed positions (for fixed dofs the reference, possibly displaced).
-    pairs: Vec<Pair<usize, usize>>,
+    /// The tangent's sparsity (CSC, full), built once.
     symbolic: SymbolicSparseColMat<usize>,
-    argsort: faer::sparse::Argsort<usize>,
+    /// Per assembled entry (triangle blocks, then bending stencils, in `pattern` order) its
+    /// position among the CSC values: assembly scatters into the matrix directly.
+    slot: Vec<u32>,
+    /// The CSC position of each diagonal entry (for the damping).
+    diag_slot: Vec<usize>,
     symbolic_lu: Option<SymbolicLu<usize>>,
     symbolic_llt: Option<SymbolicLlt<usize>>,
     /// Tension-field (relaxed) membrane: compression wrinkles instead of buckling.
@@ -196,7 +200,8 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// The per-entry layout of the assembled matrix: for each triangle its 9 x 9 block, for each
-/// bending stencil its block, then the diagonal (for the damping), restricted to free dofs.
+/// bending stencil its block, then the diagonal (so that every dof has one), restricted to free
+/// dofs.
 fn pattern(mesh: &Mesh, patches: &[bending::Patch], free: &[Option<usize>]) -> Vec<Pair<usize, usize>> {
     let mut pairs = Vec::new();
     let mut block = |nodes: &[usize]| {
@@ -275,8 +280,18 @@ impl Model {
             }
         }
         let pairs = pattern(&mesh, &patches, &free);
-        let (symbolic, argsort) = SymbolicSparseColMat::try_new_from_indices(k, k, &pairs)
+        let (symbolic, _) = SymbolicSparseColMat::try_new_from_indices(k, k, &pairs)
             .map_err(|e| SolveError::Linear(format!("{e:?}")))?;
+        if symbolic.compute_nnz() > u32::MAX as usize {
+            return Err(SolveError::Linear(format!("the tangent has {} entries, more than 2^32", symbolic.compute_nnz())));
+        }
+        let at = |row: usize, col: usize| -> usize {
+            let (cp, ri) = (symbolic.col_ptr(), symbolic.row_idx());
+            let (lo, hi) = (cp[col], cp[col + 1]);
+            lo + ri[lo..hi].binary_search(&row).expect("every assembled entry is in the pattern")
+        };
+        let slot: Vec<u32> = pairs[..pairs.len() - k].iter().map(|p| at(p.row, p.col) as u32).collect();
+        let diag_slot: Vec<usize> = (0..k).map(|i| at(i, i)).collect();
         Ok(Model {
             mesh,
             tris,
@@ -284,9 +299,9 @@ impl Model {
             bend,
             free,
             nfree: k,
-            pairs,
             symbolic,
-            argsort,
+            slot,
+            diag_slot,
             symbolic_lu: None,
             symbolic_llt: None,
             relax: true,
@@ -311,13 +326,12 @@ impl Model {
     /// Solves `K lambda = rhs` with the (undamped) tangent at `x`: the adjoint system. Cholesky
     /// when K is positive definite (a stable equilibrium), LU otherwise.
     pub fn adjoint(&mut self, x: &[[f64; 3]], p_kpa: f64, rhs: &[f64]) -> Result<Vec<f64>, SolveError> {
-        let (_, _, mut vals, _) = self.evaluate(x, p_kpa * 1e-3, true);
+        let (_, _, vals, _) = self.evaluate(x, p_kpa * 1e-3, true);
         let neg: Vec<f64> = rhs.iter().map(|v| -v).collect();
         let mut rep = SolveReport::default();
-        let mut v2 = vals.clone();
-        match self.damped_solve(&mut vals, &neg, 0.0, true, &mut rep) {
+        match self.damped_solve(&vals, &neg, 0.0, true, &mut rep) {
             Ok(l) => Ok(l),
-            Err(_) => self.damped_solve(&mut v2, &neg, 0.0, false, &mut rep).map_err(SolveError::Linear),
+            Err(_) => self.damped_solve(&vals, &neg, 0.0, false, &mut rep).map_err(SolveError::Linear),
         }
     }
 
@@ -414,7 +428,9 @@ impl Model {
         let mut energy = 0.0;
         let mut grad = vec![0.0; self.nfree];
         let mut pforce = vec![0.0; self.nfree];
-        let mut vals = if hessian { Vec::with_capacity(self.pairs.len()) } else { Vec::new() };
+        let mut vals = if hessian { vec![0.0; self.symbolic.compute_nnz()] } else { Vec::new() };
+        let mut next = 0usize;
+        let slot = &self.slot;
         let free = &self.free;
         for t in &self.tris {
             let xs = t.n.map(|k| x[k]);
@@ -491,7 +507,8 @@ impl Model {
                                     v += w * bs[a][r][i] * qb;
                                 }
                                 v -= p * ph[i][j] / 6.0;
-                                vals.push(v);
+                                vals[slot[next] as usize] += v;
+                                next += 1;
                             }
                         }
                     }
@@ -527,17 +544,15 @@ impl Model {
                                 for (i, hi) in hs.iter().enumerate() {
                                     v += m[i] * hi[j * n + l][(c, c2)];
                                 }
-                                vals.push(p.area * v);
+                                vals[slot[next] as usize] += p.area * v;
+                                next += 1;
                             }
                         }
                     }
                 }
             }
         }
-        if hessian {
-            // the damping diagonal, filled by `damped_solve`
-            vals.resize(vals.len() + self.nfree, 0.0);
-        }
+        debug_assert!(!hessian || next == slot.len());
         let fref = pforce.iter().map(|v| v * v).sum::<f64>().sqrt();
         (energy, grad, vals, fref)
     }
@@ -562,32 +577,24 @@ impl Model {
         u
     }
 
-    /// Solves `(K + mu D) dx = -r` where `vals` holds K in pattern order (the diagonal block at
-    /// the end is filled here).
+    /// Solves `(K + mu D) dx = -r` where `k` holds K's CSC values and D is K's absolute diagonal
+    /// (floored at 1e-6 of its largest entry).
     fn damped_solve(
         &mut self,
-        vals: &mut [f64],
+        k: &[f64],
         r: &[f64],
         mu: f64,
         positive_definite: bool,
         report: &mut SolveReport,
     ) -> Result<Vec<f64>, String> {
         let n = self.nfree;
-        let base = vals.len() - n;
-        // diagonal of K from the element entries
-        let mut diag = vec![0.0; n];
-        for (k, p) in self.pairs[..base].iter().enumerate() {
-            if p.row == p.col {
-                diag[p.row] += vals[k];
-            }
-        }
-        let dmax = diag.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-        for i in 0..n {
-            vals[base + i] = mu * diag[i].abs().max(1e-6 * dmax).max(1e-12);
+        let mut vals = k.to_vec();
+        let dmax = self.diag_slot.iter().fold(0.0f64, |m, &d| m.max(k[d].abs()));
+        for &d in &self.diag_slot {
+            vals[d] += mu * k[d].abs().max(1e-6 * dmax).max(1e-12);
         }
         let t0 = Instant::now();
-        let mat = SparseColMat::<usize, f64>::new_from_argsort(self.symbolic.clone(), &self.argsort, vals)
-            .map_err(|e| format!("{e:?}"))?;
+        let mat = SparseColMatRef::<usize, f64>::new(self.symbolic.as_ref(), &vals);
         let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| -r[i]);
         if positive_definite {
             // Cholesky: fails (and the caller raises the damping) unless K + mu D is positive
@@ -597,7 +604,7 @@ impl Model {
                     Some(SymbolicLlt::try_new(mat.symbolic(), Side::Lower).map_err(|e| format!("{e:?}"))?);
             }
             let sym = self.symbolic_llt.clone().expect("set above");
-            let llt = Llt::try_new_with_symbolic(sym, mat.as_ref(), Side::Lower);
+            let llt = Llt::try_new_with_symbolic(sym, mat, Side::Lower);
             report.factorizations += 1;
             report.factor_seconds += t0.elapsed().as_secs_f64();
             let llt = llt.map_err(|e| format!("not positive definite ({e:?})"))?;
@@ -609,7 +616,7 @@ impl Model {
                 self.symbolic_lu = Some(SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?);
             }
             let sym = self.symbolic_lu.clone().expect("set above");
-            let lu = Lu::try_new_with_symbolic(sym, mat.as_ref()).map_err(|e| format!("singular tangent ({e:?})"))?;
+            let lu = Lu::try_new_with_symbolic(sym, mat).map_err(|e| format!("singular tangent ({e:?})"))?;
             report.factorizations += 1;
             report.factor_seconds += t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
@@ -642,6 +649,7 @@ impl Model {
         report.assemble_seconds += t0.elapsed().as_secs_f64();
         let mut it = 0;
         let mut last_res = f64::INFINITY;
+        let mut stale = false;
         while it < s.max_iterations {
             let res = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
             last_res = res;
@@ -663,9 +671,15 @@ impl Model {
                     },
                 );
             }
+            if stale {
+                let t1 = Instant::now();
+                vals = self.evaluate(&x, p, true).2;
+                report.assemble_seconds += t1.elapsed().as_secs_f64();
+                stale = false;
+            }
             it += 1;
             report.newton_iterations += 1;
-            let dx = match self.damped_solve(&mut vals, &grad, mu, true, report) {
+            let dx = match self.damped_solve(&vals, &grad, mu, true, report) {
                 Ok(d) => d,
                 Err(_) => {
                     mu = (mu * 4.0).max(1e-8);
@@ -680,7 +694,9 @@ impl Model {
             let un: Vec<f64> = u.iter().zip(&dx).map(|(a, b)| a + b).collect();
             let xn = self.positions(&x, &un);
             let t1 = Instant::now();
-            let (en, gn, vn, fn_) = self.evaluate(&xn, p, true);
+            // the trial point's energy and residual only: the tangent is assembled once the step
+            // is accepted (rejected steps are common while the sheet wrinkles)
+            let (en, gn, _, fn_) = self.evaluate(&xn, p, false);
             report.assemble_seconds += t1.elapsed().as_secs_f64();
             let resn = gn.iter().map(|g| g * g).sum::<f64>().sqrt();
             let scale = energy.abs().max(1e-30);
@@ -692,8 +708,8 @@ impl Model {
                 x = xn;
                 energy = en;
                 grad = gn;
-                vals = vn;
                 fref = fn_;
+                stale = true;
                 mu = (mu / 3.0).max(1e-12);
                 if energy_norm < 1e-20 * scale.max(1.0) && resn <= 1e3 * s.tol * fref.max(1e-12) {
                     return (
@@ -879,8 +895,11 @@ impl Model {
         let (_, _, vals, _) = self.evaluate(x, p_kpa * 1e-3, true);
         let n = self.nfree;
         let mut k = vec![vec![0.0; n]; n];
-        for (v, pr) in vals.iter().zip(&self.pairs) {
-            k[pr.row][pr.col] += v;
+        let (cp, ri) = (self.symbolic.col_ptr(), self.symbolic.row_idx());
+        for col in 0..n {
+            for e in cp[col]..cp[col + 1] {
+                k[ri[e]][col] += vals[e];
+            }
         }
         k
     }

@@ -52,13 +52,14 @@ pub enum Boundary {
 #[serde(rename_all = "kebab-case")]
 pub enum ShellModel {
     /// The faces as fabrics: a tension-field membrane (compression wrinkles the sheet instead of
-    /// loading it) and each material's bending rigidity ([`fabric_bending`]).
+    /// loading it) and each material's bending rigidity ([`fabric_bending`]). The default.
     #[default]
     Fabric,
     /// The thin shells CalculiX's S6 and S8R elements solve: full membrane stiffness in
     /// compression and the anisotropic plate bending `D = t^3 / 12 Q` of the rotated material,
     /// so that the implementation can be verified against an independent code on identical
-    /// equations.
+    /// equations. A shell carries compression until it buckles, so a pillow of it can have
+    /// several equilibria: a warm-started and a load-stepped solve of one design may differ.
     Shell,
 }
 

@@ -72,10 +72,57 @@ fn dir_terms(qm: &Q3, s: &[f64; 3], phi: f64) -> (Dir, [f64; 3], [f64; 3], [f64;
     (d, v, v1, v2)
 }
 
-/// h(phi) = sigma_n^2 / q where sigma_n < 0, else 0.
-fn h_of(qm: &Q3, s: &[f64; 3], phi: f64) -> f64 {
-    let (d, ..) = dir_terms(qm, s, phi);
-    if d.sigma < 0.0 { d.sigma * d.sigma / d.q } else { 0.0 }
+/// `sigma_n` and `q` of the direction `psi = 2 phi` as trigonometric polynomials:
+/// `sigma = s0 + s1 cos + s2 sin`, `q = q0 + q1 cos + q2 sin + q11 cos^2 + q12 cos sin + q22 sin^2`.
+struct Trig {
+    s: [f64; 3],
+    q: [f64; 6],
+}
+
+impl Trig {
+    fn new(qm: &Q3, stress: &[f64; 3]) -> Trig {
+        let a = [[0.5, 0.5, 0.0], [0.5, -0.5, 0.0], [0.0, 0.0, 1.0]];
+        let qa = a.map(|ai| mv(qm, &ai));
+        let qq = |i: usize, j: usize| dot3(&a[i], &qa[j]);
+        Trig {
+            s: [dot3(&a[0], stress), dot3(&a[1], stress), dot3(&a[2], stress)],
+            q: [qq(0, 0), 2.0 * qq(0, 1), 2.0 * qq(0, 2), qq(1, 1), 2.0 * qq(1, 2), qq(2, 2)],
+        }
+    }
+
+    fn sigma(&self, c: f64, s: f64) -> (f64, f64, f64) {
+        let [s0, s1, s2] = self.s;
+        (s0 + s1 * c + s2 * s, -s1 * s + s2 * c, -s1 * c - s2 * s)
+    }
+
+    fn qd(&self, c: f64, s: f64) -> (f64, f64, f64) {
+        let [q0, q1, q2, q11, q12, q22] = self.q;
+        let (c2, s2) = (c * c - s * s, 2.0 * s * c);
+        let q = q0 + q1 * c + q2 * s + q11 * c * c + q12 * c * s + q22 * s * s;
+        // cos^2 = (1 + cos 2)/2, cos sin = sin 2 / 2, sin^2 = (1 - cos 2)/2
+        let d1 = -q1 * s + q2 * c - q11 * s2 + q12 * c2 + q22 * s2;
+        let d2 = -q1 * c - q2 * s - 2.0 * q11 * c2 - 2.0 * q12 * s2 + 2.0 * q22 * c2;
+        (q, d1, d2)
+    }
+
+    /// h = sigma^2 / q where sigma < 0, else 0.
+    fn h(&self, c: f64, s: f64) -> f64 {
+        let (sg, _, _) = self.sigma(c, s);
+        if sg < 0.0 { sg * sg / self.qd(c, s).0 } else { 0.0 }
+    }
+
+    /// `g = 2 sigma' q - sigma q'` (zero where h is stationary) and its derivative.
+    fn stationarity(&self, c: f64, s: f64) -> (f64, f64) {
+        let (sg, sg1, sg2) = self.sigma(c, s);
+        let (q, q1, q2) = self.qd(c, s);
+        (2.0 * sg1 * q - sg * q1, 2.0 * sg2 * q + sg1 * q1 - sg * q2)
+    }
+}
+
+/// `(sin, cos)` of `psi = 2 phi` for the 180 directions phi = 0, 1, ..., 179 degrees.
+fn scan_table() -> &'static [(f64, f64); 180] {
+    static TABLE: std::sync::OnceLock<[(f64, f64); 180]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| std::array::from_fn(|k| (2.0 * std::f64::consts::PI * k as f64 / 180.0).sin_cos()))
 }
 
 /// Relaxed energy density, stress and tangent at engineering strain `e`.
@@ -90,17 +137,41 @@ pub fn relaxed(qm: &Q3, e: &[f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3], State) {
     if emax <= 0.0 {
         return (0.0, [0.0; 3], [[0.0; 3]; 3], State::Slack);
     }
-    // wrinkle direction: maximise h over phi (coarse scan, then Newton on h')
-    // candidates: a scan, and the most compressive principal direction of the stress (where
-    // sigma_n < 0 for certain)
+    // wrinkle direction: maximise h over phi. With psi = 2 phi, v = a0 + a1 cos psi + a2 sin psi,
+    // so sigma_n is a first-order and q a second-order trigonometric polynomial in psi: scan a
+    // table of 180 directions (one degree of phi) with a few flops each, then polish the best by
+    // Newton on the stationarity condition, bracketed by the scan's neighbours
+    let tp = Trig::new(qm, &s);
+    // the most compressive principal direction of the stress, where sigma_n < 0 for certain
     let smin_dir = 0.5 * (2.0 * s[2]).atan2(s[0] - s[1]) + std::f64::consts::FRAC_PI_2;
-    let mut best = (h_of(qm, &s, smin_dir), smin_dir);
-    for k in 0..180 {
-        let phi = std::f64::consts::PI * k as f64 / 180.0;
-        let h = h_of(qm, &s, phi);
+    let (c0, s0) = (2.0 * smin_dir).sin_cos();
+    let mut best = (tp.h(s0, c0), smin_dir);
+    for (k, &(sn, cs)) in scan_table().iter().enumerate() {
+        let h = tp.h(cs, sn);
         if h > best.0 {
-            best = (h, phi);
+            best = (h, std::f64::consts::PI * k as f64 / 180.0);
         }
+    }
+    let step = std::f64::consts::PI / 180.0;
+    let (lo, hi) = (2.0 * (best.1 - step), 2.0 * (best.1 + step));
+    let mut psi = 2.0 * best.1;
+    for _ in 0..30 {
+        let (sn, cs) = psi.sin_cos();
+        let (g, g1) = tp.stationarity(cs, sn);
+        if g1 == 0.0 || !g.is_finite() || !g1.is_finite() {
+            break;
+        }
+        let next = (psi - g / g1).clamp(lo, hi);
+        let done = (next - psi).abs() < 1e-15;
+        psi = next;
+        if done {
+            break;
+        }
+    }
+    // keep the polished direction only if it is no worse than the scan's best
+    let (sn, cs) = psi.sin_cos();
+    if tp.h(cs, sn) >= best.0 {
+        best = (tp.h(cs, sn), 0.5 * psi);
     }
     let mut phi = best.1;
     let derivs = |phi: f64| {
@@ -115,31 +186,6 @@ pub fn relaxed(qm: &Q3, e: &[f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3], State) {
             + 2.0 * sg * sg * q1 * q1 / (q * q * q);
         (d, v1, qv1, sg1, q1, h1, h2)
     };
-    // golden-section search in the bracket around the coarse maximum, then Newton polish on h'
-    let step = std::f64::consts::PI / 180.0;
-    let (mut a, mut b) = (phi - step, phi + step);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut c1, mut c2) = (b - g * (b - a), a + g * (b - a));
-    let (mut f1, mut f2) = (h_of(qm, &s, c1), h_of(qm, &s, c2));
-    for _ in 0..80 {
-        if f1 > f2 {
-            b = c2;
-            c2 = c1;
-            f2 = f1;
-            c1 = b - g * (b - a);
-            f1 = h_of(qm, &s, c1);
-        } else {
-            a = c1;
-            c1 = c2;
-            f1 = f2;
-            c2 = a + g * (b - a);
-            f2 = h_of(qm, &s, c2);
-        }
-        if b - a < 1e-15 {
-            break;
-        }
-    }
-    phi = 0.5 * (a + b);
     for _ in 0..4 {
         let (_, _, _, _, _, h1, h2) = derivs(phi);
         if h2 >= 0.0 || !h1.is_finite() {

@@ -325,6 +325,26 @@ pub fn plan(
         return Err(invalid(scene_path, problems));
     }
     let mut warnings = Vec::new();
+    let simulates = scene.simulation.is_some() || scene.optimisation.is_some() || scene.verify.is_some();
+    let fabric = scene.simulation.as_ref().map(|s| s.model).unwrap_or_default() == crate::fem::pillow::ShellModel::Fabric;
+    if simulates && fabric {
+        let pair = scene.materials.resolve();
+        for (which, m) in [("stiff", &pair.stiff), ("soft", &pair.soft)] {
+            if m.bending_rigidity_nmm.is_none() {
+                warnings.push(Warning {
+                    message: format!(
+                        "materials.{which} ({}) has no bending_rigidity_nmm: it bends as a plate of its modulus, {:.3} N mm, \
+                         which can be 100 times a fabric's",
+                        m.name,
+                        m.plate_rigidity()
+                    ),
+                    remedy: format!(
+                        "give `materials.{which}.bending_rigidity_nmm` (a cantilever or KES-FB2 measurement; docs/scene.md)"
+                    ),
+                });
+            }
+        }
+    }
     let mut faces = Vec::new();
     for face in Face::BOTH {
         let (source, desc, origin) = resolve_face(&scene, scene_path, face, files, &mut warnings)?;

@@ -462,6 +462,17 @@ impl Scene {
                 " mm",
                 "give the thickness in millimetres (0.25 for a 250 um film)",
             );
+            if let Some(d) = mat.bending_rigidity_nmm {
+                check_range(
+                    p,
+                    &format!("materials.{which}.bending_rigidity_nmm"),
+                    d,
+                    1e-9,
+                    1e4,
+                    " N mm",
+                    "give the bending rigidity per unit width in N mm (woven fabrics: 1e-3 to 1e-1; docs/scene.md)",
+                );
+            }
         }
         if pair.stiff.youngs_modulus_mpa.is_finite()
             && pair.soft.youngs_modulus_mpa.is_finite()

@@ -85,7 +85,7 @@ pub fn files(plan: &Plan, sim: &SimOutcome) -> Files {
     if let Some(x) = st.positions.last() {
         out.push(("simulate/shape.png".into(), shape::render_png(&sim.mesh, x, 1200)));
     }
-    let report = json!({"scene": plan.name, "design": sim.design, "key": st.key, "mesh": {"nodes": sim.mesh.nodes.len(), "triangles": sim.mesh.tris.len(), "cells": sim.mesh.cells}, "measures": sim.measures, "solve": st.report});
+    let report = json!({"scene": plan.name, "design": sim.design, "model": model(plan), "key": st.key, "mesh": {"nodes": sim.mesh.nodes.len(), "triangles": sim.mesh.tris.len(), "cells": sim.mesh.cells}, "measures": sim.measures, "solve": st.report});
     out.push(("simulate/simulation.json".into(), pretty(&report)));
     out
 }
@@ -95,4 +95,34 @@ pub fn stage(sim: &SimOutcome) -> serde_json::Value {
     let r = &sim.state.report;
     json!({"provenance": sim.provenance, "measures": sim.measures, "dofs": r.dofs, "newton_iterations": r.newton_iterations,
         "seconds": {"assemble": r.assemble_seconds, "factor": r.factor_seconds, "solve": r.solve_seconds, "total": r.total_seconds}})
+}
+
+/// The shell model and the bending rigidities it used (N mm), each with where it came from.
+fn model(plan: &Plan) -> serde_json::Value {
+    use crate::fem::pillow::ShellModel;
+    use crate::material::laminate_rigidity;
+    let m = plan.scene.simulation.as_ref().map(|s| s.model).unwrap_or_default();
+    let pair = plan.scene.materials.resolve();
+    let source = |x: &crate::material::Material| {
+        if x.bending_rigidity_nmm.is_some() { "bending_rigidity_nmm" } else { "plate value E t^3 / (12 (1 - nu^2))" }
+    };
+    match m {
+        ShellModel::Fabric => json!({
+            "name": m.name(),
+            "membrane": "tension field",
+            "bending_rigidity_nmm": {
+                "stiff": pair.stiff.rigidity(),
+                "stiff_source": source(&pair.stiff),
+                "soft": pair.soft.rigidity(),
+                "soft_source": source(&pair.soft),
+                "patch_on_base": laminate_rigidity(&pair.stiff, &pair.soft),
+                "seal_band": laminate_rigidity(&pair.soft, &pair.soft),
+            },
+        }),
+        ShellModel::Shell => json!({
+            "name": m.name(),
+            "membrane": "full (compression loads the sheet)",
+            "bending": "plate, t^3 / 12 Q of each triangle's material",
+        }),
+    }
 }
