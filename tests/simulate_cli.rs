@@ -170,7 +170,8 @@ fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
     let base = "version = 1\n[sheet]\nlength_mm = 60\nwidth_mm = 20\nseal_band_mm = 3\n[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n\
                 [simulation]\nmesh_size_mm = 4\npressures_kpa = [2]\nmodel = \"fabric\"\n\
                 [materials.stiff]\nname = \"patch\"\nyoungs_modulus_mpa = 8000\nthickness_mm = 0.25\n";
-    let soft = "[materials.soft]\nname = \"film\"\nyoungs_modulus_mpa = 10\nthickness_mm = 0.3\nbending_rigidity_nmm = 0.03\n";
+    let soft =
+        "[materials.soft]\nname = \"film\"\nyoungs_modulus_mpa = 10\nthickness_mm = 0.3\nbending_rigidity_nmm = 0.03\n";
     for (bad, what) in [("-0.1", "negative"), ("0", "zero"), ("1e9", "too large")] {
         let scene = write_scene(tmp.path(), "bad.toml", &format!("{base}bending_rigidity_nmm = {bad}\n{soft}"));
         let out = tmp.path().join("bad-out");
@@ -185,7 +186,8 @@ fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
     let o = fspa(&["simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("materials.stiff (patch) has no bending_rigidity_nmm") && !stderr(&o).contains("materials.soft"),
+        stderr(&o).contains("materials.stiff (patch) has no bending_rigidity_nmm")
+            && !stderr(&o).contains("materials.soft"),
         "{}",
         stderr(&o)
     );

@@ -25,7 +25,12 @@ impl Bars {
     /// Bars when standard error is a terminal; otherwise, when `log`, plain lines.
     pub fn with_log(enabled: bool, log: bool) -> Self {
         let terminal = std::io::stderr().is_terminal();
-        Self { enabled: enabled && terminal, log: enabled && log && !terminal, label: Mutex::new(String::new()), bar: Mutex::new(None) }
+        Self {
+            enabled: enabled && terminal,
+            log: enabled && log && !terminal,
+            label: Mutex::new(String::new()),
+            bar: Mutex::new(None),
+        }
     }
 }
 

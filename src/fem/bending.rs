@@ -95,7 +95,10 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
             let edge = (a.min(b), a.max(b));
             let opposite = |g: u8| {
                 by_edge.get(&(g, edge.0, edge.1)).and_then(|on| {
-                    on.iter().copied().find(|&u| u != t).and_then(|u| mesh.tris[u].n.iter().copied().find(|&m| m != a && m != b))
+                    on.iter()
+                        .copied()
+                        .find(|&u| u != t)
+                        .and_then(|u| mesh.tris[u].n.iter().copied().find(|&m| m != a && m != b))
                 })
             };
             // a seal-band triangle on the seam continues into the mean of the two faces it is
@@ -143,7 +146,8 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
             }
             let a = nalgebra::DMatrix::from_fn(pts.len(), 6, |r, col| mono(&pts[r])[col]);
             let ata = a.transpose() * &a;
-            let ai = ata.try_inverse().ok_or_else(|| format!("triangle {t}: its bending patch points lie on a conic"))?;
+            let ai =
+                ata.try_inverse().ok_or_else(|| format!("triangle {t}: its bending patch points lie on a conic"))?;
             ai * a.transpose()
         };
         let s2 = s * s;
@@ -349,7 +353,9 @@ mod tests {
         let x: Vec<[f64; 3]> = mesh
             .nodes
             .iter()
-            .map(|p| [1.03 * p[0] + 0.05 * p[1], 0.98 * p[1] + 0.02 * p[0], 0.4 * (0.5 * p[0]).sin() + 0.03 * p[1] * p[1]])
+            .map(|p| {
+                [1.03 * p[0] + 0.05 * p[1], 0.98 * p[1] + 0.02 * p[0], 0.4 * (0.5 * p[0]).sin() + 0.03 * p[1] * p[1]]
+            })
             .collect();
         let h = 1e-6;
         for pt in ps.iter().step_by(5) {
@@ -365,7 +371,11 @@ mod tests {
                     let (kp, km) = (kinematics(pt, &xp, false), kinematics(pt, &xm, false));
                     for i in 0..3 {
                         let fd = (kp.kappa[i] - km.kappa[i]) / (2.0 * h);
-                        assert!((fd - k0.grad[jl][i][c]).abs() < 1e-6 * (1.0 + fd.abs()), "grad {fd} vs {}", k0.grad[jl][i][c]);
+                        assert!(
+                            (fd - k0.grad[jl][i][c]).abs() < 1e-6 * (1.0 + fd.abs()),
+                            "grad {fd} vs {}",
+                            k0.grad[jl][i][c]
+                        );
                         for (j2, _) in pt.nodes.iter().enumerate() {
                             for c2 in 0..3 {
                                 let fdh = (kp.grad[j2][i][c2] - km.grad[j2][i][c2]) / (2.0 * h);
@@ -385,9 +395,12 @@ mod tests {
         let mesh = Mesh::plate(4.0, 4.0, 4, 4);
         let ps = patches(&mesh).unwrap();
         let d = plate_d(10.0, 0.3, 0.3);
-        let edge = ps.iter().find(|p| p.free.len() == 1 && {
-            let n = mesh.tris[p.tri].n;
-            n.iter().filter(|&&k| mesh.nodes[k][1] == 0.0).count() == 2 && n.iter().all(|&k| mesh.nodes[k][0] > 0.5 && mesh.nodes[k][0] < 3.5)
+        let edge = ps.iter().find(|p| {
+            p.free.len() == 1 && {
+                let n = mesh.tris[p.tri].n;
+                n.iter().filter(|&&k| mesh.nodes[k][1] == 0.0).count() == 2
+                    && n.iter().all(|&k| mesh.nodes[k][0] > 0.5 && mesh.nodes[k][0] < 3.5)
+            }
         });
         let p = edge.expect("an edge triangle");
         let dc = condensed(&d, &p.free).0;

@@ -138,9 +138,14 @@ pub enum Phase {
     Soft,
     Stiff,
     /// The homogenised composite at stiff fraction `vf`.
-    Composite { vf: f64 },
+    Composite {
+        vf: f64,
+    },
     /// A texture's edge: the laminate of share `phi` of the stiff phase along direction `theta`.
-    Laminate { phi: f64, theta: f64 },
+    Laminate {
+        phi: f64,
+        theta: f64,
+    },
 }
 
 /// The bending stiffness (N mm) of a triangle of `phase` as fabrics: the soft base's rigidity
@@ -156,7 +161,9 @@ pub fn fabric_bending(m: &MaterialPair, phase: Phase) -> Q3 {
     match phase {
         Phase::Soft => dm,
         Phase::Stiff => ds,
-        Phase::Composite { vf } => std::array::from_fn(|i| std::array::from_fn(|j| vf * ds[i][j] + (1.0 - vf) * dm[i][j])),
+        Phase::Composite { vf } => {
+            std::array::from_fn(|i| std::array::from_fn(|j| vf * ds[i][j] + (1.0 - vf) * dm[i][j]))
+        }
         Phase::Laminate { phi, theta } => laminate_q(&ds, &dm, phi, theta),
     }
 }
@@ -422,11 +429,9 @@ pub fn seal_section(spec: &PillowSpec) -> Section {
     let (q, t) = (isotropic_q(m.youngs_modulus_mpa, m.poisson_ratio), m.thickness_mm);
     match spec.model {
         ShellModel::Shell => Section::plate(q, 2.0 * t),
-        ShellModel::Fabric => Section {
-            q,
-            thickness: 2.0 * t,
-            d: isotropic_bending(laminate_rigidity(m, m), m.poisson_ratio),
-        },
+        ShellModel::Fabric => {
+            Section { q, thickness: 2.0 * t, d: isotropic_bending(laminate_rigidity(m, m), m.poisson_ratio) }
+        }
     }
 }
 
@@ -640,14 +645,20 @@ mod tangent_tests {
                 mesh_size_mm: 4.0,
                 zone: RectMm { x0: 4.0, y0: 4.0, x1: 20.0, y1: 12.0 },
                 valve: None,
-                materials: MaterialPair { stiff: stiff.clone(), soft: soft.clone(), stiff_fraction: 0.5, micromechanics: Default::default() },
+                materials: MaterialPair {
+                    stiff: stiff.clone(),
+                    soft: soft.clone(),
+                    stiff_fraction: 0.5,
+                    micromechanics: Default::default(),
+                },
                 boundary: Boundary::Free,
                 bending: true,
                 model,
                 texture_edge_mm: None,
             };
             let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
-            let (m, start) = build(&spec, &FaceDesign::Continuous { field: &field, vf: 0.5 }, &FaceDesign::Bare).unwrap();
+            let (m, start) =
+                build(&spec, &FaceDesign::Continuous { field: &field, vf: 0.5 }, &FaceDesign::Bare).unwrap();
             assert!(m.mesh.tris.iter().any(|t| t.zone == Zone::Seal));
             // a generic inflated-looking state: the bump, stretched and sheared
             let x: Vec<[f64; 3]> = start
@@ -671,7 +682,11 @@ mod tangent_tests {
                 let kmax = kd[k].iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 for j in 0..u.len() {
                     let fdk = (gp[j] - gm[j]) / (2.0 * h);
-                    assert!((fdk - kd[j][k]).abs() <= 1e-5 * kmax.max(1e-6), "{model:?} K[{j}][{k}]: {fdk} vs {}", kd[j][k]);
+                    assert!(
+                        (fdk - kd[j][k]).abs() <= 1e-5 * kmax.max(1e-6),
+                        "{model:?} K[{j}][{k}]: {fdk} vs {}",
+                        kd[j][k]
+                    );
                 }
             }
         }

@@ -392,7 +392,8 @@ mod tests {
         assert_eq!(m.tris.len(), 4 * 18 * 4 + seal);
         // orientation: top areas positive, bottom negative; the faces cover the chamber, the
         // seal band is meshed once
-        let area = |f: Face, z: Zone| m.tris.iter().filter(|t| t.face == f && t.zone == z).map(|t| m.ref_area(t)).sum::<f64>();
+        let area =
+            |f: Face, z: Zone| m.tris.iter().filter(|t| t.face == f && t.zone == z).map(|t| m.ref_area(t)).sum::<f64>();
         let chamber = |f: Face| area(f, Zone::Texture) + area(f, Zone::Bare);
         assert!((chamber(Face::Top) - 1800.0).abs() < 1e-9 && (chamber(Face::Bottom) + 1800.0).abs() < 1e-9);
         assert!((area(Face::Top, Zone::Seal) - 1200.0).abs() < 1e-9);
@@ -406,14 +407,13 @@ mod tests {
         }
         // mirror symmetry of the mesh about x = L/2: every triangle has its mirror image
         let key = |t: &Tri, mirror: bool| {
-            let mut c: Vec<(i64, i64)> = t
-                .n
-                .iter()
-                .map(|&k| {
-                    let x = if mirror { 100.0 - m.nodes[k][0] } else { m.nodes[k][0] };
-                    ((x * 1e6).round() as i64, (m.nodes[k][1] * 1e6).round() as i64)
-                })
-                .collect();
+            let mut c: Vec<(i64, i64)> =
+                t.n.iter()
+                    .map(|&k| {
+                        let x = if mirror { 100.0 - m.nodes[k][0] } else { m.nodes[k][0] };
+                        ((x * 1e6).round() as i64, (m.nodes[k][1] * 1e6).round() as i64)
+                    })
+                    .collect();
             c.sort();
             (t.face == Face::Top, c)
         };

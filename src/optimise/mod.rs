@@ -388,7 +388,8 @@ impl Evaluator {
             let (gm, gb) = self.model.section_sensitivity(xp, &lambda);
             for (e, d) in self.tris.iter().enumerate() {
                 for c in 0..3 {
-                    let bending = if self.plate { ddot(&gb[d.tri], &plate_bending(&dq[e][c], self.thickness)) } else { 0.0 };
+                    let bending =
+                        if self.plate { ddot(&gb[d.tri], &plate_bending(&dq[e][c], self.thickness)) } else { 0.0 };
                     dja[e][c] -= ddot(&gm[d.tri], &dq[e][c]) + bending;
                 }
             }
@@ -611,7 +612,12 @@ mod tests {
         problem_in(kind, boundary, tied, ShellModel::Fabric)
     }
 
-    fn problem_in(kind: ObjectiveKind, boundary: Boundary, tied: bool, model: ShellModel) -> OptimisationProblem<'static> {
+    fn problem_in(
+        kind: ObjectiveKind,
+        boundary: Boundary,
+        tied: bool,
+        model: ShellModel,
+    ) -> OptimisationProblem<'static> {
         let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
         let (l, w) = (60.0, 20.0);
         let mut settings =

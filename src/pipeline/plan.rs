@@ -326,7 +326,8 @@ pub fn plan(
     }
     let mut warnings = Vec::new();
     let simulates = scene.simulation.is_some() || scene.optimisation.is_some() || scene.verify.is_some();
-    let fabric = scene.simulation.as_ref().map(|s| s.model).unwrap_or_default() == crate::fem::pillow::ShellModel::Fabric;
+    let fabric =
+        scene.simulation.as_ref().map(|s| s.model).unwrap_or_default() == crate::fem::pillow::ShellModel::Fabric;
     if simulates && fabric {
         let pair = scene.materials.resolve();
         for (which, m) in [("stiff", &pair.stiff), ("soft", &pair.soft)] {

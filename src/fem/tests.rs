@@ -1,0 +1,145 @@
+//! Tests of the shell model: finite-difference gradients and tangents, rigid motions, plate
+//! bending in every direction, Hencky's clamped disk and its observed order.
+
+use super::*;
+use crate::material::isotropic_q;
+use crate::progress::Silent;
+
+fn iso(e: f64, t: f64) -> Section {
+    Section::plate(isotropic_q(e, 0.3), t)
+}
+
+#[test]
+fn gradient_and_tangent_match_finite_differences() {
+    let mesh = Mesh::plate(10.0, 6.0, 4, 2);
+    let n = mesh.tris.len();
+    let m = Model::new(mesh, &vec![iso(10.0, 0.3); n], &[0], &[], true).unwrap();
+    // a generic curved, stretched state
+    let x: Vec<[f64; 3]> = m
+        .mesh
+        .nodes
+        .iter()
+        .map(|p| [1.05 * p[0] + 0.1 * p[1], 0.97 * p[1], 0.3 * (p[0] * 0.4).sin() + 0.05 * p[1] * p[1]])
+        .collect();
+    let p = 5.0;
+    let (_, g) = m.gradient(&x, p);
+    let u = m.unknowns_of(&x);
+    let h = 1e-6;
+    for k in (0..u.len()).step_by(3) {
+        let mut up = u.clone();
+        up[k] += h;
+        let mut dn = u.clone();
+        dn[k] -= h;
+        let (ep, gp) = m.gradient(&m.with_unknowns(&x, &up), p);
+        let (em, gm) = m.gradient(&m.with_unknowns(&x, &dn), p);
+        let fd = (ep - em) / (2.0 * h);
+        assert!((fd - g[k]).abs() <= 1e-6 * g[k].abs().max(1e-3), "grad {k}: {fd} vs {}", g[k]);
+        let kd = m.dense_tangent(&x, p);
+        for j in 0..u.len() {
+            let fdk = (gp[j] - gm[j]) / (2.0 * h);
+            assert!((fdk - kd[j][k]).abs() <= 1e-5 * kd[j][k].abs().max(1e-2), "K[{j}][{k}]: {fdk} vs {}", kd[j][k]);
+        }
+    }
+}
+
+#[test]
+fn rigid_motions_cost_nothing_and_a_patch_test_passes() {
+    let mesh = Mesh::plate(10.0, 6.0, 6, 4);
+    let n = mesh.tris.len();
+    let m = Model::new(mesh, &vec![iso(10.0, 0.3); n], &[], &[], true).unwrap();
+    // rigid rotation + translation: zero energy, zero gradient
+    let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+    let x: Vec<[f64; 3]> =
+        m.mesh.nodes.iter().map(|p| [c * p[0] - s * p[2] + 1.0, p[1] - 2.0, s * p[0] + c * p[2] + 3.0]).collect();
+    let (e, g) = m.gradient(&x, 0.0);
+    assert!(e.abs() < 1e-18 && g.iter().all(|v| v.abs() < 1e-12), "{e}");
+    // homogeneous stretch: every interior node in equilibrium (membrane patch test)
+    let x: Vec<[f64; 3]> = m.mesh.nodes.iter().map(|p| [1.02 * p[0] + 0.01 * p[1], 0.99 * p[1], 0.0]).collect();
+    let (_, g) = m.gradient(&x, 0.0);
+    let interior: Vec<usize> = (0..m.mesh.nodes.len())
+        .filter(|&k| {
+            let p = m.mesh.nodes[k];
+            p[0] > 1e-9 && p[0] < 10.0 - 1e-9 && p[1] > 1e-9 && p[1] < 6.0 - 1e-9
+        })
+        .collect();
+    for k in interior {
+        for i in 0..3 {
+            assert!(g[3 * k + i].abs() < 1e-12, "node {k}: {}", g[3 * k + i]);
+        }
+    }
+}
+
+#[test]
+fn cylindrical_bending_energy_matches_the_plate_theory_in_every_direction() {
+    // wrap a plate onto a cylinder of radius R about an axis at angle phi: away from the free
+    // edges every triangle holds 1/2 (v^T D v) / R^2 per unit area, v = (c^2, s^2, 2 c s) the
+    // curvature's direction, for an anisotropic D too (a fibre composite at 30 degrees)
+    let (l, w, r) = (20.0, 10.0, 40.0);
+    let b = crate::material::composite(4000.0, 0.3, 10.0, 0.45, 0.5, Default::default()).coefficients();
+    let q = crate::material::q_of(&b, &crate::field::Tensor2::from_angle(0.5, 1.0));
+    let sec = Section::plate(q, 0.3);
+    for phi in [0.0f64, 0.5, std::f64::consts::FRAC_PI_4, 1.2, std::f64::consts::FRAC_PI_2] {
+        let mesh = Mesh::plate(l, w, 40, 20);
+        let (c, s) = (phi.cos(), phi.sin());
+        let x: Vec<[f64; 3]> = mesh
+            .nodes
+            .iter()
+            .map(|p| {
+                let (u, v) = (c * p[0] + s * p[1], -s * p[0] + c * p[1]);
+                let (uu, z) = (r * (u / r).sin(), r * (1.0 - (u / r).cos()));
+                [c * uu - s * v, s * uu + c * v, z]
+            })
+            .collect();
+        let d = sec.d;
+        let v = [c * c, s * s, 2.0 * c * s];
+        let dv: f64 = (0..3).map(|i| (0..3).map(|j| v[i] * d[i][j] * v[j]).sum::<f64>()).sum();
+        let (mut e, mut area) = (0.0, 0.0);
+        for p in bending::patches(&mesh).unwrap().iter().filter(|p| p.free.is_empty()) {
+            let k = bending::kinematics(p, &x, false).kappa;
+            e += 0.5 * p.area * (0..3).map(|i| (0..3).map(|j| k[i] * d[i][j] * k[j]).sum::<f64>()).sum::<f64>();
+            area += p.area;
+        }
+        let want = 0.5 * dv / (r * r) * area;
+        assert!((e / want - 1.0).abs() < 0.01, "phi {phi}: {e} vs {want}");
+    }
+}
+
+#[test]
+fn a_clamped_disk_matches_hencky() {
+    // Foppl-Hencky: w0 = K(nu) a (p a / E t)^(1/3), K(0.49) = 0.5982
+    let (a, e, t, nu) = (50.0, 10.0, 0.3, 0.49);
+    let mesh = Mesh::disk(a, 16);
+    let rim = mesh.sets.near_edge.clone();
+    let n = mesh.tris.len();
+    let mut m = Model::new(mesh, &vec![Section::plate(isotropic_q(e, nu), t); n], &rim, &[], false).unwrap();
+    let p_kpa = 1.0;
+    let s = SolverSettings { initial_step_kpa: 0.25, bending: false, ..Default::default() };
+    let start = m.bumped_start(1e-3 * a, &vec![1; m.mesh.nodes.len()]);
+    let (eq, rep) = m.solve(&[p_kpa], &s, &start, &Silent).map_err(|e| e.0).unwrap();
+    let w0 = eq[0].x[0][2];
+    let hencky = 0.5982 * a * (p_kpa * 1e-3 * a / (e * t)).cbrt();
+    assert!((w0 / hencky - 1.0).abs() < 0.02, "centre deflection {w0} vs Hencky {hencky} ({rep:?})");
+}
+
+#[test]
+fn hencky_deflection_converges_with_an_observed_order() {
+    // p a / (E t) = 8e-3, inside the Foppl-Hencky range (<= 1e-2)
+    let (a, e, t, nu, p_kpa): (f64, f64, f64, f64, f64) = (50.0, 10.0, 0.3, 0.49, 0.5);
+    let hencky = 0.5982 * a * (p_kpa * 1e-3 * a / (e * t)).cbrt();
+    let mut w = Vec::new();
+    for rings in [4, 8, 16, 32] {
+        let mesh = Mesh::disk(a, rings);
+        let rim = mesh.sets.near_edge.clone();
+        let n = mesh.tris.len();
+        let mut m = Model::new(mesh, &vec![Section::plate(isotropic_q(e, nu), t); n], &rim, &[], false).unwrap();
+        let s = SolverSettings { initial_step_kpa: 0.125, bending: false, ..Default::default() };
+        let start = m.bumped_start(1e-3 * a, &vec![1; m.mesh.nodes.len()]);
+        let (eq, _) = m.solve(&[p_kpa], &s, &start, &Silent).map_err(|e| e.0).unwrap();
+        w.push(eq[0].x[0][2]);
+    }
+    // self-convergence against the finest mesh, and agreement with Hencky there
+    let errs: Vec<f64> = w[..3].iter().map(|v| (v - w[3]).abs()).collect();
+    let orders: Vec<f64> = errs.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+    assert!(orders.iter().all(|o| *o > 1.5 && *o < 3.0), "observed orders {orders:?} (deflections {w:?})");
+    assert!((w[3] / hencky - 1.0).abs() < 0.01, "finest {} vs Hencky {hencky}", w[3]);
+}
