@@ -185,6 +185,13 @@ fn a_classical_scene_is_its_own_baseline() {
     .unwrap();
     ok(fspa(&["-q", "run", scene.to_str().unwrap(), "--out", run_out.to_str().unwrap()]));
     assert_eq!(json(&run_out.join("report.json"))["stages"]["verify"]["provenance"], "cached");
+    // the job sheet of `fspa verify` carries the verification on its own; that of `fspa run`
+    // puts it under the prediction, beside the simulated shape
+    check_jobsheet(&out.join("jobsheet.html"), &["design", "verification"], false);
+    check_jobsheet(&run_out.join("jobsheet.html"), &["design", "prediction"], true);
+    let page = std::fs::read_to_string(run_out.join("jobsheet.html")).unwrap();
+    let retention = format!("<b>{:.1} %</b>", 100.0 * f(&v["retention"][0]));
+    assert!(page.contains("Verification: the texture as cut") && page.contains(&retention), "retention {retention}");
     let plain = write_scene(
         tmp.path(),
         "plain.toml",

@@ -143,7 +143,8 @@ pub fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Re
         (None, Some(o)) => dir.join(o),
         (None, None) => dir.join("out").join(scene.display_name(scene_path)),
     });
-    let plan =
+    let mut plan =
         pipeline::plan(scene, scene_path, &texts, machines, Limits { memory_bytes: files::available_memory() }, &list)?;
+    plan.inputs.insert(0, pipeline::InputDigest::of(scene_path, text.as_bytes()));
     Ok((plan, out_dir))
 }

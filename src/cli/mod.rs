@@ -225,7 +225,12 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
         VerifyMode::Skip => false,
         VerifyMode::Always => true,
     };
-    let request = Request { patterns: targets.patterns, simulate: simulation_of(targets, &plan), verify };
+    let request = Request {
+        patterns: targets.patterns,
+        simulate: simulation_of(targets, &plan),
+        verify,
+        reuse: targets.patterns,
+    };
     let outcomes = run_pipeline(&mut plan, &request, &out, args.force, &bars)?;
     summary::warnings(say, &outcomes.warnings);
     summary::outcomes(say, &plan, &outcomes);
@@ -280,7 +285,7 @@ fn export_inp(
         sim.design = SimDesign::Texture;
     }
     let textured = sim.design == SimDesign::Texture;
-    let request = Request { patterns: textured, simulate: None, verify: false };
+    let request = Request { patterns: textured, simulate: None, verify: false, reuse: false };
     let outcomes = run_pipeline(&mut plan, &request, &out, args.force, &bars)?;
     let mut wr = Writer::new(&out);
     if let Some(o) = &outcomes.optimisation {

@@ -20,16 +20,25 @@ pub struct Panel {
 
 const COLOURS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"];
 
-fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
+/// Ticks at a 1-2-5 step between `lo` and `hi`, each with its label: as many decimals as the
+/// step needs (0.6, never 0.6000000000000001) and never `-0`.
+fn nice_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
     let span = (hi - lo).abs().max(1e-12);
     let raw = span / 5.0;
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| span / s <= 6.0).unwrap_or(10.0 * mag);
-    let mut t = (lo / step).ceil() * step;
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let k0 = (lo / step).ceil() as i64;
     let mut out = Vec::new();
-    while t <= hi + 1e-9 * step {
-        out.push(t);
-        t += step;
+    let mut k = k0;
+    while (k as f64) * step <= hi + 1e-9 * step && out.len() < 50 {
+        let t = k as f64 * step;
+        let mut label = format!("{t:.decimals$}");
+        if label.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            label = label.trim_start_matches('-').to_string();
+        }
+        out.push((t, label));
+        k += 1;
     }
     out
 }
@@ -95,16 +104,22 @@ pub fn panels_svg(title: &str, panels: &[Panel]) -> Vec<u8> {
                 .set("stroke", "#444")
                 .set("stroke-width", 1),
         );
-        for tx in nice_ticks(x0, x1) {
+        let (xt, yt) = if pts.is_empty() { (vec![], vec![]) } else { (nice_ticks(x0, x1), nice_ticks(y0, y1)) };
+        for (tx, label) in xt {
             let x = sx(tx);
             doc = doc.add(Line::new().set("x1", x).set("y1", b).set("x2", x).set("y2", b + 4.0).set("stroke", "#444"));
-            doc = doc.add(text(x, b + 15.0, &format!("{tx}"), 9.0, "middle"));
+            doc = doc.add(text(x, b + 15.0, &label, 9.0, "middle"));
         }
-        for ty in nice_ticks(y0, y1) {
+        for (ty, label) in yt {
             let y = sy(ty);
             doc = doc.add(Line::new().set("x1", l - 4.0).set("y1", y).set("x2", l).set("y2", y).set("stroke", "#444"));
             doc = doc.add(Line::new().set("x1", l).set("y1", y).set("x2", r).set("y2", y).set("stroke", "#eee"));
-            doc = doc.add(text(l - 6.0, y + 3.0, &format!("{}", (ty * 1e6).round() / 1e6), 9.0, "end"));
+            doc = doc.add(text(l - 6.0, y + 3.0, &label, 9.0, "end"));
+        }
+        if pts.is_empty() {
+            doc = doc.add(
+                text((l + r) / 2.0, (t + b) / 2.0, "not defined for this shape", 10.0, "middle").set("fill", "#777"),
+            );
         }
         doc = doc.add(text((l + r) / 2.0, b + 30.0, &p.x_label, 10.0, "middle"));
         doc = doc.add(
@@ -130,4 +145,18 @@ pub fn panels_svg(title: &str, panels: &[Panel]) -> Vec<u8> {
         }
     }
     doc.to_string().into_bytes()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nice_ticks;
+
+    #[test]
+    fn tick_labels_have_the_steps_decimals_and_no_negative_zero() {
+        let labels: Vec<String> = nice_ticks(-0.05, 1.05).into_iter().map(|t| t.1).collect();
+        assert_eq!(labels, ["0.0", "0.2", "0.4", "0.6", "0.8", "1.0"]);
+        let labels: Vec<String> = nice_ticks(-1.0, 21.0).into_iter().map(|t| t.1).collect();
+        assert_eq!(labels, ["0", "5", "10", "15", "20"]);
+        assert!(nice_ticks(-3e-17, 2.0).iter().all(|t| !t.1.starts_with("-0")));
+    }
 }

@@ -52,12 +52,24 @@ pub fn obj(mesh: &Mesh, x: &[[f64; 3]], title: &str) -> Vec<u8> {
     s.into_bytes()
 }
 
+/// The oblique view of [`render_png`]: azimuth and elevation, radians.
+pub const OBLIQUE: (f64, f64) = (-0.6, 0.5);
+/// The side view (x-z plane, seen from -y).
+pub const SIDE: (f64, f64) = (0.0, 0.0);
+/// The plan view (x-y plane, seen from above).
+pub const PLAN: (f64, f64) = (0.0, std::f64::consts::FRAC_PI_2);
+
 /// A shaded rendering: an oblique view above, the side view (x-z) below; top face blue, bottom
 /// face orange, Lambert shading from a fixed light.
 pub fn render_png(mesh: &Mesh, x: &[[f64; 3]], width: u32) -> Vec<u8> {
-    let views: [(f64, f64); 2] = [(-0.6, 0.5), (0.0, 0.0)];
+    render_views_png(mesh, x, width, &[OBLIQUE, SIDE])
+}
+
+/// A shaded rendering of the views given as (azimuth about z, elevation about x) in radians,
+/// stacked from the top at one common scale (so lengths compare between the views).
+pub fn render_views_png(mesh: &Mesh, x: &[[f64; 3]], width: u32, views: &[(f64, f64)]) -> Vec<u8> {
     let mut panels = Vec::new();
-    for (az, el) in views {
+    for &(az, el) in views {
         // rotate about z by az, then tilt about x by el (elevation): screen = (X, Z) after rotation
         let (sa, ca) = az.sin_cos();
         let (se, ce) = el.sin_cos();

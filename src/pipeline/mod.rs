@@ -36,9 +36,9 @@ pub use optimise::{
     run_optimisation,
 };
 pub use pattern::{FaceOutcome, pattern_warnings, run_patterns};
-pub use plan::{FacePlan, Limits, Plan, Provenance, Warning, key_of, plan, referenced_files};
+pub use plan::{FacePlan, InputDigest, Limits, Plan, Provenance, Warning, key_of, plan, referenced_files};
 pub use run::{Outcomes, Request, StageCache, run};
 pub use simulate::{
-    OwnedDesign, SIMULATION_ALGORITHM, SimOutcome, SimState, TEXTURE_MODEL, face_designs, pillow_spec, run_simulation,
-    simulation_warnings, solver_settings,
+    OwnedDesign, SIMULATION_ALGORITHM, SimOutcome, SimState, TEXTURE_MODEL, cached_simulation, face_designs,
+    pillow_spec, run_simulation, simulation_warnings, solver_settings,
 };

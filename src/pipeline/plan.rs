@@ -62,6 +62,26 @@ pub struct Plan {
     pub faces: Vec<FacePlan>,
     pub machines: Machines,
     pub warnings: Vec<Warning>,
+    /// What the run's outputs were made from, by content: the scene file, every file it refers
+    /// to and the resolved machine profiles (the job sheet's provenance).
+    pub inputs: Vec<InputDigest>,
+}
+
+/// One input of a run by name (a file name without its folder, so the digest list is the same
+/// on every machine) and the SHA-256 of its content.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InputDigest {
+    pub name: String,
+    pub sha256: String,
+}
+
+impl InputDigest {
+    /// The digest of `bytes`, named by the last component of `path`.
+    pub fn of(path: &Path, bytes: &[u8]) -> Self {
+        let name =
+            path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| path.display().to_string());
+        InputDigest { name, sha256: sha256_hex(bytes) }
+    }
 }
 
 /// Files a scene refers to (orientation files), resolved against the scene's folder.
@@ -78,7 +98,7 @@ pub fn referenced_files(scene: &Scene, scene_dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-fn sha256_hex(bytes: &[u8]) -> String {
+pub fn sha256_hex(bytes: &[u8]) -> String {
     let d = Sha256::digest(bytes);
     d.iter().map(|b| format!("{b:02x}")).collect()
 }
@@ -391,7 +411,21 @@ pub fn plan(
     let mut targets = targets.to_vec();
     targets.sort();
     targets.dedup();
-    Ok(Plan { scene, scene_path: scene_path.to_path_buf(), targets, name, zone, valve, faces, machines, warnings })
+    let mut inputs: Vec<InputDigest> = files.iter().map(|(p, t)| InputDigest::of(p, t.as_bytes())).collect();
+    let profiles = serde_json::to_string(&machines).expect("plain data serialises");
+    inputs.push(InputDigest { name: "machine profiles (resolved)".into(), sha256: sha256_hex(profiles.as_bytes()) });
+    Ok(Plan {
+        scene,
+        scene_path: scene_path.to_path_buf(),
+        targets,
+        name,
+        zone,
+        valve,
+        faces,
+        machines,
+        warnings,
+        inputs,
+    })
 }
 
 /// Where a stage result came from.

@@ -5,11 +5,11 @@ use crate::pattern::FacePattern;
 use crate::progress::Progress;
 use crate::scene::SimulationSettings;
 
-use super::verify::{Verification, verify};
+use super::verify::{Verification, verify, verify_key};
 use super::{
     CamOutcome, EmbroideryOutcome, FaceOutcome, OptOutcome, OptState, Plan, Provenance, SimOutcome, SimState, Warning,
-    apply_optimised, pattern_warnings, run_cam, run_embroidery, run_optimisation, run_patterns, run_simulation,
-    simulation_warnings,
+    apply_optimised, cached_simulation, pattern_warnings, run_cam, run_embroidery, run_optimisation, run_patterns,
+    run_simulation, simulation_warnings,
 };
 
 /// What a command runs beyond the optimisation (which runs whenever a face is `optimise`).
@@ -21,6 +21,10 @@ pub struct Request {
     pub simulate: Option<SimulationSettings>,
     /// The verification (texture against design and stripes).
     pub verify: bool,
+    /// The scene's simulation and verification, where not asked for, taken from the cache when
+    /// it holds them for exactly these inputs (nothing is solved): what the job sheet shows of
+    /// earlier commands.
+    pub reuse: bool,
 }
 
 /// A cache of every stage's results.
@@ -64,18 +68,22 @@ pub fn run(plan: &mut Plan, request: &Request, cache: &impl StageCache, progress
     if let Some(e) = &embroidery {
         warnings.extend(e.warnings.iter().cloned());
     }
-    let simulation = match &request.simulate {
-        Some(s) => {
+    let simulation = match (&request.simulate, &plan.scene.simulation) {
+        (Some(s), _) => {
             let r = run_simulation(plan, Some(&patterns), s, cache, progress)?;
             warnings.extend(simulation_warnings(&r));
             Some(r)
         }
-        None => None,
+        (None, Some(s)) if request.reuse && !patterns.is_empty() => cached_simulation(plan, Some(&patterns), s, cache)?,
+        (None, _) => None,
     };
     let verification = if request.verify {
         let v = verify(plan, &patterns, cache, progress)?;
         warnings.extend(v.0.warnings.iter().cloned());
         Some(v)
+    } else if request.reuse && plan.scene.verify.is_some() && !patterns.is_empty() {
+        let cached: Option<Verification> = cache.lookup(&verify_key(plan));
+        cached.map(|v| (v, Provenance::Cached))
     } else {
         None
     };

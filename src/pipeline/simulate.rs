@@ -123,6 +123,67 @@ pub fn face_designs<'a>(
         .collect()
 }
 
+/// A simulation's model built from the plan, before it is solved or looked up.
+struct Prepared {
+    key: String,
+    model: crate::fem::Model,
+    start: Vec<[f64; 3]>,
+    stiffness_x: Vec<f64>,
+    targets: Vec<f64>,
+    design: crate::scene::SimDesign,
+}
+
+impl Prepared {
+    fn new(plan: &Plan, patterns: Option<&[FaceOutcome]>, sim: &crate::scene::SimulationSettings) -> Result<Self> {
+        use crate::fem::pillow::{FaceDesign, build};
+        use crate::scene::SimDesign;
+        let s = &plan.scene;
+        let spec = pillow_spec(plan, sim);
+        let design_keys: Vec<&str> = match sim.design {
+            SimDesign::Continuous => plan.faces.iter().map(|f| f.field_key.as_str()).collect(),
+            SimDesign::Texture => plan.faces.iter().map(|f| f.key.as_str()).collect(),
+        };
+        let key = key_of(&json!({
+            "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "texture_model": TEXTURE_MODEL, "sheet": s.sheet, "materials": s.materials.resolve(),
+            "settings": sim, "faces": design_keys, "zone": plan.zone, "valve": plan.valve,
+        }));
+        let owned = face_designs(plan, patterns, sim);
+        let designs: Vec<FaceDesign> = owned.iter().map(|d| d.as_design()).collect();
+        let (model, start) = build(&spec, &designs[0], &designs[1]).map_err(sim_error)?;
+        let stiffness_x = model.stiffness_x();
+        let mut targets = sim.pressures_kpa.clone();
+        targets.sort_by(f64::total_cmp);
+        targets.dedup();
+        Ok(Prepared { key, model, start, stiffness_x, targets, design: sim.design })
+    }
+
+    /// The cached state of exactly this model, if the cache holds it.
+    fn lookup(&self, cache: &dyn Cache<SimState>) -> Option<SimState> {
+        cache.lookup(&self.key).filter(|st| {
+            st.positions.len() == self.targets.len()
+                && st.positions.iter().all(|p| p.len() == self.model.mesh.nodes.len())
+        })
+    }
+
+    fn outcome(self, state: SimState, provenance: Provenance) -> SimOutcome {
+        let measures = state
+            .positions
+            .iter()
+            .zip(&state.pressures_kpa)
+            .zip(&state.volumes)
+            .map(|((x, p), v)| crate::fem::measures::measure(&self.model.mesh, x, *p, *v))
+            .collect();
+        SimOutcome {
+            state,
+            mesh: self.model.mesh,
+            measures,
+            stiffness_x: self.stiffness_x,
+            design: self.design,
+            provenance,
+        }
+    }
+}
+
 /// Simulates the inflation of the design (continuous or as textured), reusing a cached result
 /// when nothing it depends on changed.
 pub fn run_simulation(
@@ -132,54 +193,34 @@ pub fn run_simulation(
     cache: &dyn Cache<SimState>,
     progress: &dyn Progress,
 ) -> Result<SimOutcome> {
-    use crate::fem::pillow::{FaceDesign, build};
-    use crate::scene::SimDesign;
-    let s = &plan.scene;
-    let spec = pillow_spec(plan, sim);
-    let design_keys: Vec<&str> = match sim.design {
-        SimDesign::Continuous => plan.faces.iter().map(|f| f.field_key.as_str()).collect(),
-        SimDesign::Texture => plan.faces.iter().map(|f| f.key.as_str()).collect(),
+    let mut prep = Prepared::new(plan, patterns, sim)?;
+    if let Some(st) = prep.lookup(cache) {
+        return Ok(prep.outcome(st, Provenance::Cached));
+    }
+    let t0 = Instant::now();
+    let settings = solver_settings(sim);
+    let (eqs, report) =
+        prep.model.solve(&prep.targets, &settings, &prep.start, progress).map_err(|(e, _)| sim_error(e))?;
+    let st = SimState {
+        key: prep.key.clone(),
+        pressures_kpa: eqs.iter().map(|e| e.p_kpa).collect(),
+        volumes: eqs.iter().map(|e| e.volume).collect(),
+        positions: eqs.into_iter().map(|e| e.x).collect(),
+        report,
     };
-    let key = key_of(&json!({
-        "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "texture_model": TEXTURE_MODEL, "sheet": s.sheet, "materials": s.materials.resolve(),
-        "settings": sim, "faces": design_keys, "zone": plan.zone, "valve": plan.valve,
-    }));
-    let owned = face_designs(plan, patterns, sim);
-    let designs: Vec<FaceDesign> = owned.iter().map(|d| d.as_design()).collect();
-    let (mut model, start) = build(&spec, &designs[0], &designs[1]).map_err(sim_error)?;
-    let stiffness_x = model.stiffness_x();
-    let mut targets = sim.pressures_kpa.clone();
-    targets.sort_by(f64::total_cmp);
-    targets.dedup();
-    let (state, provenance) = match cache.lookup(&key) {
-        Some(st)
-            if st.positions.len() == targets.len()
-                && st.positions.iter().all(|p| p.len() == model.mesh.nodes.len()) =>
-        {
-            (st, Provenance::Cached)
-        }
-        _ => {
-            let t0 = Instant::now();
-            let settings = solver_settings(sim);
-            let (eqs, report) = model.solve(&targets, &settings, &start, progress).map_err(|(e, _)| sim_error(e))?;
-            let st = SimState {
-                key: key.clone(),
-                pressures_kpa: eqs.iter().map(|e| e.p_kpa).collect(),
-                volumes: eqs.iter().map(|e| e.volume).collect(),
-                positions: eqs.into_iter().map(|e| e.x).collect(),
-                report,
-            };
-            (st, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() })
-        }
-    };
-    let measures = state
-        .positions
-        .iter()
-        .zip(&state.pressures_kpa)
-        .zip(&state.volumes)
-        .map(|((x, p), v)| crate::fem::measures::measure(&model.mesh, x, *p, *v))
-        .collect();
-    Ok(SimOutcome { state, mesh: model.mesh.clone(), measures, stiffness_x, design: sim.design, provenance })
+    Ok(prep.outcome(st, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() }))
+}
+
+/// The simulation's result when `cache` holds it for exactly these inputs; nothing is solved
+/// (the job sheet shows a prediction an earlier command computed, never a stale one).
+pub fn cached_simulation(
+    plan: &Plan,
+    patterns: Option<&[FaceOutcome]>,
+    sim: &crate::scene::SimulationSettings,
+    cache: &dyn Cache<SimState>,
+) -> Result<Option<SimOutcome>> {
+    let prep = Prepared::new(plan, patterns, sim)?;
+    Ok(prep.lookup(cache).map(|st| prep.outcome(st, Provenance::Cached)))
 }
 
 /// Warnings about a simulation (strains past the material law's range).

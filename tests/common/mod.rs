@@ -151,3 +151,37 @@ impl Csv {
         row[i].parse().unwrap_or(f64::NAN)
     }
 }
+
+/// Whether the job sheet's browser checks can run: Debian's Chromium at /usr/bin/chromium.
+/// When tests/run.sh could not install it, it says why (FSPA_CHROMIUM_SKIP) and the checks are
+/// reported as skipped; a missing browser without that explanation fails the test.
+pub fn browser() -> bool {
+    if Path::new("/usr/bin/chromium").exists() {
+        return true;
+    }
+    match std::env::var("FSPA_CHROMIUM_SKIP") {
+        Ok(why) => {
+            eprintln!("SKIPPED: the job sheet's browser checks: {why}");
+            println!("SKIPPED: the job sheet's browser checks: {why}");
+            false
+        }
+        Err(_) => panic!(
+            "/usr/bin/chromium is missing: run the suite with `sh tests/run.sh`, which installs Debian's chromium"
+        ),
+    }
+}
+
+/// Runs the job sheet's checks (tests/python/check_jobsheet.py) on `page`, expecting these
+/// sections; in a browser too when there is one. Returns the checker's JSON.
+pub fn check_jobsheet(page: &Path, sections: &[&str], viewer: bool) -> serde_json::Value {
+    let sections = sections.join(",");
+    let mut args = vec![page.to_str().expect("utf-8 path"), "--sections", &sections];
+    if browser() {
+        args.push("--browser");
+        if viewer {
+            args.push("--viewer");
+        }
+    }
+    let out = py("check_jobsheet.py", &args);
+    serde_json::from_str(out.trim()).expect("the checker prints JSON")
+}

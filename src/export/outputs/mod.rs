@@ -9,6 +9,7 @@
 //! | `embroidery/` | [`embroidery`] | DST, EXP, stitch CSV, previews, worksheet, `embroidery.json` |
 //! | `simulate/` | [`simulation`] | state (the cache), measures (CSV, SVG), shapes (VTK, OBJ, PNG), report |
 //! | `verify/` | [`verification`] | `verification.json`, `.csv`, `.svg` |
+//! | (the folder) | [`crate::export::jobsheet`] | `jobsheet.html`: every stage that ran, on one page |
 //!
 //! Every file but `report.json` is a function of the run's inputs alone (no wall times, no
 //! paths of the machine), so identical inputs give byte-identical files.
@@ -45,6 +46,9 @@ pub fn files(plan: &Plan, o: &Outcomes) -> Files {
     }
     if let Some((v, _)) = &o.verification {
         out.extend(verification::files(plan, v));
+    }
+    if !o.patterns.is_empty() {
+        out.push(("jobsheet.html".into(), crate::export::jobsheet::page(plan, o)));
     }
     out
 }

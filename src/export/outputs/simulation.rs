@@ -35,12 +35,8 @@ pub fn design_name(d: SimDesign) -> &'static str {
     }
 }
 
-/// The simulation's files.
-pub fn files(plan: &Plan, sim: &SimOutcome) -> Files {
-    let st = &sim.state;
-    let mut out = Files::new();
-    out.push(("simulate/state.json".into(), serde_json::to_vec(st).expect("plain data serialises")));
-    out.push(("simulate/measures.csv".into(), measures_csv(&sim.measures).into_bytes()));
+/// The paper's measures against pressure, four panels (simulate/measures.svg).
+pub fn measures_svg(plan: &Plan, sim: &SimOutcome) -> Vec<u8> {
     let flat = Measures::flat(plan.scene.sheet.length_mm);
     let design = design_name(sim.design);
     let series = |f: &dyn Fn(&Measures) -> Option<f64>, label: &str| Series {
@@ -75,7 +71,17 @@ pub fn files(plan: &Plan, sim: &SimOutcome) -> Files {
             series: vec![series(&|m| Some(m.inflation_height_mm), design)],
         },
     ];
-    out.push(("simulate/measures.svg".into(), panels_svg(&format!("{}: inflation ({design})", plan.name), &panels)));
+    panels_svg(&format!("{}: inflation ({design})", plan.name), &panels)
+}
+
+/// The simulation's files.
+pub fn files(plan: &Plan, sim: &SimOutcome) -> Files {
+    let st = &sim.state;
+    let mut out = Files::new();
+    out.push(("simulate/state.json".into(), serde_json::to_vec(st).expect("plain data serialises")));
+    out.push(("simulate/measures.csv".into(), measures_csv(&sim.measures).into_bytes()));
+    let design = design_name(sim.design);
+    out.push(("simulate/measures.svg".into(), measures_svg(plan, sim)));
     for (x, p) in st.positions.iter().zip(&st.pressures_kpa) {
         let tag = format!("{p}kPa");
         let title = format!("{} at {p} kPa ({design})", plan.name);
@@ -98,7 +104,7 @@ pub fn stage(sim: &SimOutcome) -> serde_json::Value {
 }
 
 /// The shell model and the bending rigidities it used (N mm), each with where it came from.
-fn model(plan: &Plan) -> serde_json::Value {
+pub fn model(plan: &Plan) -> serde_json::Value {
     use crate::fem::pillow::ShellModel;
     use crate::material::laminate_rigidity;
     let m = plan.scene.simulation.as_ref().map(|s| s.model).unwrap_or_default();

@@ -30,11 +30,8 @@ pub fn verification_csv(v: &Verification) -> String {
     table.write(v.cases.iter().flat_map(|c| (0..c.measures.len()).map(move |i| (c, i))))
 }
 
-/// The verification's files.
-pub fn files(plan: &Plan, v: &Verification) -> Files {
-    let mut out = Files::new();
-    out.push(("verify/verification.json".into(), pretty(v)));
-    out.push(("verify/verification.csv".into(), verification_csv(v).into_bytes()));
+/// The measures of every case against pressure (verify/verification.svg).
+pub fn verification_svg(plan: &Plan, v: &Verification) -> Vec<u8> {
     let series = |f: &dyn Fn(&Case, usize) -> f64| -> Vec<Series> {
         v.cases
             .iter()
@@ -70,10 +67,15 @@ pub fn files(plan: &Plan, v: &Verification) -> Files {
         y_label: "degrees".into(),
         series: series(&|c, i| c.measures[i].twist_deg),
     });
-    out.push((
-        "verify/verification.svg".into(),
-        panels_svg(&format!("{}: design, texture and classical stripes", plan.name), &panels),
-    ));
+    panels_svg(&format!("{}: design, texture and classical stripes", plan.name), &panels)
+}
+
+/// The verification's files.
+pub fn files(plan: &Plan, v: &Verification) -> Files {
+    let mut out = Files::new();
+    out.push(("verify/verification.json".into(), pretty(v)));
+    out.push(("verify/verification.csv".into(), verification_csv(v).into_bytes()));
+    out.push(("verify/verification.svg".into(), verification_svg(plan, v)));
     out
 }
 
