@@ -35,6 +35,12 @@ pub fn outcomes(say: &Say, plan: &Plan, o: &Outcomes) {
     if let Some((v, p)) = &o.verification {
         verification(say, v, *p);
     }
+    if !o.patterns.is_empty() {
+        say.info(format!(
+            "sheet    jobsheet.html: {} (one page to open in a browser or print on A4)",
+            crate::export::jobsheet::section_ids(o).join(", ")
+        ));
+    }
 }
 
 fn optimisation(say: &Say, o: &OptOutcome) {

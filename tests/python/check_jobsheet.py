@@ -1,6 +1,9 @@
 """Independent checks of an fspa job sheet (jobsheet.html).
 
-usage: check_jobsheet.py PAGE --sections id,id,... [--viewer] [--shot PNG] [--browser]
+usage: check_jobsheet.py PAGE (--sections id,id,... | --from-report) [--viewer] [--shot PNG] [--browser]
+
+--from-report takes the expected sections from the report.json beside the page (the stages the
+command ran or reused) and checks the 3D view when a simulation is among them.
 
 Without a browser:
   - html5lib parses the page in strict mode (any parse error fails);
@@ -138,14 +141,27 @@ def browser_checks(page_path, viewer, shot):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("page")
-    ap.add_argument("--sections", required=True)
+    ap.add_argument("--sections")
+    ap.add_argument("--from-report", action="store_true")
     ap.add_argument("--viewer", action="store_true")
     ap.add_argument("--browser", action="store_true")
     ap.add_argument("--shot")
     a = ap.parse_args()
     page = pathlib.Path(a.page)
     text = page.read_text(encoding="utf-8")
-    res = static_checks(text, [s for s in a.sections.split(",") if s])
+    if a.from_report:
+        stages = json.loads((page.parent / "report.json").read_text())["stages"]
+        sections = ["design"]
+        cam = stages.get("cam") or {}
+        sections += [s for s, on in (("laser", "laser" in cam), ("press", "heatpress" in cam),
+                                     ("embroidery", "embroidery" in stages), ("prediction", "simulate" in stages)) if on]
+        if "verify" in stages and "simulate" not in stages:
+            sections.append("verification")
+        a.viewer = a.viewer or "simulate" in stages
+    else:
+        assert a.sections is not None, "give --sections or --from-report"
+        sections = [s for s in a.sections.split(",") if s]
+    res = static_checks(text, sections)
     res["bytes"] = len(text.encode())
     if a.browser:
         res.update(browser_checks(page, a.viewer, a.shot))

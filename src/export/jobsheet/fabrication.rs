@@ -157,37 +157,35 @@ pub fn press(plan: &Plan, p: &PressOutcome) -> Section {
     Section { id: "press", title: "Heat press and seal", body }
 }
 
-/// The colour stops: runs of regions sewn with one thread, in sewing order (Kevlar needs no
-/// colour change, so there is one stop per thread change plus the first).
+/// The colour stops and the sewing order. Kevlar is sewn with one thread, so the plan has no
+/// colour change and one stop; the order lists the runs of regions of one face, as sewn.
 fn stops(plan: &Plan, e: &EmbroideryOutcome) -> String {
-    let mut runs: Vec<(Face, Vec<&str>, usize)> = Vec::new();
+    let w = &e.worksheet;
+    let rows = vec![vec![
+        "1".to_string(),
+        esc(&plan.machines.thread.name),
+        format!("all {} regions", e.plan.regions.len()),
+        w.stitches.to_string(),
+        num(w.run_time_min, 1),
+    ]];
+    let mut s = table("stops", &["stop", "thread", "sews", "stitches", "minutes"], &rows);
+    let mut runs: Vec<(Face, Vec<&str>)> = Vec::new();
     for r in &e.plan.regions {
         match runs.last_mut() {
-            Some((f, ids, n)) if *f == r.face => {
-                ids.push(&r.id);
-                *n += r.stitches + r.travel_stitches + r.underlay_stitches;
-            }
-            _ => runs.push((r.face, vec![&r.id], r.stitches + r.travel_stitches + r.underlay_stitches)),
+            Some((f, ids)) if *f == r.face => ids.push(&r.id),
+            _ => runs.push((r.face, vec![&r.id])),
         }
     }
-    let rows: Vec<Vec<String>> = runs
+    let order: Vec<String> = runs
         .iter()
-        .enumerate()
-        .map(|(i, (f, ids, n))| {
-            let span = match (ids.first(), ids.last()) {
-                (Some(a), Some(b)) if ids.len() > 1 => format!("{a} \u{2026} {b}"),
-                (Some(a), _) => a.to_string(),
-                _ => String::new(),
-            };
-            vec![
-                if i == 0 { "1".into() } else { "\u{2013} (same thread)".into() },
-                esc(&plan.machines.thread.name),
-                format!("{} face: {} regions ({})", esc(f.name()), ids.len(), esc(&span)),
-                n.to_string(),
-            ]
+        .map(|(f, ids)| match ids.as_slice() {
+            [one] => format!("{} {}", f.name(), esc(one)),
+            [a, .., b] => format!("{} {} \u{2026} {} ({})", f.name(), esc(a), esc(b), ids.len()),
+            [] => String::new(),
         })
         .collect();
-    table("stops", &["stop", "thread", "regions, in sewing order", "stitches"], &rows)
+    s += &format!("<p class=\"note\"><b>Sewing order</b> (regions of one face in a row): {}.</p>", order.join(" \u{2192} "));
+    s
 }
 
 /// The embroidery section.

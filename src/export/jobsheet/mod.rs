@@ -54,6 +54,27 @@ struct Missing {
     why: String,
 }
 
+/// The anchors of the sections the sheet of these outcomes has, in order (for the console
+/// summary; the page builds the same list).
+pub fn section_ids(o: &Outcomes) -> Vec<&'static str> {
+    let mut ids = vec!["design"];
+    if o.cam.as_ref().is_some_and(|c| c.laser.is_some()) {
+        ids.push("laser");
+    }
+    if o.cam.as_ref().is_some_and(|c| c.press.is_some()) {
+        ids.push("press");
+    }
+    if o.embroidery.is_some() {
+        ids.push("embroidery");
+    }
+    match (&o.simulation, &o.verification) {
+        (Some(_), _) => ids.push("prediction"),
+        (None, Some(_)) => ids.push("verification"),
+        (None, None) => {}
+    }
+    ids
+}
+
 /// The job sheet of a run's outcomes, as bytes.
 pub fn page(plan: &Plan, o: &Outcomes) -> Vec<u8> {
     let scene_file = plan.scene_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -96,6 +117,7 @@ pub fn page(plan: &Plan, o: &Outcomes) -> Vec<u8> {
     {
         sections.push(prediction::verification_only(plan, v));
     }
+    debug_assert_eq!(sections.iter().map(|s| s.id).collect::<Vec<_>>(), section_ids(o));
     let mut warnings = plan.warnings.clone();
     warnings.extend(o.warnings.iter().cloned());
     let mut s = String::from("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
@@ -169,7 +191,7 @@ fn design(plan: &Plan, o: &Outcomes) -> Section {
     if let Some(opt) = &o.optimisation {
         let r = &opt.state.result.report;
         body += &format!(
-            "<p>Orientation field optimised for <b>{}</b> at {} kPa: objective {} \u{2192} {} in {} iterations ({}; {}).</p>",
+            "<p>Orientation field optimised for <b>{}</b> at {} kPa: objective {} \u{2192} {} in {} iterations, {}; stopped by: {}.</p>",
             esc(opt.settings.objective.name()),
             opt.state.result.pressures_kpa.iter().map(|p| num(*p, 0)).collect::<Vec<_>>().join(", "),
             num(r.initial_objective, 4),
