@@ -112,6 +112,27 @@ fn a_scene_without_simulation_or_targets_gets_a_sheet_of_its_design_that_says_wh
     assert!(html.contains("not a target of this scene"), "targets not asked for are named");
     assert!(html.contains("has no <code>[simulation]</code>"), "a missing simulation is named");
     assert!(!html.contains("<script>"), "no viewer script without a shape");
+
+    // a stage's warning is in the highlighted box with its remedy: a seam longer than the bar
+    // of a short sealer
+    let sealer = std::fs::read_to_string(root().join("machines/impulse-sealer.toml"))
+        .unwrap()
+        .replace("bar_length_mm = 400.0", "bar_length_mm = 150.0")
+        .replace("400 mm bar", "150 mm bar");
+    std::fs::write(tmp.path().join("short-sealer.toml"), sealer).unwrap();
+    let long = scene(r#""heatpress""#)
+        .replace("targets = [", "sealer = \"short-sealer.toml\"\ntargets = [")
+        .replace("[simulation]\nmesh_size_mm = 6\npressures_kpa = [20, 40]\nboundary = \"clamped-start\"\n", "");
+    let s = write_scene(tmp.path(), "long.toml", &long);
+    let out = tmp.path().join("long");
+    ok(fspa(&["-q", "cam", "--target", "heatpress", s.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let page = out.join("jobsheet.html");
+    check_jobsheet(&page, &["design", "press"], false);
+    let html = text(&page);
+    let box_start = html.find("<div class=\"warnings\"").expect("a warnings box");
+    let warnings = &html[box_start..box_start + html[box_start..].find("</div>").unwrap()];
+    assert!(warnings.contains("longer than the sealer bar (150 mm)"), "{warnings}");
+    assert!(warnings.contains("class=\"remedy\""), "{warnings}");
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {
