@@ -16,11 +16,17 @@ use super::{Section, fit};
 fn drawing_figure(d: &Drawing, alt: &str, what: &str) -> String {
     let w = d.page.width();
     let (shown, scale) = fit(w);
-    // Hairlines that a 1:1 print shows are lost at a reduced scale: every line is drawn at
-    // least 0.3 mm wide on the page (the files themselves keep their widths).
+    // Hairlines and 1.6 mm patch IDs that a 1:1 print shows are lost at a reduced scale: on
+    // the page every line is at least 0.3 mm wide and every text 1.6 mm high (the files
+    // themselves keep theirs).
     let mut shown_d = d.clone();
     for l in &mut shown_d.layers {
         l.stroke_mm = l.stroke_mm.max(0.3 / scale);
+    }
+    for e in &mut shown_d.entities {
+        if let crate::geom::drawing::Shape::Text { height, .. } = &mut e.shape {
+            *height = height.max(1.6 / scale);
+        }
     }
     let image = img("image/svg+xml", &SvgWriter.write(&shown_d), alt, &format!("width:{shown:.1}mm"));
     let scale_text = if scale > 0.999 {
@@ -184,7 +190,10 @@ fn stops(plan: &Plan, e: &EmbroideryOutcome) -> String {
             [] => String::new(),
         })
         .collect();
-    s += &format!("<p class=\"note\"><b>Sewing order</b> (regions of one face in a row): {}.</p>", order.join(" \u{2192} "));
+    s += &format!(
+        "<p class=\"note\"><b>Sewing order</b> (regions of one face in a row): {}.</p>",
+        order.join(" \u{2192} ")
+    );
     s
 }
 
