@@ -139,6 +139,28 @@ fn the_calculix_deck_holds_the_model() {
     assert!(deck.contains("TYPE=ANISO") && deck.contains("*BOUNDARY") && deck.contains("*SHELL SECTION"));
     assert_eq!(deck.matches("*STEP, NLGEOM").count(), 3);
     assert!(deck.contains("EALL, P, 6.200000000e-2"), "62 kPa as 0.062 MPa along the outward normal");
+    // the default quasi-static procedure: implicit dynamics, one pressure amplitude over the
+    // total time (ramp to 34, hold, ramp to 48, ...; at most four pairs per line), a density
+    assert_eq!(deck.matches("*DYNAMIC, ALPHA=-0.3").count(), 3);
+    assert_eq!(deck.matches("*DENSITY").count(), deck.matches("*MATERIAL").count());
+    let amp: Vec<f64> = deck
+        .split("*AMPLITUDE, NAME=PRESSURE, TIME=TOTAL TIME\n")
+        .nth(1)
+        .unwrap()
+        .split('*')
+        .next()
+        .unwrap()
+        .lines()
+        .inspect(|l| assert!(l.split(',').count() <= 8, "{l}"))
+        .flat_map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap()).collect::<Vec<_>>())
+        .collect();
+    let want = [0.0, 0.0, 0.8, 34.0 / 62.0, 1.0, 34.0 / 62.0, 1.8, 48.0 / 62.0, 2.0, 48.0 / 62.0, 2.8, 1.0, 3.0, 1.0];
+    assert_eq!(amp.len(), want.len(), "{amp:?}");
+    assert!(amp.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6), "{amp:?}");
+    ok(fspa(&["-q", "export", "samples/twist-stripes.toml", "--procedure", "static", "--out", out.to_str().unwrap()]));
+    let st = std::fs::read_to_string(out.join("export/twist-stripes.inp")).unwrap();
+    assert_eq!(st.matches("*STATIC").count(), 3);
+    assert!(!st.contains("*DYNAMIC") && !st.contains("*DENSITY"));
     ok(fspa(&["-q", "export", "samples/c-bend-stripes.toml", "--half", "--out", out.to_str().unwrap()]));
     let half = std::fs::read_to_string(out.join("export/c-bend-stripes-half.inp")).unwrap();
     assert!(half.contains(", 3, 3"), "the seam is held at z = 0");

@@ -129,6 +129,10 @@ pub enum Command {
         /// Export the binarised texture as fabricated instead of the continuous field.
         #[arg(long)]
         texture: bool,
+        /// How CalculiX loads the pillow: `quasi-static` (implicit dynamics, slow ramp and hold,
+        /// passes the wrinkling instabilities a static Newton stops at) or `static`.
+        #[arg(long, value_enum, default_value_t = crate::export::inp::Procedure::QuasiStatic)]
+        procedure: crate::export::inp::Procedure,
     },
     /// Read a Tajima DST or Melco EXP stitch file (fspa's or any other) and print its statistics.
     Inspect {

@@ -127,8 +127,8 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
         Command::Inspect { file, trim_after, speed } => {
             inspect::inspect(file, *trim_after, *speed, cli.global.json, say)
         }
-        Command::Export { run, format, half, texture } => match format {
-            ExportFormat::Inp => export_inp(run, *half, *texture, &targets, &cli.global, say),
+        Command::Export { run, format, half, texture, procedure } => match format {
+            ExportFormat::Inp => export_inp(run, *half, *texture, *procedure, &targets, &cli.global, say),
         },
         Command::Run(args) => run_stages(args, &cli.global, say, "run", &targets),
         Command::Pattern(args) => run_stages(args, &cli.global, say, "pattern", &targets),
@@ -273,6 +273,7 @@ fn export_inp(
     args: &RunArgs,
     half: bool,
     texture: bool,
+    procedure: crate::export::inp::Procedure,
     targets: &Targets,
     global: &GlobalArgs,
     say: &Say,
@@ -318,6 +319,7 @@ fn export_inp(
         clamped: matches!(spec.boundary, Boundary::ClampedStart { .. }),
         pressures_kpa: &sim.pressures_kpa,
         half,
+        procedure,
     });
     let rel =
         format!("export/{}{}.inp", crate::export::outputs::file_stem(&plan.name), if half { "-half" } else { "" });

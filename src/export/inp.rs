@@ -36,7 +36,26 @@ pub struct InpModel<'a> {
     pub clamped: bool,
     pub pressures_kpa: &'a [f64],
     pub half: bool,
+    pub procedure: Procedure,
 }
+
+/// How the deck loads the pillow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Procedure {
+    /// Implicit dynamics (Hilber-Hughes-Taylor, alpha = -0.3) over one unit of time per
+    /// pressure: the pressure ramps over 0.8 and holds for 0.2, with a density of
+    /// [`QUASI_STATIC_DENSITY`]. Inertia and the numerical damping carry the solution through
+    /// the wrinkling bifurcations a static Newton cannot pass, and the hold lets it settle.
+    QuasiStatic,
+    /// `*STATIC` with automatic increments: fast, but stops ("increment size smaller than
+    /// minimum") where the compressed sheet buckles, as the composite pillows do.
+    Static,
+}
+
+/// Density of every material in the quasi-static deck, t/mm^3 (that of TPU; the result does
+/// not depend on it as long as the ramp is slow against the pillow's lowest period, about a
+/// millisecond).
+pub const QUASI_STATIC_DENSITY: f64 = 1.2e-9;
 
 /// The material bin of an element: a stable name and the deck's definition.
 fn material_card(m: &ElementMaterial) -> (String, String) {
@@ -197,23 +216,42 @@ pub fn write(m: &InpModel) -> Vec<u8> {
             s += "\n";
         }
     }
+    let density = match m.procedure {
+        Procedure::QuasiStatic => format!("*DENSITY\n{QUASI_STATIC_DENSITY:.3e}\n"),
+        Procedure::Static => String::new(),
+    };
     for (name, card) in &cards {
         let t = if name.ends_with("_SEAL") && !m.half { 2.0 * m.thickness_mm } else { m.thickness_mm };
-        s += &format!("*MATERIAL, NAME={name}\n{card}*SHELL SECTION, ELSET=E_{name}, MATERIAL={name}\n{t:.6}\n");
+        s += &format!(
+            "*MATERIAL, NAME={name}\n{card}{density}*SHELL SECTION, ELSET=E_{name}, MATERIAL={name}\n{t:.6}\n"
+        );
     }
+    // A support along an edge holds the edge's midside node too: an S6 edge whose corners are
+    // held but whose midside node is free bends between them, a hinge fspa's model does not have.
+    let mids_between = |set: &std::collections::BTreeSet<usize>| -> Vec<usize> {
+        mid.iter().filter(|((a, b), _)| set.contains(a) && set.contains(b)).map(|(_, &n)| n).collect()
+    };
     s += "*BOUNDARY\n";
-    for &n in m.fixed_nodes {
-        if used[n] {
-            s += &format!("{}, 1, {}\n", id[n], if m.clamped { 6 } else { 3 });
-        }
+    let fixed: std::collections::BTreeSet<usize> = m.fixed_nodes.iter().copied().filter(|&n| used[n]).collect();
+    let last = if m.clamped { 6 } else { 3 };
+    for &n in &fixed {
+        s += &format!("{}, 1, {last}\n", id[n]);
     }
-    for &(n, c) in m.fixed_dofs {
-        if used[n] {
+    for n in mids_between(&fixed) {
+        s += &format!("{n}, 1, {last}\n");
+    }
+    for c in 0..3 {
+        let held: std::collections::BTreeSet<usize> =
+            m.fixed_dofs.iter().filter(|&&(n, k)| k == c && used[n]).map(|&(n, _)| n).collect();
+        for &n in &held {
             s += &format!("{}, {}, {}\n", id[n], c + 1, c + 1);
+        }
+        for n in mids_between(&held) {
+            s += &format!("{n}, {}, {}\n", c + 1, c + 1);
         }
     }
     if m.half {
-        // the seam held in the mid-plane
+        // the seam held in the mid-plane at its corner nodes
         let seam: std::collections::BTreeSet<usize> = mesh
             .sets
             .start_edge
@@ -222,19 +260,51 @@ pub fn write(m: &InpModel) -> Vec<u8> {
             .chain(&mesh.sets.near_edge)
             .chain(&mesh.sets.far_edge)
             .copied()
+            .filter(|&n| used[n])
             .collect();
-        for n in seam {
+        for &n in &seam {
             s += &format!("{}, 3, 3\n", id[n]);
         }
+        // The seam's midside nodes stay free: holding them too (the exact symmetry condition)
+        // makes CalculiX 2.20 stop at 10.6 % of 20 kPa on the bare pillow ("too many
+        // cutbacks"), while the corners alone converge to the same measures as the mesh is
+        // refined (BENCHMARKS.md, "Code verification against CalculiX").
     }
     let mut ps: Vec<f64> = m.pressures_kpa.to_vec();
     ps.sort_by(f64::total_cmp);
+    let pmax = ps.last().copied().unwrap_or(0.0).max(1e-12);
+    if m.procedure == Procedure::QuasiStatic {
+        // one amplitude over the total time: step k ramps from the previous pressure to its own
+        // over 0.8 and holds it for 0.2
+        // (four time-value pairs per line, the card's limit)
+        s += "*AMPLITUDE, NAME=PRESSURE, TIME=TOTAL TIME\n";
+        let mut pairs = vec![(0.0, 0.0)];
+        for (k, p) in ps.iter().enumerate() {
+            pairs.push((k as f64 + 0.8, p / pmax));
+            pairs.push((k as f64 + 1.0, p / pmax));
+        }
+        for line in pairs.chunks(4) {
+            let v: Vec<String> = line.iter().map(|(t, a)| format!("{t:.3}, {a:.9e}")).collect();
+            s += &v.join(", ");
+            s += "\n";
+        }
+    }
     for (k, p) in ps.iter().enumerate() {
-        s += &format!(
-            "** pressure {p} kPa\n*STEP, NLGEOM, INC=1000\n*STATIC\n0.05, 1.0, 1e-6, 0.25\n*DLOAD{}\nEALL, P, {:.9e}\n",
-            if k == 0 { "" } else { ", OP=NEW" },
-            p * 1e-3
-        );
+        match m.procedure {
+            Procedure::Static => {
+                s += &format!(
+                    "** pressure {p} kPa\n*STEP, NLGEOM, INC=1000\n*STATIC\n0.05, 1.0, 1e-6, 0.25\n*DLOAD{}\nEALL, P, {:.9e}\n",
+                    if k == 0 { "" } else { ", OP=NEW" },
+                    p * 1e-3
+                )
+            }
+            Procedure::QuasiStatic => {
+                s += &format!(
+                    "** pressure {p} kPa (ramp and hold)\n*STEP, NLGEOM, INC=100000\n*DYNAMIC, ALPHA=-0.3\n0.01, 1.0, 1e-8, 0.05\n*DLOAD, AMPLITUDE=PRESSURE\nEALL, P, {:.9e}\n",
+                    pmax * 1e-3
+                )
+            }
+        }
         s += "*NODE PRINT, NSET=NALL\nU\n*NODE FILE, OUTPUT=2D\nU\n*END STEP\n";
     }
     s.into_bytes()

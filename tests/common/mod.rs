@@ -70,6 +70,19 @@ pub fn py(script: &str, args: &[&str]) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// Runs a Python script given by its path with `args`; asserts success, returns stdout.
+pub fn py_path(script: &Path, args: &[&str]) -> String {
+    let o = Command::new(python()).arg(script).args(args).output().expect("run python");
+    assert!(
+        o.status.success(),
+        "{} failed:\n{}\n{}",
+        script.display(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 /// Writes a scene file into `dir` and returns its path.
 pub fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);

@@ -1,0 +1,191 @@
+"""Code verification of `model = "shell"` against CalculiX (issue 11): the same equations solved
+by two independent codes on half pillows.
+
+usage: python3 benches/calculix.py [--cases bare,0,45,90] [--meshes 10,5] [--procedure quasi-static|static]
+                                  [--ccx ccx] [--threads N] [--keep DIR] [--json FILE]
+
+Each case is a 300 x 40 mm pillow, seal band 0.1 mm, no valve, start end clamped, 20 kPa, both
+faces of one continuous material: bare TPU, or the Dyneema/TPU composite of eq 7 at one fibre
+angle on both faces (mirror-symmetric about the mid-plane, so the half model is exact). For each
+mesh size h:
+  - fspa simulates the whole pillow (`fspa simulate`, model = "shell", mesh_size_mm = h);
+  - `fspa export --format inp --half` writes the top face with the seam held at z = 0 and
+    CalculiX (Debian's calculix-ccx) solves it;
+  - the same four measures are taken from both results by this script (meshio reads fspa's VTK,
+    the .frd parser below reads CalculiX's nodal displacements): one-face height at mid length
+    (largest z of the top face within h/2 of x = L/2), free-end shortening (minus the mean x
+    displacement of the nodes of the free end), tip sideways shift (their mean y displacement)
+    and twist (zero in both by the mid-plane symmetry; not measured).
+Prints a table (markdown) of every case and mesh with both codes' values, their differences and
+run times. Needs `cargo build --release` first.
+"""
+import argparse
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import meshio
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+FSPA = ROOT / "target" / "release" / "fspa"
+L, W = 300.0, 40.0
+PROCEDURE = "quasi-static"
+
+
+def scene(case, h):
+    if case == "bare":
+        top = 'kind = "bare"'
+    else:
+        top = f'kind = "uniform"\nangle_deg = {case}'
+    return f"""version = 1
+name = "cx-{case}-h{h}"
+[sheet]
+length_mm = {L}
+width_mm = {W}
+seal_band_mm = 0.1
+[sheet.valve]
+end = "none"
+[orientation.top]
+{top}
+[orientation.bottom]
+kind = "same-as-top"
+[simulation]
+model = "shell"
+mesh_size_mm = {h}
+pressures_kpa = [20]
+boundary = "clamped-start"
+"""
+
+
+def measures(ref, x, top_nodes, h):
+    """The four measures from reference and deformed positions (n x 3)."""
+    u = x - ref
+    mid = np.abs(ref[:, 0] - L / 2) <= float(h) / 2 + 1e-9
+    sel = mid & top_nodes
+    height = float(x[sel, 2].max())
+    end = np.abs(ref[:, 0] - L) < 1e-6
+    return {"height": height, "shortening": float(-u[end, 0].mean()), "sideways": float(u[end, 1].mean())}
+
+
+def fspa_case(case, h, work):
+    d = work / f"{case}-h{h}"
+    d.mkdir(parents=True, exist_ok=True)
+    s = d / "scene.toml"
+    s.write_text(scene(case, h))
+    t0 = time.time()
+    r = subprocess.run([str(FSPA), "-q", "simulate", str(s), "--out", str(d / "out")], capture_output=True, text=True)
+    t_fspa = time.time() - t0
+    if r.returncode != 0:
+        return None, f"fspa failed: {r.stderr.strip()[:300]}", d
+    m = meshio.read(d / "out" / "simulate" / "shape-20kPa.vtk")
+    x = m.points
+    ref = x - m.point_data["displacement"]
+    face = np.asarray(m.cell_data["face"][0]).ravel()
+    tris = m.cells_dict["triangle"]
+    top = np.zeros(len(x), bool)
+    top[tris[face == 0].ravel()] = True
+    sim = json.loads((d / "out" / "simulate" / "simulation.json").read_text())
+    res = measures(ref, x, top, h)
+    res.update(seconds=t_fspa, dofs=sim["solve"]["dofs"], nodes=len(x))
+    r = subprocess.run([str(FSPA), "-q", "export", "--format", "inp", "--half", "--procedure", PROCEDURE, str(s),
+                        "--out", str(d / "out")],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        return res, f"export failed: {r.stderr.strip()[:300]}", d
+    return res, None, d
+
+
+def read_frd(path):
+    """Node coordinates and the last displacement block of an ASCII .frd file."""
+    coords, disp = {}, {}
+    block = None
+    for line in open(path, encoding="latin-1"):
+        if line.startswith("    2C"):
+            block = "nodes"
+            continue
+        if line.startswith(" -4  DISP"):
+            block = "disp"
+            disp = {}
+            continue
+        if line.startswith(" -3"):
+            block = None
+            continue
+        if block and line.startswith(" -1"):
+            nid = int(line[3:13])
+            vals = [float(line[13 + 12 * k:25 + 12 * k]) for k in range(3)]
+            (coords if block == "nodes" else disp)[nid] = vals
+    ids = sorted(coords)
+    ref = np.array([coords[i] for i in ids])
+    u = np.array([disp.get(i, [np.nan] * 3) for i in ids])
+    return ref, ref + u
+
+
+def ccx_case(d, case, h, ccx, threads):
+    name = f"cx-{case}-h{h}-half"
+    exp = d / "out" / "export"
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), CCX_NPROC_EQUATION_SOLVER=str(threads))
+    t0 = time.time()
+    r = subprocess.run([ccx, "-i", name], cwd=exp, capture_output=True, text=True, env=env)
+    t = time.time() - t0
+    log = r.stdout + r.stderr
+    frd = exp / f"{name}.frd"
+    if r.returncode != 0 or not frd.exists() or "Job finished" not in log:
+        tail = [l for l in log.splitlines() if l.strip()][-3:]
+        return None, f"ccx did not finish ({t:.0f} s): {' | '.join(tail)}"
+    ref, x = read_frd(frd)
+    if np.isnan(x).any():
+        return None, "ccx wrote no displacement for some nodes"
+    top = np.ones(len(x), bool)
+    res = measures(ref, x, top, h)
+    res.update(seconds=t, nodes=len(x))
+    return res, None
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cases", default="bare,0,45,90")
+    ap.add_argument("--meshes", default="10,5")
+    ap.add_argument("--ccx", default="ccx")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--keep")
+    ap.add_argument("--json")
+    ap.add_argument("--fspa", default=str(FSPA))
+    ap.add_argument("--procedure", default=PROCEDURE, choices=["quasi-static", "static"])
+    a = ap.parse_args()
+    globals()["FSPA"] = pathlib.Path(a.fspa)
+    globals()["PROCEDURE"] = a.procedure
+    if shutil.which(a.ccx) is None:
+        sys.exit(f"{a.ccx} not found: apt-get install calculix-ccx")
+    work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-ccx-"))
+    rows = []
+    print("| case | h, mm | fspa dofs | height fspa / ccx, mm | shortening fspa / ccx, mm | sideways fspa / ccx, mm | fspa s | ccx s | note |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for case in a.cases.split(","):
+        for h in [float(v) for v in a.meshes.split(",")]:
+            hs = f"{h:g}"
+            f, err, d = fspa_case(case, hs, work)
+            c, cerr = (None, err) if err else ccx_case(d, case, hs, a.ccx, a.threads)
+            row = {"case": case, "h": h, "fspa": f, "ccx": c, "note": cerr or ""}
+            rows.append(row)
+
+            def pair(k, digits=2):
+                fv = f"{f[k]:.{digits}f}" if f else "-"
+                cv = f"{c[k]:.{digits}f}" if c else "-"
+                return f"{fv} / {cv}"
+            print(f"| {case} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
+                  f"{pair('sideways')} | {f['seconds']:.1f} | {c['seconds']:.0f} | {row['note']} |"
+                  if f and c else
+                  f"| {case} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
+                  f"{pair('sideways')} | {f['seconds'] if f else 0:.1f} | - | {row['note']} |", flush=True)
+    if a.json:
+        pathlib.Path(a.json).write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
