@@ -44,7 +44,7 @@ def scene(case, h):
     else:
         top = f'kind = "uniform"\nangle_deg = {case}'
     return f"""version = 1
-name = "cx-{case}-h{h}"
+name = "cx-{case}-h{str(h).replace('.', 'p')}"
 [sheet]
 length_mm = {L}
 width_mm = {W}
@@ -127,7 +127,7 @@ def read_frd(path):
 
 
 def ccx_case(d, case, h, ccx, threads):
-    name = f"cx-{case}-h{h}-half"
+    name = f"cx-{case}-h{str(h).replace('.', 'p')}-half"
     exp = d / "out" / "export"
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), CCX_NPROC_EQUATION_SOLVER=str(threads))
     t0 = time.time()
