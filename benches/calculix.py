@@ -130,6 +130,9 @@ def ccx_case(d, case, h, ccx, threads):
     name = f"cx-{case}-h{str(h).replace('.', 'p')}-half"
     exp = d / "out" / "export"
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), CCX_NPROC_EQUATION_SOLVER=str(threads))
+    # under `cargo test` the library path points into target/ and the toolchain; CalculiX must
+    # load the system's own libraries (BLAS, ARPACK, OpenMP)
+    env.pop("LD_LIBRARY_PATH", None)
     t0 = time.time()
     r = subprocess.run([ccx, "-i", name], cwd=exp, capture_output=True, text=True, env=env)
     t = time.time() - t0
