@@ -412,7 +412,8 @@ pub fn plan(
     targets.sort();
     targets.dedup();
     let mut inputs: Vec<InputDigest> = files.iter().map(|(p, t)| InputDigest::of(p, t.as_bytes())).collect();
-    let profiles = serde_json::to_string(&machines).expect("plain data serialises");
+    // plain data always serialises; were it ever not to, the digest is of the error message
+    let profiles = serde_json::to_string(&machines).unwrap_or_else(|e| e.to_string());
     inputs.push(InputDigest { name: "machine profiles (resolved)".into(), sha256: sha256_hex(profiles.as_bytes()) });
     Ok(Plan {
         scene,
