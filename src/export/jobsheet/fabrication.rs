@@ -198,13 +198,14 @@ fn stops(plan: &Plan, e: &EmbroideryOutcome) -> String {
 }
 
 /// The embroidery section.
-pub fn embroidery(plan: &Plan, e: &EmbroideryOutcome) -> Section {
+pub fn embroidery(plan: &Plan, e: &EmbroideryOutcome, written: &super::Written) -> Section {
     let w = &e.worksheet;
     let m = &plan.machines.embroidery;
     let stem = file_stem(&plan.name);
     let ext = e.plan.extents();
     let (shown, scale) = fit(ext.width().max(1.0));
-    let image = img("image/svg+xml", &SvgPreview.write(&e.plan), "stitch preview", &format!("width:{shown:.1}mm"));
+    let preview = written.get(&format!("embroidery/{stem}-preview.svg"), || SvgPreview.write(&e.plan));
+    let image = img("image/svg+xml", &preview, "stitch preview", &format!("width:{shown:.1}mm"));
     let mut body = figure(
         &image,
         &format!(

@@ -1,8 +1,24 @@
 //! The few HTML pieces the job sheet is made of: escaped text, numbers that never print `NaN`,
 //! tables, fact lists and images inlined as data URIs.
 
+use std::borrow::Cow;
+
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD;
+
+/// The files the stages wrote in this run, so the page inlines their bytes instead of encoding
+/// the same pictures again.
+pub struct Written<'a>(pub &'a [(String, Vec<u8>)]);
+
+impl Written<'_> {
+    /// The bytes of the stage file `rel`, or `make()` when the run did not write it.
+    pub fn get(&self, rel: &str, make: impl FnOnce() -> Vec<u8>) -> Cow<'_, [u8]> {
+        match self.0.iter().find(|(r, _)| r == rel) {
+            Some((_, b)) => Cow::Borrowed(b.as_slice()),
+            None => Cow::Owned(make()),
+        }
+    }
+}
 
 /// Text escaped for HTML element content and attribute values.
 pub fn esc(s: &str) -> String {

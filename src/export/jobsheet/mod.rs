@@ -31,6 +31,7 @@ use crate::export::png;
 use crate::pipeline::{Outcomes, Plan, Warning};
 use crate::scene::Target;
 
+pub use html::Written;
 use html::{capitalise, esc, facts, figure, img, num};
 
 /// The page's style sheet (screen and print).
@@ -76,9 +77,9 @@ pub fn section_ids(o: &Outcomes) -> Vec<&'static str> {
 }
 
 /// The job sheet of a run's outcomes, as bytes.
-pub fn page(plan: &Plan, o: &Outcomes) -> Vec<u8> {
+pub fn page(plan: &Plan, o: &Outcomes, written: &Written) -> Vec<u8> {
     let scene_file = plan.scene_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let mut sections = vec![design(plan, o)];
+    let mut sections = vec![design(plan, o, written)];
     let mut missing = Vec::new();
     let wants = |t: Target| plan.scene.fabrication.targets.contains(&t);
     let absent = |t: Target, what: &'static str| Missing {
@@ -98,11 +99,11 @@ pub fn page(plan: &Plan, o: &Outcomes) -> Vec<u8> {
         None => missing.push(absent(Target::Heatpress, "Heat press and seal")),
     }
     match &o.embroidery {
-        Some(e) => sections.push(fabrication::embroidery(plan, e)),
+        Some(e) => sections.push(fabrication::embroidery(plan, e, written)),
         None => missing.push(absent(Target::Embroidery, "Embroidery")),
     }
     match &o.simulation {
-        Some(s) => sections.push(prediction::prediction(plan, s, o.verification.as_ref().map(|v| &v.0))),
+        Some(s) => sections.push(prediction::prediction(plan, s, o.verification.as_ref().map(|v| &v.0), written)),
         None => missing.push(Missing {
             title: "Prediction",
             why: if plan.scene.simulation.is_some() {
@@ -115,7 +116,7 @@ pub fn page(plan: &Plan, o: &Outcomes) -> Vec<u8> {
     if o.simulation.is_none()
         && let Some((v, _)) = &o.verification
     {
-        sections.push(prediction::verification_only(plan, v));
+        sections.push(prediction::verification_only(plan, v, written));
     }
     debug_assert_eq!(sections.iter().map(|s| s.id).collect::<Vec<_>>(), section_ids(o));
     let mut warnings = plan.warnings.clone();
@@ -186,7 +187,7 @@ fn header(plan: &Plan, scene_file: &str, warnings: &[Warning], sections: &[Secti
 }
 
 /// The design: each face's orientation field and texture, and the optimisation if it ran.
-fn design(plan: &Plan, o: &Outcomes) -> Section {
+fn design(plan: &Plan, o: &Outcomes, written: &Written) -> Section {
     let mut body = String::new();
     if let Some(opt) = &o.optimisation {
         let r = &opt.state.result.report;
@@ -209,13 +210,15 @@ fn design(plan: &Plan, o: &Outcomes) -> Section {
         let origin = plan_face.map(|pf| pf.origin.as_str()).unwrap_or("");
         let orient = img(
             "image/png",
-            &png::orientation_png(p, plan.scene.pattern.pitch_mm),
+            &written.get(&format!("pattern/{}-orientation.png", p.face.name()), || {
+                png::orientation_png(p, plan.scene.pattern.pitch_mm)
+            }),
             &format!("{} face: orientation field", p.face.name()),
             "width:100%",
         );
         let texture = img(
             "image/png",
-            &png::texture_png(p),
+            &written.get(&format!("pattern/{}.png", p.face.name()), || png::texture_png(p)),
             &format!("{} face: texture", p.face.name()),
             "width:100%;image-rendering:pixelated",
         );

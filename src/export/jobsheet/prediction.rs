@@ -123,7 +123,12 @@ fn measures_table(sim: &SimOutcome) -> String {
 }
 
 /// The prediction section (with the verification when it ran).
-pub fn prediction(plan: &Plan, sim: &SimOutcome, verification: Option<&Verification>) -> Section {
+pub fn prediction(
+    plan: &Plan,
+    sim: &SimOutcome,
+    verification: Option<&Verification>,
+    written: &super::Written,
+) -> Section {
     let r = &sim.state.report;
     let mut body = format!(
         "<p>{} design; {}. Mesh: {} nodes, {} triangles, {} unknowns; {} Newton iterations.</p>",
@@ -146,22 +151,27 @@ pub fn prediction(plan: &Plan, sim: &SimOutcome, verification: Option<&Verificat
     }
     body += "</div>";
     body += &figure(
-        &img("image/svg+xml", &measures_svg(plan, sim), "measures against pressure", "width:100%"),
+        &img(
+            "image/svg+xml",
+            &written.get("simulate/measures.svg", || measures_svg(plan, sim)),
+            "measures against pressure",
+            "width:100%",
+        ),
         "Measures against pressure",
     );
     if let Some(v) = verification {
-        body += &verification_body(plan, v);
+        body += &verification_body(plan, v, written);
     }
     Section { id: "prediction", title: "Prediction", body }
 }
 
 /// A section for a verification without a simulation on the sheet.
-pub fn verification_only(plan: &Plan, v: &Verification) -> Section {
-    Section { id: "verification", title: "Verification", body: verification_body(plan, v) }
+pub fn verification_only(plan: &Plan, v: &Verification, written: &super::Written) -> Section {
+    Section { id: "verification", title: "Verification", body: verification_body(plan, v, written) }
 }
 
 /// The verification: retention, mesh error, every case, the plot.
-fn verification_body(plan: &Plan, v: &Verification) -> String {
+fn verification_body(plan: &Plan, v: &Verification, written: &super::Written) -> String {
     let mut s = format!(
         "<h3>Verification: the texture as cut against its design</h3><p>Performance: {}.</p>",
         esc(v.performance.label())
@@ -205,7 +215,12 @@ fn verification_body(plan: &Plan, v: &Verification) -> String {
     let head: Vec<&str> = head.iter().map(String::as_str).collect();
     s += &table("verify", &head, &rows);
     s += &figure(
-        &img("image/svg+xml", &verification_svg(plan, v), "verification plot", "width:100%"),
+        &img(
+            "image/svg+xml",
+            &written.get("verify/verification.svg", || verification_svg(plan, v)),
+            "verification plot",
+            "width:100%",
+        ),
         "Design, texture and classical stripes against pressure",
     );
     s

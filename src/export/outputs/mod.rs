@@ -48,7 +48,8 @@ pub fn files(plan: &Plan, o: &Outcomes) -> Files {
         out.extend(verification::files(plan, v));
     }
     if !o.patterns.is_empty() {
-        out.push(("jobsheet.html".into(), crate::export::jobsheet::page(plan, o)));
+        let page = crate::export::jobsheet::page(plan, o, &crate::export::jobsheet::Written(&out));
+        out.push(("jobsheet.html".into(), page));
     }
     out
 }
