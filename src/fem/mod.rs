@@ -22,33 +22,40 @@
 //! Load stepping in pressure with adaptive increments (grow after an easy step, halve after a
 //! failed one, give up below a minimum with a report of why). Each increment is solved by full
 //! Newton with Levenberg-Marquardt damping, `(K + mu diag|K|) dx = -R`, accepting a step only if
-//! `Pi` decreases (or, at round-off level, the residual does), `mu / 3` after success and `x 4`
-//! after failure: the tangent of a flat or wrinkling sheet is singular or indefinite, and plain
-//! Newton stalls there. The sparse pattern is fixed, so faer's symbolic LU is computed once and
-//! every iteration reuses it. Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
+//! `Pi` decreases (or, at round-off level, the residual does): the tangent of a flat or wrinkling
+//! sheet is singular or indefinite, and plain Newton stalls there. Cholesky of the damped tangent
+//! fails unless it is positive definite, which makes every accepted direction a descent
+//! direction; a failed factorisation raises `mu` fourfold, and the damping that cured it is kept
+//! for [`SolverSettings::damping_hold`] accepted steps before it is lowered again (lowered at
+//! once, it fails again about every other step on a wrinkling sheet). A direction whose full step
+//! raises `Pi` is first searched backwards (the minimiser of the quadratic through `Pi(0)`,
+//! `Pi'(0)` and the trial, at most [`SolverSettings::line_search`] times): energy evaluations
+//! cost a fraction of the refactorisation a raised damping needs. `mu / 3` after a full step.
+//! The sparse pattern is fixed, so faer's symbolic factorisation is computed once and every
+//! iteration reuses it. Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
 //! energy norm `|R . dx|` is at round-off. Every evaluation is checked for non-finite values; a
 //! NaN is a failed step, never a result.
+//!
+//! [`Model::solve_from`] starts each pressure from a guess instead, a coarser mesh's solution
+//! carried over by [`prolong`] (`fspa verify`'s nested meshes), and load-steps only where Newton
+//! does not converge from there.
 
 pub mod bending;
 pub mod limits;
 pub mod measures;
 pub mod pillow;
+pub mod prolong;
 mod report;
+mod solver;
 pub mod tension;
 
 pub use report::{SolveReport, SolverSettings, StepReport};
 
-use std::time::Instant;
-
-use faer::Mat;
-use faer::Side;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
-use faer::sparse::{Pair, SparseColMatRef, SymbolicSparseColMat};
+use faer::sparse::linalg::solvers::{SymbolicLlt, SymbolicLu};
+use faer::sparse::{Pair, SymbolicSparseColMat};
 
 use crate::material::Q3;
 use crate::mesh::Mesh;
-use crate::progress::Progress;
 
 /// The solver could not reach equilibrium.
 #[derive(Debug, thiserror::Error)]
@@ -127,6 +134,9 @@ pub struct Model {
     symbolic_llt: Option<SymbolicLlt<usize>>,
     /// Tension-field (relaxed) membrane: compression wrinkles instead of buckling.
     relax: bool,
+    /// Share of the full membrane energy a relaxed membrane keeps in compression: the model's
+    /// [`tension::RESIDUAL`], raised only along a compression-stiffened load path.
+    residual: f64,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -245,6 +255,7 @@ impl Model {
             symbolic_lu: None,
             symbolic_llt: None,
             relax: true,
+            residual: tension::RESIDUAL,
         })
     }
 
@@ -316,7 +327,7 @@ impl Model {
                 let tb = nalgebra::Matrix3::from_fn(|i, j| tr[i][j]) * nalgebra::Vector3::new(b[0], b[1], b[2]);
                 let (eel, dd) = (qi * sv, qi * tb);
                 add(&[dd[0], dd[1], dd[2]], &[eel[0], eel[1], eel[2]], w);
-                add(&b, &e, w * tension::RESIDUAL);
+                add(&b, &e, w * self.residual);
             } else {
                 add(&b, &e, w);
             }
@@ -384,7 +395,7 @@ impl Model {
                 }
             }
             let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
-            let (wd, s, tangent) = tension::membrane(&t.section.q, &e, self.relax);
+            let (wd, s, tangent) = tension::membrane(&t.section.q, &e, self.relax, self.residual);
             let q = &tangent;
             let w = t.area * t.section.thickness;
             energy += w * wd;
@@ -517,176 +528,6 @@ impl Model {
         u
     }
 
-    /// Solves `(K + mu D) dx = -r` where `k` holds K's CSC values and D is K's absolute diagonal
-    /// (floored at 1e-6 of its largest entry).
-    fn damped_solve(
-        &mut self,
-        k: &[f64],
-        r: &[f64],
-        mu: f64,
-        positive_definite: bool,
-        report: &mut SolveReport,
-    ) -> Result<Vec<f64>, String> {
-        let n = self.nfree;
-        let mut vals = k.to_vec();
-        let dmax = self.diag_slot.iter().fold(0.0f64, |m, &d| m.max(k[d].abs()));
-        for &d in &self.diag_slot {
-            vals[d] += mu * k[d].abs().max(1e-6 * dmax).max(1e-12);
-        }
-        let t0 = Instant::now();
-        let mat = SparseColMatRef::<usize, f64>::new(self.symbolic.as_ref(), &vals);
-        let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| -r[i]);
-        if positive_definite {
-            // Cholesky: fails (and the caller raises the damping) unless K + mu D is positive
-            // definite, which makes every accepted direction a descent direction
-            if self.symbolic_llt.is_none() {
-                self.symbolic_llt =
-                    Some(SymbolicLlt::try_new(mat.symbolic(), Side::Lower).map_err(|e| format!("{e:?}"))?);
-            }
-            let sym = self.symbolic_llt.clone().expect("set above");
-            let llt = Llt::try_new_with_symbolic(sym, mat, Side::Lower);
-            report.factorizations += 1;
-            report.factor_seconds += t0.elapsed().as_secs_f64();
-            let llt = llt.map_err(|e| format!("not positive definite ({e:?})"))?;
-            let t1 = Instant::now();
-            llt.solve_in_place(rhs.as_mut());
-            report.solve_seconds += t1.elapsed().as_secs_f64();
-        } else {
-            if self.symbolic_lu.is_none() {
-                self.symbolic_lu = Some(SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?);
-            }
-            let sym = self.symbolic_lu.clone().expect("set above");
-            let lu = Lu::try_new_with_symbolic(sym, mat).map_err(|e| format!("singular tangent ({e:?})"))?;
-            report.factorizations += 1;
-            report.factor_seconds += t0.elapsed().as_secs_f64();
-            let t1 = Instant::now();
-            lu.solve_in_place(rhs.as_mut());
-            report.solve_seconds += t1.elapsed().as_secs_f64();
-        }
-        let dx: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
-        if dx.iter().any(|v| !v.is_finite()) {
-            return Err("the linear solve produced non-finite values".into());
-        }
-        Ok(dx)
-    }
-
-    /// Newton-LM at pressure `p` (MPa) from `x`. Returns the converged positions or the report
-    /// of the failed attempt.
-    fn newton(
-        &mut self,
-        x0: &[[f64; 3]],
-        p: f64,
-        mu0: f64,
-        s: &SolverSettings,
-        report: &mut SolveReport,
-    ) -> (Option<Vec<[f64; 3]>>, StepReport) {
-        let mut u = self.unknowns(x0);
-        let mut x = x0.to_vec();
-        let mut mu = mu0;
-        let mut rejected = 0;
-        let t0 = Instant::now();
-        let (mut energy, mut grad, mut vals, mut fref) = self.evaluate(&x, p, true);
-        report.assemble_seconds += t0.elapsed().as_secs_f64();
-        let mut it = 0;
-        let mut last_res = f64::INFINITY;
-        let mut stale = false;
-        while it < s.max_iterations {
-            let res = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
-            last_res = res;
-            let reference = fref.max(1e-12);
-            if !res.is_finite() || !energy.is_finite() {
-                break;
-            }
-            if res <= s.tol * reference {
-                return (
-                    Some(x),
-                    StepReport {
-                        p_kpa: p * 1e3,
-                        converged: true,
-                        iterations: it,
-                        rejected_steps: rejected,
-                        residual: res,
-                        reference,
-                        final_mu: mu,
-                    },
-                );
-            }
-            if stale {
-                let t1 = Instant::now();
-                vals = self.evaluate(&x, p, true).2;
-                report.assemble_seconds += t1.elapsed().as_secs_f64();
-                stale = false;
-            }
-            it += 1;
-            report.newton_iterations += 1;
-            let dx = match self.damped_solve(&vals, &grad, mu, true, report) {
-                Ok(d) => d,
-                Err(_) => {
-                    mu = (mu * 4.0).max(1e-8);
-                    rejected += 1;
-                    if mu > 1e12 {
-                        break;
-                    }
-                    continue;
-                }
-            };
-            let energy_norm = grad.iter().zip(&dx).map(|(g, d)| g * d).sum::<f64>().abs();
-            let un: Vec<f64> = u.iter().zip(&dx).map(|(a, b)| a + b).collect();
-            let xn = self.positions(&x, &un);
-            let t1 = Instant::now();
-            // the trial point's energy and residual only: the tangent is assembled once the step
-            // is accepted (rejected steps are common while the sheet wrinkles)
-            let (en, gn, _, fn_) = self.evaluate(&xn, p, false);
-            report.assemble_seconds += t1.elapsed().as_secs_f64();
-            let resn = gn.iter().map(|g| g * g).sum::<f64>().sqrt();
-            let scale = energy.abs().max(1e-30);
-            let ok = en.is_finite()
-                && resn.is_finite()
-                && (en < energy - 1e-15 * scale || (en <= energy + 1e-12 * scale && resn < res));
-            if ok {
-                u = un;
-                x = xn;
-                energy = en;
-                grad = gn;
-                fref = fn_;
-                stale = true;
-                mu = (mu / 3.0).max(1e-12);
-                if energy_norm < 1e-20 * scale.max(1.0) && resn <= 1e3 * s.tol * fref.max(1e-12) {
-                    return (
-                        Some(x),
-                        StepReport {
-                            p_kpa: p * 1e3,
-                            converged: true,
-                            iterations: it,
-                            rejected_steps: rejected,
-                            residual: resn,
-                            reference: fref,
-                            final_mu: mu,
-                        },
-                    );
-                }
-            } else {
-                mu = (mu * 4.0).max(1e-8);
-                rejected += 1;
-                if mu > 1e12 {
-                    break;
-                }
-            }
-        }
-        (
-            None,
-            StepReport {
-                p_kpa: p * 1e3,
-                converged: false,
-                iterations: it,
-                rejected_steps: rejected,
-                residual: last_res,
-                reference: fref,
-                final_mu: mu,
-            },
-        )
-    }
-
     /// Re-solves at pressure `p_kpa` by Newton from a nearby state (a warm start after a small
     /// change of design). Returns the equilibrium (`None` when Newton does not converge from
     /// there) and the Newton iterations spent.
@@ -699,106 +540,6 @@ impl Model {
     /// The index among the unknowns of component `comp` of `node` (None when it is supported).
     pub fn free_index(&self, node: usize, comp: usize) -> Option<usize> {
         self.free[3 * node + comp]
-    }
-
-    /// Inflates from the reference state through every pressure in `targets_kpa` (ascending),
-    /// returning the equilibrium at each.
-    pub fn solve(
-        &mut self,
-        targets_kpa: &[f64],
-        s: &SolverSettings,
-        start: &[[f64; 3]],
-        progress: &dyn Progress,
-    ) -> Result<(Vec<Equilibrium>, SolveReport), (SolveError, SolveReport)> {
-        let t0 = Instant::now();
-        let mut report = SolveReport { dofs: self.nfree, ..Default::default() };
-        let mut targets: Vec<f64> = targets_kpa.to_vec();
-        targets.sort_by(f64::total_cmp);
-        let pmax = targets.last().copied().unwrap_or(0.0);
-        let mut x = start.to_vec();
-        let mut p = 0.0;
-        let mut dp = s.initial_step_kpa.min(pmax.max(1e-9));
-        let mut out = Vec::new();
-        let mut ti = 0;
-        let mut mu = 1e-6;
-        let mut prev: Option<(Vec<[f64; 3]>, f64)> = None;
-        progress.begin("inflation", (pmax * 1000.0) as u64);
-        while ti < targets.len() {
-            let target = targets[ti];
-            let next = (p + dp).min(target);
-            // secant predictor from the last two converged states
-            let guess: Vec<[f64; 3]> = match &prev {
-                Some((xp, pp)) if p > *pp => {
-                    let f = (next - p) / (p - pp);
-                    x.iter()
-                        .zip(xp)
-                        .map(|(a, b)| [a[0] + f * (a[0] - b[0]), a[1] + f * (a[1] - b[1]), a[2] + f * (a[2] - b[2])])
-                        .collect()
-                }
-                _ => x.clone(),
-            };
-            let (mut res, mut step) = self.newton(&guess, next * 1e-3, mu, s, &mut report);
-            if res.is_none() && prev.is_some() {
-                // the extrapolation can overshoot a change of shape: retry from the last state
-                report.steps.push(step.clone());
-                (res, step) = self.newton(&x, next * 1e-3, mu, s, &mut report);
-            }
-            // start the next increment at the damping that last worked
-            mu = (3.0 * step.final_mu).clamp(1e-10, 1e-2);
-            let iters = step.iterations;
-            report.steps.push(step.clone());
-            match res {
-                Some(xn) => {
-                    prev = Some((std::mem::replace(&mut x, xn), p));
-                    p = next;
-                    progress.set(
-                        (p * 1000.0) as u64,
-                        &format!("{p:.2} kPa, {iters} iterations ({} rejected)", step.rejected_steps),
-                    );
-                    if (p - target).abs() < 1e-12 {
-                        out.push(Equilibrium { p_kpa: p, volume: self.volume(&x), x: x.clone() });
-                        ti += 1;
-                    }
-                    if iters - step.rejected_steps <= 6 {
-                        dp = (dp * 1.5).min(s.max_step_kpa);
-                    }
-                }
-                None => {
-                    report.cutbacks += 1;
-                    dp *= 0.5;
-                    progress.set(
-                        (p * 1000.0) as u64,
-                        &format!(
-                            "{next:.3} kPa not reached in {} iterations ({} rejected, residual {:.2e} of {:.2e}): step cut to {dp:.3} kPa",
-                            step.iterations, step.rejected_steps, step.residual, step.reference
-                        ),
-                    );
-                    if dp < s.min_step_kpa {
-                        progress.finish();
-                        report.total_seconds = t0.elapsed().as_secs_f64();
-                        let why = if step.final_mu > 1e11 {
-                            "no damped step lowered the energy (the tangent is strongly indefinite: wrinkling or a snap-through)".to_string()
-                        } else {
-                            format!("Newton did not reach the tolerance in {} iterations", s.max_iterations)
-                        };
-                        return Err((
-                            SolveError::NoConvergence {
-                                p_kpa: next,
-                                step_kpa: dp,
-                                iterations: report.newton_iterations,
-                                residual: step.residual,
-                                reference: step.reference,
-                                why,
-                            },
-                            report,
-                        ));
-                    }
-                }
-            }
-        }
-        progress.finish();
-        report.total_seconds = t0.elapsed().as_secs_f64();
-        Ok((out, report))
     }
 
     /// The reference positions with each face bumped outward: `z = +- amplitude phi(x, y)` on the

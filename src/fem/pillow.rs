@@ -526,6 +526,45 @@ mod tests {
     }
 
     #[test]
+    fn a_nested_solve_started_from_a_coarser_mesh_reaches_the_load_stepped_equilibrium() {
+        // the helix: +-45 degree fibres twist the pillow
+        let field_top = FaceField::Uniform(Tensor2::from_angle(std::f64::consts::FRAC_PI_4, 0.9));
+        let field_bottom = FaceField::Uniform(Tensor2::from_angle(-std::f64::consts::FRAC_PI_4, 0.9));
+        let (top, bottom) = (
+            FaceDesign::Continuous { field: &field_top, vf: 0.5 },
+            FaceDesign::Continuous { field: &field_bottom, vf: 0.5 },
+        );
+        let clamp = Boundary::ClampedStart { length_mm: 5.0 };
+        let p = [10.0, 20.0];
+        let (coarse, ceq) = solve(&spec(120.0, 30.0, 6.0, clamp), &top, &bottom, &p);
+        let sp = spec(120.0, 30.0, 3.0, clamp);
+        let (mut stepped, start) = build(&sp, &top, &bottom).unwrap();
+        let (seq, srep) = stepped.solve(&p, &SolverSettings::default(), &start, &Silent).map_err(|e| e.0).unwrap();
+        let (mut nested, start) = build(&sp, &top, &bottom).unwrap();
+        let guesses: Vec<Vec<[f64; 3]>> =
+            ceq.iter().map(|e| crate::fem::prolong::prolong(&coarse.mesh, &e.x, &nested.mesh)).collect();
+        let (neq, nrep) = nested
+            .solve_from(&p, Some(&guesses), &SolverSettings::default(), &start, &Silent)
+            .map_err(|e| e.0)
+            .unwrap();
+        for (a, b) in seq.iter().zip(&neq) {
+            let (ma, mb) =
+                (measure(&stepped.mesh, &a.x, a.p_kpa, a.volume), measure(&nested.mesh, &b.x, b.p_kpa, b.volume));
+            assert!((ma.twist_deg - mb.twist_deg).abs() < 1e-4 * ma.twist_deg.abs().max(1.0), "{ma:?} vs {mb:?}");
+            assert!((ma.inflation_height_mm - mb.inflation_height_mm).abs() < 1e-5 * ma.inflation_height_mm);
+            assert!(ma.twist_deg.abs() > 1.0, "the helix twists: {ma:?}");
+        }
+        // straight to each pressure from its guess, no load path
+        assert!(
+            nrep.newton_iterations < srep.newton_iterations,
+            "{} vs {}",
+            nrep.newton_iterations,
+            srep.newton_iterations
+        );
+        assert_eq!(nrep.cutbacks, 0, "{nrep:?}");
+    }
+
+    #[test]
     fn a_long_pillow_inflates_to_the_circular_section() {
         // a flat tube of flat width w of (nearly) inextensible sheet inflates to R = w / pi; here
         // w is the chamber inside the welded seal band

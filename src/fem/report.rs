@@ -21,6 +21,23 @@ pub struct SolverSettings {
     pub perturbation: f64,
     /// Include the bending energy.
     pub bending: bool,
+    /// Backtracking steps along a Newton direction that raised the energy before the damping is
+    /// raised instead (0: damping only).
+    pub line_search: usize,
+    /// Accepted steps at the damping that made an indefinite tangent positive definite before
+    /// the damping is lowered again.
+    pub damping_hold: usize,
+    /// Newton iterations allowed from a coarser mesh's solution before load stepping instead.
+    pub guess_iterations: usize,
+    /// Share of the full membrane energy a tension-field membrane keeps in compression along the
+    /// load path (each reported state is relaxed to the model's share at its pressure); at or
+    /// below the model's share the path is the model's own.
+    pub path_residual: f64,
+    /// Relative residual tolerance of the load path's states between target pressures (each
+    /// target is converged to `tol`); at or below `tol`, every state is converged to `tol`.
+    pub path_tol: f64,
+    /// An increment converged in at most this many accepted Newton steps grows the next one.
+    pub easy_iterations: usize,
 }
 
 impl Default for SolverSettings {
@@ -33,7 +50,21 @@ impl Default for SolverSettings {
             max_step_kpa: 10.0,
             perturbation: 1e-3,
             bending: true,
+            line_search: 3,
+            damping_hold: 2,
+            guess_iterations: 200,
+            path_residual: 0.0,
+            easy_iterations: 6,
+            path_tol: 1e-3,
         }
+    }
+}
+
+impl SolverSettings {
+    /// The solver before the line search, the damping hold and the loose load path: damping
+    /// only, every increment converged to `tol` (kept for comparison).
+    pub fn previous(self) -> Self {
+        Self { line_search: 0, damping_hold: 0, path_tol: 0.0, path_residual: 0.0, ..self }
     }
 }
 
@@ -57,11 +88,25 @@ pub struct SolveReport {
     pub cutbacks: usize,
     pub newton_iterations: usize,
     pub factorizations: usize,
+    /// Energy evaluations of trial points, and the steps accepted after backtracking.
+    #[serde(default)]
+    pub trial_points: usize,
+    #[serde(default)]
+    pub backtracks: usize,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub assemble_seconds: f64,
+    /// Energy and residual of trial points (without the tangent).
+    #[serde(skip)]
+    pub trial_seconds: f64,
     #[serde(skip)]
     pub factor_seconds: f64,
+    /// The symbolic analysis (once per model), and the numeric factorisations that found the
+    /// damped tangent indefinite (part of `factor_seconds`).
+    #[serde(skip)]
+    pub symbolic_seconds: f64,
+    #[serde(skip)]
+    pub failed_factor_seconds: f64,
     #[serde(skip)]
     pub solve_seconds: f64,
     #[serde(skip)]

@@ -228,15 +228,16 @@ pub fn relaxed(qm: &Q3, e: &[f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3], State) {
     (wr, stress, t, State::Wrinkled)
 }
 
-/// The model's membrane law: relaxed energy plus `RESIDUAL` times the full energy.
-pub fn membrane(qm: &Q3, e: &[f64; 3], relax: bool) -> (f64, [f64; 3], [[f64; 3]; 3]) {
+/// The model's membrane law: relaxed energy plus `residual` ([`RESIDUAL`] in the model) times
+/// the full energy.
+pub fn membrane(qm: &Q3, e: &[f64; 3], relax: bool, residual: f64) -> (f64, [f64; 3], [[f64; 3]; 3]) {
     let s = mv(qm, e);
     let w = 0.5 * dot3(e, &s);
     if !relax {
         return (w, s, *qm);
     }
     let (wr, sr, tr, _) = relaxed(qm, e);
-    let k = RESIDUAL;
+    let k = residual;
     let stress = std::array::from_fn(|i| sr[i] + k * s[i]);
     let mut t = tr;
     for i in 0..3 {

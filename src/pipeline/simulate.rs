@@ -43,13 +43,17 @@ pub struct SimOutcome {
 
 /// The Newton solver's settings from a scene's `[simulation]`.
 pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::SolverSettings {
-    crate::fem::SolverSettings {
+    let s = crate::fem::SolverSettings {
         tol: sim.tolerance,
         max_iterations: sim.max_iterations,
         initial_step_kpa: sim.initial_step_kpa,
         max_step_kpa: sim.max_step_kpa,
         bending: sim.bending,
         ..Default::default()
+    };
+    match sim.solver {
+        crate::scene::SolverStrategy::Default => s,
+        crate::scene::SolverStrategy::Previous => s.previous(),
     }
 }
 

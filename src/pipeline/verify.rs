@@ -42,7 +42,7 @@ use crate::field::Face;
 use crate::optimise::objective::Objective;
 use crate::pattern::{self, FaceJob, FacePattern, TextureSource};
 use crate::progress::Progress;
-use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings};
+use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings, VerifyStart};
 
 /// Version of the verification; part of its cache key.
 pub const VERIFY_ALGORITHM: u32 = 3;
@@ -123,6 +123,10 @@ pub struct Case {
     /// Stiff share of the designed triangles' area (texture and stripes cases).
     pub stiff_area_share: Option<f64>,
     pub newton_iterations: usize,
+    /// The case whose solution, carried onto this mesh, started each pressure's Newton solve
+    /// (`verify.start = "nested"`); None: load-stepped from the flat sheet.
+    #[serde(default)]
+    pub started_from: Option<String>,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub seconds: f64,
@@ -287,6 +291,14 @@ struct CaseSpec<'a> {
     designs: [FaceDesign<'a>; 2],
 }
 
+/// A solved case's mesh and equilibria, to start a finer one from.
+struct Solved {
+    label: String,
+    mesh: crate::mesh::Mesh,
+    equilibria: Vec<crate::fem::Equilibrium>,
+}
+
+#[allow(clippy::too_many_arguments)]
 fn run_case(
     plan: &Plan,
     c: &CaseSpec,
@@ -294,13 +306,23 @@ fn run_case(
     solver: &SolverSettings,
     pressures: &[f64],
     performance: Performance,
+    from: Option<&Solved>,
     progress: &dyn Progress,
-) -> Result<Case> {
+) -> Result<(Case, Solved)> {
     let t0 = Instant::now();
     let spec = PillowSpec { mesh_size_mm: c.mesh_mm, texture_edge_mm: c.edge_mm, ..spec.clone() };
     let (mut model, start) = build(&spec, &c.designs[0], &c.designs[1]).map_err(crate::error::Error::Simulation)?;
     let dofs = model.dofs();
-    let (eqs, report, failure) = match model.solve(pressures, solver, &start, progress) {
+    // the coarser solution at each pressure, carried onto this mesh (a prefix of the pressures
+    // when that solve stopped early)
+    let guesses: Option<Vec<Vec<[f64; 3]>>> = from.map(|f| {
+        pressures
+            .iter()
+            .map_while(|p| f.equilibria.iter().find(|e| (e.p_kpa - p).abs() < 1e-9))
+            .map(|e| crate::fem::prolong::prolong(&f.mesh, &e.x, &model.mesh))
+            .collect()
+    });
+    let (eqs, report, failure) = match model.solve_from(pressures, guesses.as_deref(), solver, &start, progress) {
         Ok((eqs, r)) => (eqs, r, None),
         Err((e, r)) => {
             // keep the pressures below the failure
@@ -325,7 +347,7 @@ fn run_case(
     let values: Option<Vec<f64>> = objective.as_ref().map(|o| eqs.iter().map(|e| o.value(&e.x)).collect());
     let perf =
         measures.iter().enumerate().map(|(i, m)| performance.of(m, values.as_ref().map(|v| v[i]), flat)).collect();
-    Ok(Case {
+    let case = Case {
         kind: c.kind,
         label: c.label.clone(),
         mesh_mm: c.mesh_mm,
@@ -336,9 +358,11 @@ fn run_case(
         performance: perf,
         stiff_area_share: stiff_share(&model.mesh, &c.designs),
         newton_iterations: report.newton_iterations,
+        started_from: from.map(|f| f.label.clone()),
         seconds: t0.elapsed().as_secs_f64(),
         failure,
-    })
+    };
+    Ok((case, Solved { label: c.label.clone(), mesh: model.mesh, equilibria: eqs }))
 }
 
 fn pair<'a>(v: &'a [OwnedDesign<'_>]) -> [FaceDesign<'a>; 2] {
@@ -462,10 +486,35 @@ pub fn verify(
             designs: [stripe_design(&st[0]), stripe_design(&st[1])],
         });
     }
-    let mut cases = Vec::new();
-    for c in &specs {
-        cases.push(run_case(plan, c, &spec, &solver, &pressures, performance, progress)?);
+    // nested: the textured meshes coarsest first, each started from the one before, the stripes
+    // from the texture on the finest mesh
+    let nested = s.verify_settings().start == VerifyStart::Nested;
+    let order: Vec<usize> = if nested {
+        let rank = |k: CaseKind| match k {
+            CaseKind::Continuous => 0,
+            CaseKind::TextureCoarser => 1,
+            CaseKind::TextureCoarse => 2,
+            CaseKind::Texture => 3,
+            CaseKind::Stripes => 4,
+        };
+        let mut o: Vec<usize> = (0..specs.len()).collect();
+        o.sort_by_key(|&i| rank(specs[i].kind));
+        o
+    } else {
+        (0..specs.len()).collect()
+    };
+    let mut solved: Vec<Option<Case>> = vec![None; specs.len()];
+    let mut last: Option<Solved> = None;
+    for i in order {
+        let c = &specs[i];
+        let from = if nested && c.kind != CaseKind::Continuous { last.as_ref() } else { None };
+        let (case, sol) = run_case(plan, c, &spec, &solver, &pressures, performance, from, progress)?;
+        if c.kind != CaseKind::Continuous {
+            last = Some(sol);
+        }
+        solved[i] = Some(case);
     }
+    let mut cases: Vec<Case> = solved.into_iter().flatten().collect();
     if same {
         let mut c = cases.iter().find(|c| c.kind == CaseKind::Texture).expect("case").clone();
         c.kind = CaseKind::Stripes;
@@ -555,6 +604,7 @@ mod tests {
             performance: perf.to_vec(),
             stiff_area_share: None,
             newton_iterations: 0,
+            started_from: None,
             seconds: 0.0,
             failure: None,
         }

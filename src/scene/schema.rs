@@ -73,6 +73,19 @@ pub enum Baseline {
     None,
 }
 
+/// How `fspa verify` starts the textured pillows' solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum VerifyStart {
+    /// Coarsest mesh first, each finer mesh started at every pressure from the next coarser
+    /// one's equilibrium (the stripes from the texture's), load stepping only where Newton does
+    /// not converge from there.
+    #[default]
+    Nested,
+    /// Every case load-stepped from the flat sheet.
+    Flat,
+}
+
 /// Settings of `fspa verify`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -95,6 +108,8 @@ pub struct VerifySettings {
     /// Warn when the textured result's estimated discretisation error (from its three meshes)
     /// exceeds this share of the larger of it and the continuous design's. Default 0.1.
     pub max_mesh_error: f64,
+    /// How the textured solves start. Default `nested`.
+    pub start: VerifyStart,
 }
 
 impl Default for VerifySettings {
@@ -106,6 +121,7 @@ impl Default for VerifySettings {
             texture_edge_mm: None,
             min_retention: 0.8,
             max_mesh_error: 0.1,
+            start: VerifyStart::Nested,
         }
     }
 }
@@ -271,6 +287,20 @@ pub enum SimDesign {
     Texture,
 }
 
+/// The Newton solver's strategy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverStrategy {
+    /// Backtracking along a step that raises the energy before raising the damping, the damping
+    /// that cured an indefinite tangent kept for two more steps, and the load path between the
+    /// target pressures converged to 1e-3 only (each target to `tolerance`).
+    #[default]
+    Default,
+    /// The solver before those changes (damping only, every increment to `tolerance`), for
+    /// comparison (BENCHMARKS.md).
+    Previous,
+}
+
 /// Settings of the inflation simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -301,6 +331,8 @@ pub struct SimulationSettings {
     pub max_step_kpa: f64,
     /// Newton iterations per increment before it is cut back. Default 200.
     pub max_iterations: usize,
+    /// The Newton solver's strategy: `default` or `previous`. Default `default`.
+    pub solver: SolverStrategy,
 }
 
 impl Default for SimulationSettings {
@@ -317,6 +349,7 @@ impl Default for SimulationSettings {
             initial_step_kpa: 1.0,
             max_step_kpa: 5.0,
             max_iterations: 200,
+            solver: SolverStrategy::Default,
         }
     }
 }

@@ -1,0 +1,230 @@
+//! The nonlinear solver's variants against the previous one, in one run (run:
+//! `cargo bench --bench solver`, or `cargo bench --bench solver -- quick` without the 11 892
+//! dof textured case). Every case is solved with every variant; the table gives Newton
+//! iterations (factorisations), energy evaluations, wall time, its ratio against the previous
+//! solver on the same case, and the measures, so that a faster variant that lands on another
+//! equilibrium shows.
+//!
+//! Variants: `previous` (Levenberg-Marquardt damping only, lowered after every accepted step),
+//! `line search` (backtracking along a step that raised the energy before raising the damping),
+//! `hold` (the damping that made an indefinite tangent positive definite kept for two more
+//! steps), both, and on top of both a loosely converged load path between the target pressures
+//! (with a bolder increment growth) or a compression-stiffened one; `default` is the solver's
+//! default settings. `only=word,word` keeps the variants whose names hold one of the words.
+
+use std::time::Instant;
+
+use fspa::fem::SolverSettings;
+use fspa::fem::measures::measure;
+use fspa::fem::pillow::{Boundary, FaceDesign, PillowSpec, ShellModel, build};
+use fspa::field::{Face, FaceField, Tensor2};
+use fspa::geom::RectMm;
+use fspa::material::MaterialPair;
+use fspa::pattern::{FaceJob, FacePattern, PatternSettings, TextureSource, generate};
+use fspa::progress::Silent;
+use fspa::scene::MaterialPreset;
+
+enum Design {
+    Bare,
+    Uniform(f64),
+    Stripes(f64),
+}
+
+struct Case {
+    name: &'static str,
+    l: f64,
+    w: f64,
+    seal: f64,
+    h: f64,
+    edge: Option<f64>,
+    boundary: Boundary,
+    top: Design,
+    bottom: Design,
+    p: Vec<f64>,
+    heavy: bool,
+}
+
+fn stripes(angle: f64, zone: RectMm, face: Face) -> FacePattern {
+    let settings = PatternSettings { pitch_mm: 8.0, ..PatternSettings::default() };
+    let source = TextureSource::Stripes { angle: angle.to_radians(), pitch_mm: 8.0, duty: 0.5, phase_mm: 0.0 };
+    let job = FaceJob { face, source: &source, zone, valve: None, settings: &settings };
+    generate(&job, "bench", &Silent).expect("stripes").0
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "quick");
+    let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+    let materials = MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() };
+    let clamp = Boundary::ClampedStart { length_mm: 5.0 };
+    let cases = [
+        Case {
+            name: "bare pillow 300 x 40, 5 mm, clamped, 20 kPa",
+            l: 300.0,
+            w: 40.0,
+            seal: 5.0,
+            h: 5.0,
+            edge: None,
+            boundary: clamp,
+            top: Design::Bare,
+            bottom: Design::Bare,
+            p: vec![20.0],
+            heavy: false,
+        },
+        Case {
+            name: "+-45 deg helix 300 x 40, 5 mm, clamped, 34/48/62 kPa",
+            l: 300.0,
+            w: 40.0,
+            seal: 5.0,
+            h: 5.0,
+            edge: None,
+            boundary: clamp,
+            top: Design::Uniform(45.0),
+            bottom: Design::Uniform(-45.0),
+            p: vec![34.0, 48.0, 62.0],
+            heavy: false,
+        },
+        Case {
+            name: "axial top, transverse bottom 300 x 40, 5 mm, free, 27/41/55 kPa",
+            l: 300.0,
+            w: 40.0,
+            seal: 5.0,
+            h: 5.0,
+            edge: None,
+            boundary: Boundary::Free,
+            top: Design::Uniform(0.0),
+            bottom: Design::Uniform(90.0),
+            p: vec![27.0, 41.0, 55.0],
+            heavy: false,
+        },
+        Case {
+            name: "+-45 deg stripes as cut 120 x 24, 8 mm pitch, 8 mm mesh, 2 mm edges, clamped, 20/30 kPa",
+            l: 120.0,
+            w: 24.0,
+            seal: 4.0,
+            h: 8.0,
+            edge: Some(2.0),
+            boundary: clamp,
+            top: Design::Stripes(45.0),
+            bottom: Design::Stripes(-45.0),
+            p: vec![20.0, 30.0],
+            heavy: false,
+        },
+        Case {
+            name: "+-45 deg stripes as cut 120 x 24, 8 mm pitch, 4 mm mesh, 1 mm edges, clamped, 20/30 kPa",
+            l: 120.0,
+            w: 24.0,
+            seal: 4.0,
+            h: 4.0,
+            edge: Some(1.0),
+            boundary: clamp,
+            top: Design::Stripes(45.0),
+            bottom: Design::Stripes(-45.0),
+            p: vec![20.0, 30.0],
+            heavy: true,
+        },
+    ];
+    let previous = SolverSettings::default().previous();
+    let both = SolverSettings { line_search: 3, damping_hold: 2, ..previous };
+    let variants = [
+        ("previous", previous),
+        ("line search", SolverSettings { line_search: 3, ..previous }),
+        ("hold", SolverSettings { damping_hold: 2, ..previous }),
+        ("line search + hold", both),
+        ("+ loose path (1e-4)", SolverSettings { path_tol: 1e-4, ..both }),
+        ("+ loose path (1e-4), grow after 10", SolverSettings { path_tol: 1e-4, easy_iterations: 10, ..both }),
+        ("+ stiffened path (0.01)", SolverSettings { path_residual: 0.01, ..both }),
+        ("+ loose path (1e-3)", SolverSettings { path_tol: 1e-3, ..both }),
+        ("+ loose (1e-4) and stiffened (0.01) path", SolverSettings { path_tol: 1e-4, path_residual: 0.01, ..both }),
+        ("default", SolverSettings::default()),
+    ];
+    // `only=a,b`: the variants whose names contain one of the words (the previous one always)
+    let only: Option<Vec<String>> =
+        std::env::args().find_map(|a| a.strip_prefix("only=").map(|v| v.split(',').map(str::to_string).collect()));
+    let variants: Vec<_> = variants
+        .into_iter()
+        .filter(|(n, _)| *n == "previous" || only.as_ref().is_none_or(|o| o.iter().any(|w| n.contains(w.as_str()))))
+        .collect();
+    println!(
+        "| case | variant | dofs | Newton its | energy evaluations | cut-backs | s | time / previous | height mm (last p) | twist deg | end turn deg |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for case in cases.iter().filter(|c| !(quick && c.heavy)) {
+        let zone = RectMm { x0: case.seal, y0: case.seal, x1: case.l - case.seal, y1: case.w - case.seal };
+        let spec = PillowSpec {
+            length_mm: case.l,
+            width_mm: case.w,
+            mesh_size_mm: case.h,
+            zone,
+            valve: None,
+            materials: materials.clone(),
+            boundary: case.boundary,
+            bending: true,
+            model: ShellModel::Fabric,
+            texture_edge_mm: case.edge,
+        };
+        let fields: Vec<Option<FaceField>> = [&case.top, &case.bottom]
+            .iter()
+            .map(|d| match d {
+                Design::Uniform(a) => Some(FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0))),
+                _ => None,
+            })
+            .collect();
+        let patterns: Vec<Option<FacePattern>> = [(&case.top, Face::Top), (&case.bottom, Face::Bottom)]
+            .iter()
+            .map(|(d, f)| match d {
+                Design::Stripes(a) => Some(stripes(*a, zone, *f)),
+                _ => None,
+            })
+            .collect();
+        let design = |i: usize| -> FaceDesign<'_> {
+            match (&fields[i], &patterns[i]) {
+                (Some(f), _) => FaceDesign::Continuous { field: f, vf: 0.5 },
+                (_, Some(p)) => FaceDesign::Texture(p),
+                _ => FaceDesign::Bare,
+            }
+        };
+        let mut base = None;
+        for (name, settings) in &variants {
+            let t0 = Instant::now();
+            let (mut m, start) = build(&spec, &design(0), &design(1)).expect("model");
+            let out = m.solve(&case.p, settings, &start, &Silent);
+            let secs = t0.elapsed().as_secs_f64();
+            let ratio = match base {
+                None => {
+                    base = Some(secs);
+                    "1".to_string()
+                }
+                Some(b) => format!("{:.2}", secs / b),
+            };
+            match out {
+                Ok((eq, rep)) => {
+                    let ms: Vec<_> = eq.iter().map(|e| measure(&m.mesh, &e.x, e.p_kpa, e.volume)).collect();
+                    let last = ms.last().expect("a pressure");
+                    let list = |f: &dyn Fn(&fspa::fem::measures::Measures) -> f64| {
+                        ms.iter().map(|m| format!("{:.2}", f(m))).collect::<Vec<_>>().join(" / ")
+                    };
+                    println!(
+                        "| {} | {name} | {} | {} | {} | {} | {secs:.2} | {ratio} | {:.3} | {} | {} |",
+                        case.name,
+                        rep.dofs,
+                        rep.newton_iterations,
+                        rep.trial_points,
+                        rep.cutbacks,
+                        last.inflation_height_mm,
+                        list(&|m| m.twist_deg),
+                        list(&|m| m.end_tangent_turn_deg),
+                    );
+                }
+                Err((e, rep)) => println!(
+                    "| {} | {name} | {} | {} | {} | {} | {secs:.2} | {ratio} | failed: {} | | |",
+                    case.name,
+                    rep.dofs,
+                    rep.newton_iterations,
+                    rep.trial_points,
+                    rep.cutbacks,
+                    e.to_string().chars().take(90).collect::<String>()
+                ),
+            }
+        }
+    }
+}

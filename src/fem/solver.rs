@@ -1,0 +1,455 @@
+//! Newton's method with damping and a line search, load stepping, nested starts and the
+//! relaxation of a stiffened path: the [`Model`]'s solver (the module docs of [`super`] explain
+//! the strategy).
+
+use std::time::Instant;
+
+use faer::Mat;
+use faer::Side;
+use faer::linalg::solvers::Solve;
+use faer::sparse::SparseColMatRef;
+use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
+
+use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, StepReport};
+use crate::progress::Progress;
+
+/// The state of a load path: the last equilibrium and the one before it (for the secant
+/// predictor), the next increment and the damping that last worked.
+struct Path {
+    x: Vec<[f64; 3]>,
+    p: f64,
+    prev: Option<(Vec<[f64; 3]>, f64)>,
+    dp: f64,
+    mu: f64,
+}
+
+impl Model {
+    /// Solves `(K + mu D) dx = -r` where `k` holds K's CSC values and D is K's absolute diagonal
+    /// (floored at 1e-6 of its largest entry).
+    pub(super) fn damped_solve(
+        &mut self,
+        k: &[f64],
+        r: &[f64],
+        mu: f64,
+        positive_definite: bool,
+        report: &mut SolveReport,
+    ) -> Result<Vec<f64>, String> {
+        let n = self.nfree;
+        let mut vals = k.to_vec();
+        let dmax = self.diag_slot.iter().fold(0.0f64, |m, &d| m.max(k[d].abs()));
+        for &d in &self.diag_slot {
+            vals[d] += mu * k[d].abs().max(1e-6 * dmax).max(1e-12);
+        }
+        let t0 = Instant::now();
+        let mat = SparseColMatRef::<usize, f64>::new(self.symbolic.as_ref(), &vals);
+        let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| -r[i]);
+        if positive_definite {
+            // Cholesky: fails (and the caller raises the damping) unless K + mu D is positive
+            // definite, which makes every accepted direction a descent direction
+            if self.symbolic_llt.is_none() {
+                self.symbolic_llt =
+                    Some(SymbolicLlt::try_new(mat.symbolic(), Side::Lower).map_err(|e| format!("{e:?}"))?);
+                report.symbolic_seconds += t0.elapsed().as_secs_f64();
+            }
+            let t0 = Instant::now();
+            let sym = self.symbolic_llt.clone().expect("set above");
+            let llt = Llt::try_new_with_symbolic(sym, mat, Side::Lower);
+            report.factorizations += 1;
+            report.factor_seconds += t0.elapsed().as_secs_f64();
+            let llt = llt.map_err(|e| {
+                report.failed_factor_seconds += t0.elapsed().as_secs_f64();
+                format!("not positive definite ({e:?})")
+            })?;
+            let t1 = Instant::now();
+            llt.solve_in_place(rhs.as_mut());
+            report.solve_seconds += t1.elapsed().as_secs_f64();
+        } else {
+            if self.symbolic_lu.is_none() {
+                self.symbolic_lu = Some(SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?);
+            }
+            let sym = self.symbolic_lu.clone().expect("set above");
+            let lu = Lu::try_new_with_symbolic(sym, mat).map_err(|e| format!("singular tangent ({e:?})"))?;
+            report.factorizations += 1;
+            report.factor_seconds += t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            lu.solve_in_place(rhs.as_mut());
+            report.solve_seconds += t1.elapsed().as_secs_f64();
+        }
+        let dx: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
+        if dx.iter().any(|v| !v.is_finite()) {
+            return Err("the linear solve produced non-finite values".into());
+        }
+        Ok(dx)
+    }
+
+    /// Newton-LM at pressure `p` (MPa) from `x`. Returns the converged positions or the report
+    /// of the failed attempt.
+    pub(super) fn newton(
+        &mut self,
+        x0: &[[f64; 3]],
+        p: f64,
+        mu0: f64,
+        s: &SolverSettings,
+        report: &mut SolveReport,
+    ) -> (Option<Vec<[f64; 3]>>, StepReport) {
+        let mut u = self.unknowns(x0);
+        let mut x = x0.to_vec();
+        let mut mu = mu0;
+        let mut rejected = 0;
+        // successful steps to take at the present damping before lowering it again after the
+        // tangent was found indefinite (lowering it at once fails again half of the time)
+        let mut hold = 0usize;
+        let t0 = Instant::now();
+        let (mut energy, mut grad, mut vals, mut fref) = self.evaluate(&x, p, true);
+        report.assemble_seconds += t0.elapsed().as_secs_f64();
+        let mut it = 0;
+        let mut last_res = f64::INFINITY;
+        let mut stale = false;
+        while it < s.max_iterations {
+            let res = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+            last_res = res;
+            let reference = fref.max(1e-12);
+            if !res.is_finite() || !energy.is_finite() {
+                break;
+            }
+            if res <= s.tol * reference {
+                return (
+                    Some(x),
+                    StepReport {
+                        p_kpa: p * 1e3,
+                        converged: true,
+                        iterations: it,
+                        rejected_steps: rejected,
+                        residual: res,
+                        reference,
+                        final_mu: mu,
+                    },
+                );
+            }
+            if stale {
+                let t1 = Instant::now();
+                vals = self.evaluate(&x, p, true).2;
+                report.assemble_seconds += t1.elapsed().as_secs_f64();
+                stale = false;
+            }
+            it += 1;
+            report.newton_iterations += 1;
+            let dx = match self.damped_solve(&vals, &grad, mu, true, report) {
+                Ok(d) => d,
+                Err(_) => {
+                    mu = (mu * 4.0).max(1e-8);
+                    hold = s.damping_hold;
+                    rejected += 1;
+                    if mu > 1e12 {
+                        break;
+                    }
+                    continue;
+                }
+            };
+            let energy_norm = grad.iter().zip(&dx).map(|(g, d)| g * d).sum::<f64>().abs();
+            let slope = grad.iter().zip(&dx).map(|(g, d)| g * d).sum::<f64>();
+            let scale = energy.abs().max(1e-30);
+            // the full step, then (when it raises the energy) backtracking along it: energy
+            // evaluations are far cheaper than the refactorisations a raised damping costs
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            for attempt in 0..=s.line_search {
+                let un: Vec<f64> = u.iter().zip(&dx).map(|(a, b)| a + alpha * b).collect();
+                let xn = self.positions(&x, &un);
+                let t1 = Instant::now();
+                // the trial point's energy and residual only: the tangent is assembled once the
+                // step is accepted (rejected steps are common while the sheet wrinkles)
+                let (en, gn, _, fn_) = self.evaluate(&xn, p, false);
+                report.trial_seconds += t1.elapsed().as_secs_f64();
+                report.trial_points += 1;
+                let resn = gn.iter().map(|g| g * g).sum::<f64>().sqrt();
+                let ok = en.is_finite()
+                    && resn.is_finite()
+                    && if attempt == 0 {
+                        en < energy - 1e-15 * scale || (en <= energy + 1e-12 * scale && resn < res)
+                    } else {
+                        en <= energy + 1e-4 * alpha * slope.min(0.0) && en < energy - 1e-15 * scale
+                    };
+                if ok {
+                    accepted = Some((un, xn, en, gn, fn_, resn));
+                    break;
+                }
+                if attempt == s.line_search || !en.is_finite() || slope >= 0.0 {
+                    break;
+                }
+                // minimiser of the quadratic through E(0), E'(0) and E(alpha), kept in [0.1, 0.5] alpha
+                let c = (en - energy - alpha * slope) / (alpha * alpha);
+                let next = if c > 0.0 { -slope / (2.0 * c) } else { 0.5 * alpha };
+                alpha = next.clamp(0.1 * alpha, 0.5 * alpha);
+            }
+            if let Some((un, xn, en, gn, fn_, resn)) = accepted {
+                u = un;
+                x = xn;
+                energy = en;
+                grad = gn;
+                fref = fn_;
+                stale = true;
+                if hold > 0 {
+                    hold -= 1;
+                } else if alpha == 1.0 {
+                    mu = (mu / 3.0).max(1e-12);
+                } else {
+                    report.backtracks += 1;
+                }
+                if energy_norm < 1e-20 * scale.max(1.0) && resn <= 1e3 * s.tol * fref.max(1e-12) {
+                    return (
+                        Some(x),
+                        StepReport {
+                            p_kpa: p * 1e3,
+                            converged: true,
+                            iterations: it,
+                            rejected_steps: rejected,
+                            residual: resn,
+                            reference: fref,
+                            final_mu: mu,
+                        },
+                    );
+                }
+            } else {
+                mu = (mu * 4.0).max(1e-8);
+                rejected += 1;
+                if mu > 1e12 {
+                    break;
+                }
+            }
+        }
+        (
+            None,
+            StepReport {
+                p_kpa: p * 1e3,
+                converged: false,
+                iterations: it,
+                rejected_steps: rejected,
+                residual: last_res,
+                reference: fref,
+                final_mu: mu,
+            },
+        )
+    }
+
+    /// Inflates from the reference state through every pressure in `targets_kpa` (ascending),
+    /// returning the equilibrium at each.
+    pub fn solve(
+        &mut self,
+        targets_kpa: &[f64],
+        s: &SolverSettings,
+        start: &[[f64; 3]],
+        progress: &dyn Progress,
+    ) -> Result<(Vec<Equilibrium>, SolveReport), (SolveError, SolveReport)> {
+        self.solve_from(targets_kpa, None, s, start, progress)
+    }
+
+    /// As [`Model::solve`], with a guess of the equilibrium at each target pressure (`guesses[i]`
+    /// for the i-th smallest target; a coarser mesh's solution carried over by
+    /// [`prolong::prolong`]): each target is first tried by Newton straight from its guess (for
+    /// at most [`SolverSettings::guess_iterations`]), and only where that fails reached by load
+    /// stepping from the last state of the load path.
+    ///
+    /// With [`SolverSettings::path_residual`] above the model's residual (a relaxed membrane
+    /// only), the load path is followed with that share of the full membrane energy kept in
+    /// compression, and each target's state is then relaxed to the model at the fixed target
+    /// pressure, the residual lowered tenfold per Newton solve: only the reported states are the
+    /// model's equilibria, the path between them is a stiffer membrane's.
+    pub fn solve_from(
+        &mut self,
+        targets_kpa: &[f64],
+        guesses: Option<&[Vec<[f64; 3]>]>,
+        s: &SolverSettings,
+        start: &[[f64; 3]],
+        progress: &dyn Progress,
+    ) -> Result<(Vec<Equilibrium>, SolveReport), (SolveError, SolveReport)> {
+        let t0 = Instant::now();
+        let mut report = SolveReport { dofs: self.nfree, ..Default::default() };
+        let mut targets: Vec<f64> = targets_kpa.to_vec();
+        targets.sort_by(f64::total_cmp);
+        let pmax = targets.last().copied().unwrap_or(0.0);
+        let model_residual = self.residual;
+        let path_residual = if self.relax { s.path_residual.max(model_residual) } else { model_residual };
+        let mut path =
+            Path { x: start.to_vec(), p: 0.0, prev: None, dp: s.initial_step_kpa.min(pmax.max(1e-9)), mu: 1e-6 };
+        let mut out = Vec::new();
+        progress.begin("inflation", (pmax * 1000.0) as u64);
+        let fail = |e: SolveError, mut report: SolveReport, progress: &dyn Progress| {
+            progress.finish();
+            report.total_seconds = t0.elapsed().as_secs_f64();
+            Err((e, report))
+        };
+        for (ti, &target) in targets.iter().enumerate() {
+            if let Some(g) = guesses.and_then(|g| g.get(ti)).filter(|g| g.len() == start.len()) {
+                self.residual = model_residual;
+                // supported dofs stay where the start holds them
+                let guess = self.positions(start, &self.unknowns(g));
+                let settings = SolverSettings { max_iterations: s.guess_iterations.min(s.max_iterations), ..*s };
+                let (res, step) = self.newton(&guess, target * 1e-3, 1e-6, &settings, &mut report);
+                let iters = step.iterations;
+                report.steps.push(step);
+                if let Some(x) = res {
+                    progress.set(
+                        (target * 1000.0) as u64,
+                        &format!("{target:.2} kPa from the coarser mesh, {iters} iterations"),
+                    );
+                    out.push(Equilibrium { p_kpa: target, volume: self.volume(&x), x });
+                    continue;
+                }
+                report.cutbacks += 1;
+                progress.set(
+                    (path.p * 1000.0) as u64,
+                    &format!("{target:.2} kPa not reached from the coarser mesh in {iters} iterations: load stepping"),
+                );
+            }
+            self.residual = path_residual;
+            if let Err(e) = self.advance(&mut path, target, s, &mut report, progress) {
+                self.residual = model_residual;
+                return fail(e, report, progress);
+            }
+            let mut x = path.x.clone();
+            if path_residual > model_residual {
+                match self.relax_to(&x, target, path_residual, model_residual, s, &mut report) {
+                    Ok(xr) => x = xr,
+                    Err(e) => {
+                        self.residual = model_residual;
+                        return fail(e, report, progress);
+                    }
+                }
+            }
+            self.residual = model_residual;
+            out.push(Equilibrium { p_kpa: target, volume: self.volume(&x), x });
+        }
+        self.residual = model_residual;
+        progress.finish();
+        report.total_seconds = t0.elapsed().as_secs_f64();
+        Ok((out, report))
+    }
+
+    /// Load stepping along `path` up to `target` kPa (adaptive increments: grown after an easy
+    /// step, halved after a failed one, an error below the minimum).
+    fn advance(
+        &mut self,
+        path: &mut Path,
+        target: f64,
+        s: &SolverSettings,
+        report: &mut SolveReport,
+        progress: &dyn Progress,
+    ) -> Result<(), SolveError> {
+        while path.p < target - 1e-12 {
+            let next = (path.p + path.dp).min(target);
+            // secant predictor from the last two states of the path
+            let guess: Vec<[f64; 3]> = match &path.prev {
+                Some((xp, pp)) if path.p > *pp => {
+                    let f = (next - path.p) / (path.p - pp);
+                    path.x
+                        .iter()
+                        .zip(xp)
+                        .map(|(a, b)| [a[0] + f * (a[0] - b[0]), a[1] + f * (a[1] - b[1]), a[2] + f * (a[2] - b[2])])
+                        .collect()
+                }
+                _ => path.x.clone(),
+            };
+            // a state between targets is only the next one's start: converged loosely
+            let loose = SolverSettings { tol: s.tol.max(s.path_tol), ..*s };
+            let st = if next < target { &loose } else { s };
+            let (mut res, mut step) = self.newton(&guess, next * 1e-3, path.mu, st, report);
+            if res.is_none() && path.prev.is_some() {
+                // the extrapolation can overshoot a change of shape: retry from the last state
+                report.steps.push(step.clone());
+                (res, step) = self.newton(&path.x, next * 1e-3, path.mu, st, report);
+            }
+            // start the next increment at the damping that last worked
+            path.mu = (3.0 * step.final_mu).clamp(1e-10, 1e-2);
+            let iters = step.iterations;
+            report.steps.push(step.clone());
+            match res {
+                Some(xn) => {
+                    path.prev = Some((std::mem::replace(&mut path.x, xn), path.p));
+                    path.p = next;
+                    progress.set(
+                        (path.p * 1000.0) as u64,
+                        &format!("{:.2} kPa, {iters} iterations ({} rejected)", path.p, step.rejected_steps),
+                    );
+                    if iters - step.rejected_steps <= s.easy_iterations {
+                        path.dp = (path.dp * 1.5).min(s.max_step_kpa);
+                    }
+                }
+                None => {
+                    report.cutbacks += 1;
+                    path.dp *= 0.5;
+                    progress.set(
+                        (path.p * 1000.0) as u64,
+                        &format!(
+                            "{next:.3} kPa not reached in {} iterations ({} rejected, residual {:.2e} of {:.2e}): step cut to {:.3} kPa",
+                            step.iterations, step.rejected_steps, step.residual, step.reference, path.dp
+                        ),
+                    );
+                    if path.dp < s.min_step_kpa {
+                        let why = if step.final_mu > 1e11 {
+                            "no damped step lowered the energy (the tangent is strongly indefinite: wrinkling or a snap-through)".to_string()
+                        } else {
+                            format!("Newton did not reach the tolerance in {} iterations", s.max_iterations)
+                        };
+                        return Err(SolveError::NoConvergence {
+                            p_kpa: next,
+                            step_kpa: path.dp,
+                            iterations: report.newton_iterations,
+                            residual: step.residual,
+                            reference: step.reference,
+                            why,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The equilibrium at `p_kpa` of the model's membrane residual `to`, from the equilibrium `x`
+    /// of residual `from`: Newton solves at the fixed pressure with the residual lowered tenfold
+    /// each time (by its square root after a failure, at most four times).
+    fn relax_to(
+        &mut self,
+        x: &[[f64; 3]],
+        p_kpa: f64,
+        from: f64,
+        to: f64,
+        s: &SolverSettings,
+        report: &mut SolveReport,
+    ) -> Result<Vec<[f64; 3]>, SolveError> {
+        let mut x = x.to_vec();
+        let mut r = from;
+        let mut factor: f64 = 10.0;
+        let mut failures = 0;
+        while r > to * (1.0 + 1e-12) {
+            let next = (r / factor).max(to);
+            self.residual = next;
+            let (res, step) = self.newton(&x, p_kpa * 1e-3, 1e-6, s, report);
+            report.steps.push(step.clone());
+            match res {
+                Some(xn) => {
+                    x = xn;
+                    r = next;
+                }
+                None => {
+                    failures += 1;
+                    factor = factor.sqrt();
+                    if failures > 4 {
+                        return Err(SolveError::NoConvergence {
+                            p_kpa,
+                            step_kpa: 0.0,
+                            iterations: report.newton_iterations,
+                            residual: step.residual,
+                            reference: step.reference,
+                            why: format!(
+                                "relaxing the compression-stiffened path's state to the tension-field membrane failed at a residual share of {next:.1e}"
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+        Ok(x)
+    }
+}
