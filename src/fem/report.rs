@@ -52,7 +52,7 @@ impl Default for SolverSettings {
             bending: true,
             line_search: 3,
             damping_hold: 2,
-            guess_iterations: 200,
+            guess_iterations: 40,
             path_residual: 0.0,
             easy_iterations: 6,
             path_tol: 1e-3,
