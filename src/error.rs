@@ -30,6 +30,8 @@ pub enum Error {
     #[error(transparent)]
     StitchFile(#[from] crate::stitchfile::StitchFileError),
     #[error(transparent)]
+    Outline(#[from] crate::outline::OutlineError),
+    #[error(transparent)]
     Simulation(#[from] crate::fem::SolveError),
     #[error(transparent)]
     Optimisation(#[from] crate::optimise::OptimiseError),

@@ -38,6 +38,7 @@ pub mod material;
 pub mod mesh;
 pub mod numerics;
 pub mod offset;
+pub mod outline;
 pub mod optimise;
 pub mod pattern;
 pub mod pipeline;

@@ -134,9 +134,10 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = crate::export::inp::Procedure::QuasiStatic)]
         procedure: crate::export::inp::Procedure,
     },
-    /// Read a Tajima DST or Melco EXP stitch file (fspa's or any other) and print its statistics.
+    /// Read a Tajima DST or Melco EXP stitch file (fspa's or any other) and print its statistics,
+    /// or an SVG or DXF sheet outline and check it.
     Inspect {
-        /// The stitch file (.dst or .exp).
+        /// The stitch file (.dst or .exp) or outline (.svg or .dxf).
         file: PathBuf,
         /// Consecutive jump records a machine trims on (for counting DST trims).
         #[arg(long, default_value_t = 3)]
@@ -144,6 +145,15 @@ pub enum Command {
         /// Speed for the run-time estimate, stitches per minute.
         #[arg(long, default_value_t = 400.0)]
         speed: f64,
+        /// Outline: the largest distance between a curve and its polygon, mm.
+        #[arg(long, default_value_t = 0.05)]
+        tolerance_mm: f64,
+        /// Outline: take a drawing that states no unit as mm.
+        #[arg(long)]
+        assume_mm: bool,
+        /// Outline: check it against this seal band width, mm.
+        #[arg(long)]
+        seal_band_mm: Option<f64>,
     },
     /// Check a scene (syntax, values, referenced files, machine profiles, memory) without running it.
     Check {

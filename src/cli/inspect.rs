@@ -1,4 +1,5 @@
-//! `fspa inspect`: the statistics of any DST or EXP stitch file.
+//! `fspa inspect`: the statistics of any DST or EXP stitch file, and the check of an SVG or DXF
+//! sheet outline.
 
 use std::path::Path;
 
@@ -56,6 +57,87 @@ pub fn inspect(file: &Path, trim_after: usize, speed: f64, json_out: bool, say: 
     }
     if json_out {
         println!("{}", serde_json::to_string_pretty(&st).expect("serialises"));
+    }
+    Ok(())
+}
+
+/// `fspa inspect` of an outline: its size, and whether it is a valid sheet (and, with a seal
+/// band, whether it leaves a texture zone).
+pub fn inspect_outline(
+    file: &Path,
+    opts: &crate::outline::OutlineOptions,
+    seal_band_mm: Option<f64>,
+    json_out: bool,
+    say: &Say,
+) -> Result<()> {
+    use crate::outline;
+    if !(opts.tolerance_mm > 0.0 && opts.tolerance_mm <= 5.0) {
+        return Err(outline::OutlineError::Invalid {
+            path: file.into(),
+            what: format!("cannot be flattened to a tolerance of {} mm", opts.tolerance_mm),
+            fix: "give --tolerance-mm between 0.001 and 5".into(),
+        }
+        .into());
+    }
+    let bytes = std::fs::read(file).map_err(|e| IoError::new("read", file, e))?;
+    let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let o = if ext == "svg" {
+        let text = String::from_utf8(bytes).map_err(|_| outline::OutlineError::Invalid {
+            path: file.into(),
+            what: "is not UTF-8 text".into(),
+            fix: "save the SVG as UTF-8".into(),
+        })?;
+        outline::outline_from_svg(&text, file, opts)?
+    } else {
+        outline::outline_from_dxf(&bytes, file, opts)?
+    };
+    let b = o.bounds();
+    say.info(format!(
+        "{}: one closed outline in {}, {} vertices (tolerance {} mm)",
+        file.display(),
+        o.units,
+        o.ring.len(),
+        opts.tolerance_mm
+    ));
+    say.info(format!(
+        "  extents x {:.3} .. {:.3}, y {:.3} .. {:.3} mm: {:.2} x {:.2} mm; area {:.2} mm^2, perimeter {:.2} mm",
+        b[0],
+        b[2],
+        b[1],
+        b[3],
+        b[2] - b[0],
+        b[3] - b[1],
+        o.area(),
+        o.perimeter()
+    ));
+    let zone = match seal_band_mm {
+        Some(band) if band > 0.0 && band.is_finite() => {
+            let z = outline::texture_zone(&o, band, file)?;
+            let a = crate::geom::signed_area(&z.outer);
+            say.info(format!("  seal band {band} mm: texture zone {a:.2} mm^2 ({:.1} % of the sheet)", 100.0 * a / o.area()));
+            Some(a)
+        }
+        Some(band) => {
+            return Err(outline::OutlineError::Invalid {
+                path: file.into(),
+                what: format!("cannot be checked against a seal band of {band} mm"),
+                fix: "give --seal-band-mm above 0".into(),
+            }
+            .into());
+        }
+        None => None,
+    };
+    if json_out {
+        let v = serde_json::json!({
+            "units": o.units,
+            "vertices": o.ring.len(),
+            "bounds_mm": b,
+            "area_mm2": o.area(),
+            "perimeter_mm": o.perimeter(),
+            "texture_zone_mm2": zone,
+            "ring_mm": o.ring.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("serialises"));
     }
     Ok(())
 }

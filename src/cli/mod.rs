@@ -52,6 +52,7 @@ pub fn exit_code(e: &Error) -> i32 {
         Error::Pattern(_) => 3,
         Error::Cam(_) => 2,
         Error::StitchFile(_) => 2,
+        Error::Outline(_) => 2,
         Error::Simulation(_) | Error::Optimisation(_) => 3,
     }
 }
@@ -124,8 +125,14 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
     let targets = targets_of(&cli.command);
     match &cli.command {
         Command::Check { scene } => check(scene, &targets, cli.global.json, say),
-        Command::Inspect { file, trim_after, speed } => {
-            inspect::inspect(file, *trim_after, *speed, cli.global.json, say)
+        Command::Inspect { file, trim_after, speed, tolerance_mm, assume_mm, seal_band_mm } => {
+            let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+            if ext == "svg" || ext == "dxf" {
+                let opts = crate::outline::OutlineOptions { tolerance_mm: *tolerance_mm, assume_mm: *assume_mm };
+                inspect::inspect_outline(file, &opts, *seal_band_mm, cli.global.json, say)
+            } else {
+                inspect::inspect(file, *trim_after, *speed, cli.global.json, say)
+            }
         }
         Command::Export { run, format, half, texture, procedure } => match format {
             ExportFormat::Inp => export_inp(run, *half, *texture, *procedure, &targets, &cli.global, say),

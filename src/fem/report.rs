@@ -29,6 +29,10 @@ pub struct SolverSettings {
     pub damping_hold: usize,
     /// Newton iterations allowed from a coarser mesh's solution before load stepping instead.
     pub guess_iterations: usize,
+    /// Share of the full membrane energy a tension-field membrane keeps in compression in the
+    /// first solve from a coarser mesh's solution (the state is then relaxed to the model's
+    /// share); at or below the model's share that solve is the model's own.
+    pub guess_residual: f64,
     /// Share of the full membrane energy a tension-field membrane keeps in compression along the
     /// load path (each reported state is relaxed to the model's share at its pressure); at or
     /// below the model's share the path is the model's own.
@@ -53,6 +57,7 @@ impl Default for SolverSettings {
             line_search: 3,
             damping_hold: 2,
             guess_iterations: 40,
+            guess_residual: 0.0,
             path_residual: 0.0,
             easy_iterations: 6,
             path_tol: 1e-3,

@@ -285,9 +285,17 @@ impl Model {
                 // supported dofs stay where the start holds them
                 let guess = self.positions(start, &self.unknowns(g));
                 let settings = SolverSettings { max_iterations: s.guess_iterations.min(s.max_iterations), ..*s };
-                let (res, step) = self.newton(&guess, target * 1e-3, 1e-6, &settings, &mut report);
+                let guess_residual = if self.relax { s.guess_residual.max(model_residual) } else { model_residual };
+                self.residual = guess_residual;
+                let (mut res, step) = self.newton(&guess, target * 1e-3, 1e-6, &settings, &mut report);
                 let iters = step.iterations;
                 report.steps.push(step);
+                if guess_residual > model_residual {
+                    res = res.and_then(|x| {
+                        self.relax_to(&x, target, guess_residual, model_residual, &settings, &mut report).ok()
+                    });
+                    self.residual = model_residual;
+                }
                 if let Some(x) = res {
                     progress.set(
                         (target * 1000.0) as u64,

@@ -406,6 +406,24 @@ pub fn plan(
             }
         }
     }
+    if let (Some(avail), Some(sim)) = (limits.memory_bytes, &scene.simulation) {
+        // the solver's peak by the measured memory model (fem::limits)
+        let cells = (scene.sheet.length_mm / sim.mesh_size_mm) * (scene.sheet.width_mm / sim.mesh_size_mm);
+        let need = crate::fem::limits::sim_bytes(cells);
+        if need > avail as f64 {
+            problems.push(
+                "simulation.mesh_size_mm",
+                format!(
+                    "({} mm) gives about {cells:.0} cells per face, which need about {:.0} MiB to solve; this machine has {} MiB available",
+                    sim.mesh_size_mm,
+                    need / 1048576.0,
+                    avail >> 20
+                ),
+                "use a coarser mesh",
+            );
+            return Err(invalid(scene_path, problems));
+        }
+    }
     check_machines(&scene, &machines, targets)?;
     let name = scene.display_name(scene_path);
     let mut targets = targets.to_vec();

@@ -79,10 +79,11 @@ pub enum Baseline {
 pub enum VerifyStart {
     /// Coarsest mesh first, each finer mesh started at every pressure from the next coarser
     /// one's equilibrium (the stripes from the texture's), load stepping only where Newton does
-    /// not converge from there.
-    #[default]
+    /// not converge from there. Faster where it converges, but a textured pillow has several
+    /// equilibria and the one reached this way need not be the load path's (BENCHMARKS.md).
     Nested,
-    /// Every case load-stepped from the flat sheet.
+    /// Every case load-stepped from the flat sheet, as the actuator is inflated.
+    #[default]
     Flat,
 }
 
@@ -121,7 +122,7 @@ impl Default for VerifySettings {
             texture_edge_mm: None,
             min_retention: 0.8,
             max_mesh_error: 0.1,
-            start: VerifyStart::Nested,
+            start: VerifyStart::Flat,
         }
     }
 }

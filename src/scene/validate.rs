@@ -2,7 +2,7 @@
 //! pushes a [`Problem`](crate::problem::Problem) naming the field and the fix, and all of them
 //! run, so the user sees every problem at once.
 
-use crate::fem::limits::{MAX_SIM_CELLS, SIM_BYTES_PER_CELL};
+use crate::fem::limits::{MAX_SIM_CELLS, SIM_MEMORY_BUDGET, sim_bytes};
 use crate::problem::{Problems, check_range};
 
 use super::*;
@@ -81,7 +81,11 @@ impl Scene {
             if cells > MAX_SIM_CELLS {
                 p.push(
                     "verify.texture_mesh_mm",
-                    format!("({h} mm) gives about {cells:.0} cells, more than the {MAX_SIM_CELLS:.0} fspa simulates"),
+                    format!(
+                        "({h} mm) gives about {cells:.0} cells, about {:.1} GB to solve, more than the {MAX_SIM_CELLS:.0} ({:.0} GB) fspa simulates",
+                        sim_bytes(cells) / 1e9,
+                        SIM_MEMORY_BUDGET / 1e9
+                    ),
                     "use a coarser mesh or a larger pitch",
                 );
             }
@@ -227,7 +231,9 @@ impl Scene {
             p.push(
                 field,
                 format!(
-                    "({e} mm) gives about {cells:.0} cells per face along the texture's edges, more than the {MAX_SIM_CELLS:.0} fspa simulates"
+                    "({e} mm) gives about {cells:.0} cells per face along the texture's edges, about {:.1} GB to solve, more than the {MAX_SIM_CELLS:.0} ({:.0} GB) fspa simulates",
+                    sim_bytes(cells) / 1e9,
+                    SIM_MEMORY_BUDGET / 1e9
                 ),
                 format!(
                     "use at least {:.2} mm",
@@ -282,10 +288,11 @@ impl Scene {
             p.push(
                 "simulation.mesh_size_mm",
                 format!(
-                    "({} mm) gives about {:.0} cells per face; the solver takes at most {MAX_SIM_CELLS:.0} (about {} GB)",
+                    "({} mm) gives about {:.0} cells per face, about {:.1} GB to solve; the solver takes at most {MAX_SIM_CELLS:.0} ({:.0} GB)",
                     s.mesh_size_mm,
                     cells,
-                    (MAX_SIM_CELLS * SIM_BYTES_PER_CELL / 1e9).round()
+                    sim_bytes(cells) / 1e9,
+                    SIM_MEMORY_BUDGET / 1e9
                 ),
                 format!("use a mesh size of at least {:.2} mm", ((self.sheet.length_mm * self.sheet.width_mm) / MAX_SIM_CELLS).sqrt()),
             );
