@@ -112,26 +112,32 @@ fn main() {
                     let list = |f: &dyn Fn(&fspa::fem::measures::Measures) -> f64| {
                         ms.iter().map(|m| format!("{:.2}", f(m))).collect::<Vec<_>>().join(" / ")
                     };
-                    rows.push((secs, format!(
-                        "| {label} | {name} | {} | {} | {secs:.1} | {ratio} | {how} | {:.3} | {} | {} |",
-                        rep.dofs,
-                        rep.newton_iterations,
-                        ms.last().map_or(f64::NAN, |m| m.inflation_height_mm),
-                        list(&|m| m.twist_deg),
-                        list(&|m| m.end_tangent_turn_deg),
-                    )));
+                    rows.push((
+                        secs,
+                        format!(
+                            "| {label} | {name} | {} | {} | {secs:.1} | {ratio} | {how} | {:.3} | {} | {} |",
+                            rep.dofs,
+                            rep.newton_iterations,
+                            ms.last().map_or(f64::NAN, |m| m.inflation_height_mm),
+                            list(&|m| m.twist_deg),
+                            list(&|m| m.end_tangent_turn_deg),
+                        ),
+                    ));
                     eprintln!("{}", rows.last().map_or("", |r| r.1.as_str()));
                     // the next mesh starts from the nested solution where there is one (as verify does)
                     if name.starts_with("nested, stiffened") || next.is_none() {
                         next = Some(Level { mesh: m.mesh.clone(), eqs: eq.into_iter().map(|e| e.x).collect() });
                     }
                 }
-                Err((e, rep)) => rows.push((secs, format!(
-                    "| {label} | {name} | {} | {} | {secs:.1} | {ratio} | | failed: {} | | |",
-                    rep.dofs,
-                    rep.newton_iterations,
-                    e.to_string().chars().take(90).collect::<String>()
-                ))),
+                Err((e, rep)) => rows.push((
+                    secs,
+                    format!(
+                        "| {label} | {name} | {} | {} | {secs:.1} | {ratio} | | failed: {} | | |",
+                        rep.dofs,
+                        rep.newton_iterations,
+                        e.to_string().chars().take(90).collect::<String>()
+                    ),
+                )),
             }
         }
         for (secs, row) in rows {

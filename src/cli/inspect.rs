@@ -93,10 +93,10 @@ pub fn inspect_outline(
     };
     let b = o.bounds();
     say.info(format!(
-        "{}: one closed outline in {}, {} vertices (tolerance {} mm)",
+        "{}: one closed outline, {} vertices (units {}, tolerance {} mm)",
         file.display(),
-        o.units,
         o.ring.len(),
+        o.units,
         opts.tolerance_mm
     ));
     say.info(format!(
@@ -114,7 +114,10 @@ pub fn inspect_outline(
         Some(band) if band > 0.0 && band.is_finite() => {
             let z = outline::texture_zone(&o, band, file)?;
             let a = crate::geom::signed_area(&z.outer);
-            say.info(format!("  seal band {band} mm: texture zone {a:.2} mm^2 ({:.1} % of the sheet)", 100.0 * a / o.area()));
+            say.info(format!(
+                "  seal band {band} mm: texture zone {a:.2} mm^2 ({:.1} % of the sheet)",
+                100.0 * a / o.area()
+            ));
             Some(a)
         }
         Some(band) => {

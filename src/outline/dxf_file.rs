@@ -83,7 +83,7 @@ pub fn outline_from_dxf(bytes: &[u8], path: &Path, opts: &OutlineOptions) -> Res
             return Err(invalid(
                 path,
                 "states no units ($INSUNITS is unitless or missing)",
-                "save it with drawing units mm (AutoCAD: UNITS, insertion scale millimeters; LibreCAD: Drawing Preferences, units), or set sheet.outline_units = \"mm\" in the scene if its numbers are mm",
+                "save it with drawing units mm (AutoCAD: UNITS, insertion scale millimeters; LibreCAD: Drawing Preferences, units), or, if its numbers are mm, say so (fspa inspect --assume-mm)",
             ));
         }
     };
@@ -175,8 +175,13 @@ mod tests {
         let mut bytes = Vec::new();
         d.save(&mut bytes).unwrap();
         let e = outline_from_dxf(&bytes, Path::new("stadium.dxf"), &OutlineOptions::default()).unwrap_err().to_string();
-        assert!(e.contains("states no units") && e.contains("sheet.outline_units"), "{e}");
-        let o2 = outline_from_dxf(&bytes, Path::new("stadium.dxf"), &OutlineOptions { assume_mm: true, ..Default::default() }).unwrap();
+        assert!(e.contains("states no units") && e.contains("--assume-mm"), "{e}");
+        let o2 = outline_from_dxf(
+            &bytes,
+            Path::new("stadium.dxf"),
+            &OutlineOptions { assume_mm: true, ..Default::default() },
+        )
+        .unwrap();
         assert_eq!(o2.ring, o.ring);
     }
 

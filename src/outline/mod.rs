@@ -101,7 +101,13 @@ pub(crate) fn single_outline(
     let join_fix = "keep one closed path: join the pieces into one (Inkscape: Path > Combine then Join nodes; a CAD program's join or PEDIT command) and delete the others";
     let mut paths: Vec<RawPath> = paths.into_iter().filter(|p| p.points.len() > 1).collect();
     match paths.len() {
-        0 => return Err(invalid(path, "holds no path", "draw the outline as one closed path (SVG <path>, <polygon> or <rect>; DXF LWPOLYLINE or POLYLINE)")),
+        0 => {
+            return Err(invalid(
+                path,
+                "holds no path",
+                "draw the outline as one closed path (SVG <path>, <polygon> or <rect>; DXF LWPOLYLINE or POLYLINE)",
+            ));
+        }
         1 => {}
         n => return Err(invalid(path, format!("holds {n} paths; an outline is one"), join_fix)),
     }
@@ -138,13 +144,20 @@ pub fn texture_zone(outline: &Outline, band_mm: f64, path: &Path) -> Result<Poly
     let fix = format!("widen the outline there to more than {:.1} mm, or narrow sheet.seal_band_mm", 2.0 * band_mm);
     match zone.len() {
         0 => {
-            return Err(invalid(path, format!("is nowhere wider than twice the seal band ({:.1} mm)", 2.0 * band_mm), fix));
+            return Err(invalid(
+                path,
+                format!("is nowhere wider than twice the seal band ({:.1} mm)", 2.0 * band_mm),
+                fix,
+            ));
         }
         1 => {}
         n => {
             return Err(invalid(
                 path,
-                format!("splits into {n} parts inside the seal band: it is narrower than {:.1} mm between them", 2.0 * band_mm),
+                format!(
+                    "splits into {n} parts inside the seal band: it is narrower than {:.1} mm between them",
+                    2.0 * band_mm
+                ),
                 fix,
             ));
         }
@@ -203,7 +216,11 @@ pub fn check_ring(points: Vec<Point>, path: &Path, tol: f64) -> Result<Ring, Out
         ring.pop();
     }
     if ring.len() < 3 {
-        return Err(invalid(path, "its path has fewer than three distinct points", "draw the outline as a closed area"));
+        return Err(invalid(
+            path,
+            "its path has fewer than three distinct points",
+            "draw the outline as a closed area",
+        ));
     }
     if let Some(at) = self_intersection(&ring) {
         return Err(invalid(
@@ -305,7 +322,8 @@ mod tests {
 
     #[test]
     fn a_clockwise_square_is_returned_counter_clockwise() {
-        let r = check_ring(pts(&[(0.0, 0.0), (0.0, 10.0), (10.0, 10.0), (10.0, 0.0)]), Path::new("a.svg"), 0.05).unwrap();
+        let r =
+            check_ring(pts(&[(0.0, 0.0), (0.0, 10.0), (10.0, 10.0), (10.0, 0.0)]), Path::new("a.svg"), 0.05).unwrap();
         assert!((signed_area(&r) - 100.0).abs() < 1e-12);
     }
 
@@ -344,7 +362,12 @@ mod tests {
         let mut comb = vec![Point::new(0.0, 0.0)];
         for k in 0..200 {
             let x = k as f64 * 2.0;
-            comb.extend([Point::new(x + 0.5, 0.0), Point::new(x + 0.5, 10.0), Point::new(x + 1.5, 10.0), Point::new(x + 1.5, 0.0)]);
+            comb.extend([
+                Point::new(x + 0.5, 0.0),
+                Point::new(x + 0.5, 10.0),
+                Point::new(x + 1.5, 10.0),
+                Point::new(x + 1.5, 0.0),
+            ]);
         }
         comb.extend([Point::new(400.0, 0.0), Point::new(400.0, -5.0), Point::new(0.0, -5.0)]);
         assert!(self_intersection(&comb).is_none());
@@ -361,7 +384,20 @@ mod tests {
         assert!((signed_area(&z.outer) - 288.0 * 28.0).abs() < 1e-3, "{}", signed_area(&z.outer));
         // a dumbbell whose 10 mm neck is narrower than twice a 6 mm band splits
         let bell = Outline {
-            ring: pts(&[(0.0, 0.0), (40.0, 0.0), (40.0, 15.0), (60.0, 15.0), (60.0, 0.0), (100.0, 0.0), (100.0, 40.0), (60.0, 40.0), (60.0, 25.0), (40.0, 25.0), (40.0, 40.0), (0.0, 40.0)]),
+            ring: pts(&[
+                (0.0, 0.0),
+                (40.0, 0.0),
+                (40.0, 15.0),
+                (60.0, 15.0),
+                (60.0, 0.0),
+                (100.0, 0.0),
+                (100.0, 40.0),
+                (60.0, 40.0),
+                (60.0, 25.0),
+                (40.0, 25.0),
+                (40.0, 40.0),
+                (0.0, 40.0),
+            ]),
             units: "mm".into(),
         };
         let e = texture_zone(&bell, 6.0, p).unwrap_err().to_string();
@@ -369,7 +405,16 @@ mod tests {
         assert!(texture_zone(&bell, 4.0, p).is_ok());
         // a 6 mm wide, 30 mm long tab on a square vanishes inside a 4 mm band
         let tab = Outline {
-            ring: pts(&[(0.0, 0.0), (40.0, 0.0), (40.0, 17.0), (70.0, 17.0), (70.0, 23.0), (40.0, 23.0), (40.0, 40.0), (0.0, 40.0)]),
+            ring: pts(&[
+                (0.0, 0.0),
+                (40.0, 0.0),
+                (40.0, 17.0),
+                (70.0, 17.0),
+                (70.0, 23.0),
+                (40.0, 23.0),
+                (40.0, 40.0),
+                (0.0, 40.0),
+            ]),
             units: "mm".into(),
         };
         let e = texture_zone(&tab, 4.0, p).unwrap_err().to_string();
@@ -382,8 +427,20 @@ mod tests {
     #[test]
     fn degenerate_rings_are_refused() {
         let p = Path::new("a.dxf");
-        assert!(check_ring(pts(&[(0.0, 0.0), (1.0, 0.0)]), p, 0.05).unwrap_err().to_string().contains("fewer than three"));
-        assert!(check_ring(pts(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]), p, 0.05).unwrap_err().to_string().contains("no area"));
-        assert!(check_ring(pts(&[(0.0, 0.0), (1.0, f64::NAN), (2.0, 1.0)]), p, 0.05).unwrap_err().to_string().contains("finite"));
+        assert!(
+            check_ring(pts(&[(0.0, 0.0), (1.0, 0.0)]), p, 0.05).unwrap_err().to_string().contains("fewer than three")
+        );
+        assert!(
+            check_ring(pts(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]), p, 0.05)
+                .unwrap_err()
+                .to_string()
+                .contains("no area")
+        );
+        assert!(
+            check_ring(pts(&[(0.0, 0.0), (1.0, f64::NAN), (2.0, 1.0)]), p, 0.05)
+                .unwrap_err()
+                .to_string()
+                .contains("finite")
+        );
     }
 }

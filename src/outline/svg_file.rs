@@ -110,7 +110,11 @@ fn path_data(d: &str) -> Result<BezPath, String> {
                 *i = save;
             }
         }
-        d[start..*i].parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| format!("a number expected at byte {start}"))
+        d[start..*i]
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("a number expected at byte {start}"))
     };
     let flag = |i: &mut usize| -> Result<bool, String> {
         skip(i);
@@ -215,7 +219,8 @@ fn path_data(d: &str) -> Result<BezPath, String> {
 
 /// The outline in an SVG document.
 pub fn outline_from_svg(text: &str, path: &Path, opts: &OutlineOptions) -> Result<Outline, OutlineError> {
-    let parser = svg::read(text).map_err(|e| invalid(path, format!("cannot be read as SVG: {e}"), "save the outline as plain SVG"))?;
+    let parser = svg::read(text)
+        .map_err(|e| invalid(path, format!("cannot be read as SVG: {e}"), "save the outline as plain SVG"))?;
     let mut stack: Vec<(String, Affine)> = Vec::new();
     let mut hidden = 0usize;
     let mut page: Option<Affine> = None;
@@ -241,7 +246,11 @@ pub fn outline_from_svg(text: &str, path: &Path, opts: &OutlineOptions) -> Resul
         let parent = stack.last().map_or(Affine::IDENTITY, |(_, a)| *a);
         let own = match get("transform") {
             Some(t) => transform(&t).ok_or_else(|| {
-                invalid(path, format!("has a <{name}> transform it cannot read: `{t}`"), "flatten the transforms (Inkscape: Path > Object to Path, with transforms applied)")
+                invalid(
+                    path,
+                    format!("has a <{name}> transform it cannot read: `{t}`"),
+                    "flatten the transforms (Inkscape: Path > Object to Path, with transforms applied)",
+                )
             })?,
             None => Affine::IDENTITY,
         };
@@ -265,19 +274,25 @@ pub fn outline_from_svg(text: &str, path: &Path, opts: &OutlineOptions) -> Resul
                 None => Ok(0.0),
                 Some(v) => match length(&v) {
                     Some((x, u)) if u.is_empty() || u == "px" => Ok(x),
-                    _ => Err(invalid(path, format!("has a <{name}> {k} it cannot read: `{v}`"), "give plain numbers in the drawing's user units")),
+                    _ => Err(invalid(
+                        path,
+                        format!("has a <{name}> {k} it cannot read: `{v}`"),
+                        "give plain numbers in the drawing's user units",
+                    )),
                 },
             }
         };
         let shape: Option<BezPath> = match name {
             "path" => {
                 let d = get("d").unwrap_or_default();
-                Some(path_data(&d).map_err(|e| invalid(path, format!("has a <path> whose d cannot be read ({e})"), "save the outline as plain SVG"))?)
+                Some(path_data(&d).map_err(|e| {
+                    invalid(path, format!("has a <path> whose d cannot be read ({e})"), "save the outline as plain SVG")
+                })?)
             }
             "polygon" | "polyline" => {
-                let v = numbers(&get("points").unwrap_or_default())
-                    .filter(|v| v.len() % 2 == 0)
-                    .ok_or_else(|| invalid(path, format!("has a <{name}> whose points cannot be read"), "give the points as x,y pairs"))?;
+                let v = numbers(&get("points").unwrap_or_default()).filter(|v| v.len() % 2 == 0).ok_or_else(|| {
+                    invalid(path, format!("has a <{name}> whose points cannot be read"), "give the points as x,y pairs")
+                })?;
                 let mut bp = BezPath::new();
                 for (i, xy) in v.chunks(2).enumerate() {
                     if i == 0 { bp.move_to((xy[0], xy[1])) } else { bp.line_to((xy[0], xy[1])) }
@@ -356,11 +371,9 @@ fn page_transform(
         unit_mm(&u).map(|f| (x * f, u))
     };
     let vb = match view_box {
-        Some(v) => Some(
-            numbers(v)
-                .filter(|n| n.len() == 4 && n[2] > 0.0 && n[3] > 0.0)
-                .ok_or_else(|| invalid(path, format!("has a viewBox it cannot read: `{v}`"), "give four numbers: min-x min-y width height"))?,
-        ),
+        Some(v) => Some(numbers(v).filter(|n| n.len() == 4 && n[2] > 0.0 && n[3] > 0.0).ok_or_else(|| {
+            invalid(path, format!("has a viewBox it cannot read: `{v}`"), "give four numbers: min-x min-y width height")
+        })?),
         None => None,
     };
     let (w, h) = (abs(width), abs(height));
@@ -388,7 +401,7 @@ fn page_transform(
             return Err(invalid(
                 path,
                 "states no units: its root <svg> has no width or height in mm, cm, in, pt or pc",
-                "give the root element a width such as \"200mm\" with its viewBox (Inkscape: Document Properties, display units mm), or set sheet.outline_units = \"mm\" in the scene if its numbers are mm",
+                "give the root element a width such as \"200mm\" with its viewBox (Inkscape: Document Properties, display units mm), or, if its numbers are mm, say so (fspa inspect --assume-mm)",
             ));
         }
     };
@@ -419,7 +432,9 @@ mod tests {
     #[test]
     fn units_and_view_box_scale_the_drawing() {
         // 4 in wide over 400 user units: 0.254 mm per unit; a 100 x 50 unit rectangle at (100, 20)
-        let o = read(r#"<svg width="4in" height="2in" viewBox="0 0 400 200"><path d="M100 20 h100 v50 h-100 Z"/></svg>"#).unwrap();
+        let o =
+            read(r#"<svg width="4in" height="2in" viewBox="0 0 400 200"><path d="M100 20 h100 v50 h-100 Z"/></svg>"#)
+                .unwrap();
         assert!((o.area() - 100.0 * 50.0 * 0.254 * 0.254).abs() < 1e-9);
         let b = o.bounds();
         assert!((b[0] - 25.4).abs() < 1e-9 && (b[3] - (200.0 - 20.0) * 0.254).abs() < 1e-9, "{b:?}");
@@ -458,15 +473,39 @@ mod tests {
     fn bad_outlines_are_refused_with_the_fix() {
         let cases = [
             (r#"<svg viewBox="0 0 100 100"><rect width="10" height="10"/></svg>"#, "states no units"),
-            (r#"<svg width="100px" height="100px" viewBox="0 0 100 100"><rect width="10" height="10"/></svg>"#, "states no units"),
-            (r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 L10 0 L10 10"/></svg>"#, "is open"),
-            (r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><rect width="10" height="10"/><rect x="20" width="10" height="10"/></svg>"#, "holds 2 paths"),
-            (r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 L10 10 L10 0 L0 10 Z"/></svg>"#, "crosses itself"),
-            (r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 h10 v10 Z M20 20 h5 v5 Z"/></svg>"#, "holds 2 paths"),
+            (
+                r#"<svg width="100px" height="100px" viewBox="0 0 100 100"><rect width="10" height="10"/></svg>"#,
+                "states no units",
+            ),
+            (
+                r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 L10 0 L10 10"/></svg>"#,
+                "is open",
+            ),
+            (
+                r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><rect width="10" height="10"/><rect x="20" width="10" height="10"/></svg>"#,
+                "holds 2 paths",
+            ),
+            (
+                r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 L10 10 L10 0 L0 10 Z"/></svg>"#,
+                "crosses itself",
+            ),
+            (
+                r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 h10 v10 Z M20 20 h5 v5 Z"/></svg>"#,
+                "holds 2 paths",
+            ),
             (r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"></svg>"#, "holds no path"),
-            (r#"<svg width="100mm" height="50mm" viewBox="0 0 100 100"><rect width="10" height="10"/></svg>"#, "unevenly"),
-            (r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 L10 0 Q"/></svg>"#, "cannot be read"),
-            (r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><rect transform="perspective(3)" width="10" height="10"/></svg>"#, "transform it cannot read"),
+            (
+                r#"<svg width="100mm" height="50mm" viewBox="0 0 100 100"><rect width="10" height="10"/></svg>"#,
+                "unevenly",
+            ),
+            (
+                r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><path d="M0 0 L10 0 Q"/></svg>"#,
+                "cannot be read",
+            ),
+            (
+                r#"<svg width="100mm" height="100mm" viewBox="0 0 100 100"><rect transform="perspective(3)" width="10" height="10"/></svg>"#,
+                "transform it cannot read",
+            ),
         ];
         for (svg, want) in cases {
             let e = read(svg).unwrap_err().to_string();

@@ -1,0 +1,79 @@
+//! Sheet outlines from SVG and DXF files written by an independent program (ezdxf), read by
+//! `fspa inspect`: the geometry against the exact figure, units, and every refusal.
+
+mod common;
+use common::*;
+
+fn inspect(file: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["inspect", file.to_str().unwrap(), "--json"];
+    args.extend_from_slice(extra);
+    fspa(&args)
+}
+
+fn summary(o: std::process::Output) -> serde_json::Value {
+    let out = ok(o);
+    let start = out.find('{').expect("a JSON summary");
+    serde_json::from_str(&out[start..]).unwrap()
+}
+
+#[test]
+fn outlines_written_by_ezdxf_and_as_svg_read_back_as_the_exact_finger() {
+    let tmp = TempDir::new("outline");
+    let exact: serde_json::Value =
+        serde_json::from_str(&py("write_outlines.py", &[tmp.path().to_str().unwrap()])).unwrap();
+    let area = exact["area_mm2"].as_f64().unwrap();
+    let arc = exact["arc_length_mm"].as_f64().unwrap();
+    let tol = 0.05;
+    let mut rings = Vec::new();
+    for name in ["finger-mm.dxf", "finger-in.dxf", "finger-polyline.dxf", "finger.svg"] {
+        let s = summary(inspect(&tmp.path().join(name), &["--seal-band-mm", "5"]));
+        let a = s["area_mm2"].as_f64().unwrap();
+        // the tip's polygon is inscribed in its arc, within the tolerance
+        assert!(a < area + 1e-6 && area - a < tol * arc, "{name}: area {a} against {area}");
+        for (got, want) in s["bounds_mm"].as_array().unwrap().iter().zip(exact["bounds_mm"].as_array().unwrap()) {
+            assert!((got.as_f64().unwrap() - want.as_f64().unwrap()).abs() < tol, "{name}: bounds {}", s["bounds_mm"]);
+        }
+        // chords of sagitta tol on an arc of radius r fall short of it by about arc tol / (3 r)
+        let p = s["perimeter_mm"].as_f64().unwrap();
+        let short = exact["perimeter_mm"].as_f64().unwrap() - p;
+        assert!(short > -1e-9 && short < 1.2 * arc * tol / (3.0 * 10.0), "{name}: perimeter {p}");
+        // the texture zone, the finger 5 mm in from every edge: for a convex outline the area
+        // less band x perimeter, plus band^2 x (sum of tan(half exterior angle)), here between
+        // 0 and 8 band^2
+        let zone = s["texture_zone_mm2"].as_f64().unwrap();
+        let base = a - 5.0 * p;
+        assert!(zone > base && zone < base + 8.0 * 25.0, "{name}: zone {zone} against {base}");
+        assert_eq!(s["units"], if name.ends_with("-in.dxf") { "in" } else { "mm" }, "{name}");
+        rings.push((name, a));
+    }
+    // the three DXF files describe one polygon; the SVG's arc is flattened by another rule,
+    // within the same tolerance
+    for (name, a) in &rings {
+        let same = if name.ends_with(".dxf") { 1e-6 } else { tol * arc };
+        assert!((a - rings[0].1).abs() < same, "{name}: {a} against {}", rings[0].1);
+    }
+    // a finer tolerance gets closer
+    let fine = summary(inspect(&tmp.path().join("finger-mm.dxf"), &["--tolerance-mm", "0.001"]));
+    assert!(area - fine["area_mm2"].as_f64().unwrap() < 0.001 * arc);
+
+    // refusals: exit code 2, the file named, the fix given, nothing on stdout
+    for (name, extra, want) in [
+        ("finger-unitless.dxf", &[][..], "states no units"),
+        ("finger-open.dxf", &[], "is open"),
+        ("crossing.dxf", &[], "crosses itself"),
+        ("two.dxf", &[], "holds 2 paths"),
+        ("lines.dxf", &[], "LINE entities"),
+        ("finger-mm.dxf", &["--seal-band-mm", "12"], "narrower than twice the seal band"),
+        ("finger-mm.dxf", &["--tolerance-mm", "0"], "tolerance"),
+    ] {
+        let o = inspect(&tmp.path().join(name), extra);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(want) && e.contains(name), "{name}: {e}");
+        assert!(!stdout(&o).contains("area_mm2"), "{name}: a summary was printed");
+    }
+    // the scene's word (here the flag) makes a unitless drawing mm
+    let s = summary(inspect(&tmp.path().join("finger-unitless.dxf"), &["--assume-mm"]));
+    assert_eq!(s["units"], "mm (assumed)");
+    assert!((s["area_mm2"].as_f64().unwrap() - rings[0].1).abs() < 1e-9);
+}
