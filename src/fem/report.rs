@@ -56,7 +56,7 @@ impl Default for SolverSettings {
             bending: true,
             line_search: 3,
             damping_hold: 2,
-            guess_iterations: 40,
+            guess_iterations: 100,
             guess_residual: 0.0,
             path_residual: 0.0,
             easy_iterations: 6,

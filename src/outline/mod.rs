@@ -140,29 +140,29 @@ pub(crate) fn single_outline(
 pub fn texture_zone(outline: &Outline, band_mm: f64, path: &Path) -> Result<Polygon, OutlineError> {
     let sheet = Polygon { outer: outline.ring.clone(), holes: Vec::new() };
     let chord = (0.01 * band_mm).clamp(1e-3, 0.05);
-    let zone = crate::offset::offset(&[sheet], -band_mm, chord);
+    let mut parts = crate::offset::offset(&[sheet], -band_mm, chord);
     let fix = format!("widen the outline there to more than {:.1} mm, or narrow sheet.seal_band_mm", 2.0 * band_mm);
-    match zone.len() {
-        0 => {
+    let zone = match (parts.pop(), parts.len()) {
+        (Some(zone), 0) => zone,
+        (None, _) => {
             return Err(invalid(
                 path,
                 format!("is nowhere wider than twice the seal band ({:.1} mm)", 2.0 * band_mm),
                 fix,
             ));
         }
-        1 => {}
-        n => {
+        (Some(_), n) => {
             return Err(invalid(
                 path,
                 format!(
-                    "splits into {n} parts inside the seal band: it is narrower than {:.1} mm between them",
+                    "splits into {} parts inside the seal band: it is narrower than {:.1} mm between them",
+                    n + 1,
                     2.0 * band_mm
                 ),
                 fix,
             ));
         }
-    }
-    let zone = zone.into_iter().next().expect("one part");
+    };
     if let Some((p, d)) = outline
         .ring
         .iter()
