@@ -65,10 +65,8 @@ fn write_npy(path: &std::path::Path, data: &[f64], ny: usize, nx: usize) {
 
 fn main() {
     let python = std::env::var("FSPA_PYTHON").ok();
-    let sheets = [
-        ("300 x 80", Sheet { length_mm: 300.0, width_mm: 80.0, seal_band_mm: 6.0, valve: Default::default() }),
-        ("1000 x 400", Sheet { length_mm: 1000.0, width_mm: 400.0, seal_band_mm: 6.0, valve: Default::default() }),
-    ];
+    let sheets =
+        [("300 x 80", Sheet::rectangle(300.0, 80.0, 6.0)), ("1000 x 400", Sheet::rectangle(1000.0, 400.0, 6.0))];
     println!("### Contour tracing against grid size (uniform field at 28.6 deg, strength 0.7, 10 mm pitch)\n");
     println!(
         "| sheet mm | cells/pitch | raster | rings / vertices | skimage pieces / vertices | fspa trace ms | contour crate alone ms | scikit-image find_contours ms | skimage / crate |"

@@ -44,7 +44,7 @@ fn main() {
         [(150.0, 40.0, 10.0), (300.0, 80.0, 10.0), (300.0, 80.0, 6.0), (600.0, 160.0, 10.0), (300.0, 80.0, 16.0)];
     let mut sample = None;
     for (l, w, pitch) in cases {
-        let sheet = Sheet { length_mm: l, width_mm: w, seal_band_mm: 6.0, valve: Default::default() };
+        let sheet = Sheet::rectangle(l, w, 6.0);
         let settings = PatternSettings { pitch_mm: pitch, ..Default::default() };
         let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(0.5, 0.7)));
         let job = FaceJob {

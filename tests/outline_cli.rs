@@ -77,3 +77,60 @@ fn outlines_written_by_ezdxf_and_as_svg_read_back_as_the_exact_finger() {
     assert_eq!(s["units"], "mm (assumed)");
     assert!((s["area_mm2"].as_f64().unwrap() - rings[0].1).abs() < 1e-9);
 }
+
+/// The twist-stripes-small sheet (120 x 24 mm) with the laser target, from `length_mm` and
+/// `width_mm` or from `outline`.
+fn scene(sheet: &str) -> String {
+    format!(
+        "version = 1\nname = \"rect\"\n[sheet]\n{sheet}\nseal_band_mm = 4\n[sheet.valve]\nend = \"none\"\n\
+         [orientation.top]\nkind = \"stripes\"\nangle_deg = 45\n[orientation.bottom]\nkind = \"stripes\"\nangle_deg = -45\n\
+         [pattern]\npitch_mm = 8\n[fabrication]\ntargets = [\"laser\"]\n"
+    )
+}
+
+#[test]
+fn a_rectangular_outline_file_gives_the_same_outputs_as_its_length_and_width() {
+    let tmp = TempDir::new("outline-rect");
+    py("write_outlines.py", &[tmp.path().to_str().unwrap()]);
+    let dims = write_scene(tmp.path(), "dims.toml", &scene("length_mm = 120\nwidth_mm = 24"));
+    let file = write_scene(tmp.path(), "file.toml", &scene("outline = \"rect.dxf\""));
+    let (a, b) = (tmp.path().join("out-dims"), tmp.path().join("out-file"));
+    ok(fspa(&["run", dims.to_str().unwrap(), "--out", a.to_str().unwrap()]));
+    ok(fspa(&["run", file.to_str().unwrap(), "--out", b.to_str().unwrap()]));
+    let files = files_below(&a);
+    assert_eq!(files, files_below(&b));
+    assert!(files.iter().any(|f| f.extension().is_some_and(|e| e == "dxf")), "{files:?}");
+    for f in &files {
+        let name = f.to_string_lossy();
+        // report.json has wall times, the job sheet lists the inputs (the outline file among them)
+        if name.ends_with("report.json") || name.ends_with("jobsheet.html") {
+            continue;
+        }
+        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{name} differs");
+    }
+    let sheet = std::fs::read_to_string(b.join("jobsheet.html")).unwrap();
+    assert!(sheet.contains("rect.dxf"), "the outline is one of the run's inputs");
+
+    // refused before anything is written, naming the field or the file and the fix
+    for (sheet, want, code) in [
+        ("outline = \"rect.dxf\"\nlength_mm = 120", "give either the outline or the length and width", 2),
+        ("outline = \"finger-mm.dxf\"", "is not a rectangle with edges along x and y", 2),
+        ("outline = \"finger-unitless.dxf\"", "sheet.outline_units", 2),
+        ("outline = \"missing.dxf\"", "missing.dxf", 1),
+        ("outline = \"rect.png\"", "not an .svg or .dxf file", 2),
+        ("outline = \"rect.dxf\"\noutline_tolerance_mm = 0", "sheet.outline_tolerance_mm", 2),
+        ("width_mm = 24", "sheet.length_mm", 2),
+    ] {
+        let sc = write_scene(tmp.path(), "bad.toml", &scene(sheet));
+        let out = tmp.path().join("out-bad");
+        let o = fspa(&["run", sc.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(code), "{sheet}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{sheet}: {}", stderr(&o));
+        assert!(!out.exists(), "{sheet}: something was written");
+    }
+    // the scene's word makes a unitless drawing mm
+    let sc =
+        write_scene(tmp.path(), "unitless.toml", &scene("outline = \"finger-unitless.dxf\"\noutline_units = \"mm\""));
+    let o = fspa(&["check", sc.to_str().unwrap()]);
+    assert!(stderr(&o).contains("is not a rectangle"), "read as mm, then refused for its shape: {}", stderr(&o));
+}

@@ -107,6 +107,69 @@ fn normalize(p: &Path) -> PathBuf {
     if out.is_empty() { PathBuf::from(".") } else { out.iter().collect() }
 }
 
+/// Reads the sheet's outline file when the scene names one and gives the sheet its length and
+/// width (the stages take rectangles along the axes so far); returns the file's digest.
+fn resolve_outline(scene: &mut Scene, scene_path: &Path) -> Result<Option<pipeline::InputDigest>> {
+    use crate::outline::{self, OutlineError, OutlineOptions};
+    let Some(rel) = scene.sheet.outline.clone() else {
+        return Ok(None);
+    };
+    let mut problems = crate::problem::Problems::default();
+    if scene.sheet.length_mm.is_finite() || scene.sheet.width_mm.is_finite() {
+        problems.push(
+            "sheet.outline",
+            "is given with sheet.length_mm or sheet.width_mm",
+            "give either the outline or the length and width",
+        );
+    }
+    let tol = scene.sheet.outline_tolerance_mm.unwrap_or(OutlineOptions::default().tolerance_mm);
+    crate::problem::check_range(
+        &mut problems,
+        "sheet.outline_tolerance_mm",
+        tol,
+        0.001,
+        5.0,
+        " mm",
+        "use about 0.05 mm",
+    );
+    let ext = rel.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    if ext != "svg" && ext != "dxf" {
+        problems.push(
+            "sheet.outline",
+            format!("is `{}`, not an .svg or .dxf file", rel.display()),
+            "give an SVG or DXF file",
+        );
+    }
+    if !problems.is_empty() {
+        return Err(Error::Scene(SceneError::Invalid { path: scene_path.into(), problems }));
+    }
+    let path = scene_path.parent().map(Path::to_path_buf).unwrap_or_default().join(&rel);
+    let bytes = std::fs::read(&path).map_err(|e| crate::io::IoError::new("read", &path, e))?;
+    let opts =
+        OutlineOptions { tolerance_mm: tol, assume_mm: scene.sheet.outline_units == Some(scene::OutlineUnits::Mm) };
+    let o = if ext == "svg" {
+        let text = String::from_utf8(bytes.clone()).map_err(|_| OutlineError::Invalid {
+            path: path.clone(),
+            what: "is not UTF-8 text".into(),
+            fix: "save the SVG as UTF-8".into(),
+        })?;
+        outline::outline_from_svg(&text, &path, &opts)?
+    } else {
+        outline::outline_from_dxf(&bytes, &path, &opts)?
+    };
+    let [x0, y0, x1, y1] = outline::axis_rectangle(&o, tol).ok_or_else(|| OutlineError::Invalid {
+        path: path.clone(),
+        what: format!(
+            "is not a rectangle with edges along x and y ({} vertices); the stages take such sheets so far",
+            o.ring.len()
+        ),
+        fix: "give sheet.length_mm and sheet.width_mm, or draw the outline as an axis-aligned rectangle".into(),
+    })?;
+    scene.sheet.length_mm = x1 - x0;
+    scene.sheet.width_mm = y1 - y0;
+    Ok(Some(pipeline::InputDigest::of(&path, &bytes)))
+}
+
 /// Reads and checks the scene and everything it refers to; returns the plan and the output folder.
 pub fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Result<(Plan, PathBuf)> {
     let text = files::read_text(scene_path).map_err(|source| SceneError::Read { path: scene_path.into(), source })?;
@@ -121,6 +184,7 @@ pub fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Re
             _ => {}
         }
     }
+    let outline_digest = resolve_outline(&mut scene, scene_path)?;
     let dir = scene_path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut texts = BTreeMap::new();
     // Values are validated before referenced files are read, so a bad path in a bad scene is
@@ -146,5 +210,8 @@ pub fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Re
     let mut plan =
         pipeline::plan(scene, scene_path, &texts, machines, Limits { memory_bytes: files::available_memory() }, &list)?;
     plan.inputs.insert(0, pipeline::InputDigest::of(scene_path, text.as_bytes()));
+    if let Some(d) = outline_digest {
+        plan.inputs.insert(1, d);
+    }
     Ok((plan, out_dir))
 }

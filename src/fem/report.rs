@@ -38,7 +38,9 @@ pub struct SolverSettings {
     /// below the model's share the path is the model's own.
     pub path_residual: f64,
     /// Relative residual tolerance of the load path's states between target pressures (each
-    /// target is converged to `tol`); at or below `tol`, every state is converged to `tol`.
+    /// target is converged to `tol`); at or below `tol` (the default, 0), every state is
+    /// converged to `tol`. Looser is faster but can lead the path to another equilibrium
+    /// (BENCHMARKS.md: samples/c-bend.toml's optimum at 1e-3).
     pub path_tol: f64,
     /// An increment converged in at most this many accepted Newton steps grows the next one.
     pub easy_iterations: usize,
@@ -60,7 +62,7 @@ impl Default for SolverSettings {
             guess_residual: 0.0,
             path_residual: 0.0,
             easy_iterations: 6,
-            path_tol: 1e-3,
+            path_tol: 0.0,
         }
     }
 }

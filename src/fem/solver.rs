@@ -358,7 +358,9 @@ impl Model {
                 }
                 _ => path.x.clone(),
             };
-            // a state between targets is only the next one's start: converged loosely
+            // a state between targets is only the next one's start: converged to `path_tol`
+            // where that is set looser than `tol` (by default it is not: a loosely converged
+            // path can reach another equilibrium, BENCHMARKS.md)
             let loose = SolverSettings { tol: s.tol.max(s.path_tol), ..*s };
             let st = if next < target { &loose } else { s };
             let (mut res, mut step) = self.newton(&guess, next * 1e-3, path.mu, st, report);

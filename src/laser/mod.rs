@@ -205,7 +205,7 @@ mod tests {
         };
         let annulus = Polygon { outer: circle(15.0, true), holes: vec![circle(8.0, false)] };
         let island = Polygon { outer: circle(4.0, true), holes: vec![] };
-        let sheet = Sheet { length_mm: 150.0, width_mm: 60.0, seal_band_mm: 5.0, valve: Default::default() };
+        let sheet = Sheet::rectangle(150.0, 60.0, 5.0);
         let mut l = sheet_layout(&sheet, &[], &CamSettings::default());
         l.patches = vec![
             PlacedPatch { id: "T1".into(), face: Face::Top, shape: annulus },

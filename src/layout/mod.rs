@@ -443,7 +443,7 @@ mod tests {
 
     #[test]
     fn folding_the_layout_puts_each_bottom_patch_under_its_design_position() {
-        let sheet = Sheet { length_mm: 200.0, width_mm: 40.0, seal_band_mm: 5.0, valve: Default::default() };
+        let sheet = Sheet::rectangle(200.0, 40.0, 5.0);
         // an asymmetric patch on each face (as in a twisting design)
         let tri = Polygon {
             outer: vec![Point::new(20.0, 10.0), Point::new(50.0, 12.0), Point::new(30.0, 30.0)],

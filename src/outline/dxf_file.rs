@@ -83,7 +83,7 @@ pub fn outline_from_dxf(bytes: &[u8], path: &Path, opts: &OutlineOptions) -> Res
             return Err(invalid(
                 path,
                 "states no units ($INSUNITS is unitless or missing)",
-                "save it with drawing units mm (AutoCAD: UNITS, insertion scale millimeters; LibreCAD: Drawing Preferences, units), or, if its numbers are mm, say so (fspa inspect --assume-mm)",
+                "save it with drawing units mm (AutoCAD: UNITS, insertion scale millimeters; LibreCAD: Drawing Preferences, units), or, if its numbers are mm, say so (scene: sheet.outline_units = \"mm\"; fspa inspect: --assume-mm)",
             ));
         }
     };

@@ -186,6 +186,28 @@ pub fn texture_zone(outline: &Outline, band_mm: f64, path: &Path) -> Result<Poly
     Ok(zone)
 }
 
+/// The outline's `[x0, y0, x1, y1]` when it is a rectangle with edges along x and y (vertices
+/// within `tol` of a straight edge between its neighbours do not count as corners).
+pub fn axis_rectangle(outline: &Outline, tol: f64) -> Option<[f64; 4]> {
+    let r = &outline.ring;
+    let n = r.len();
+    let corners: Vec<Point> = (0..n)
+        .filter(|&i| {
+            let (a, p, b) = (r[(i + n - 1) % n], r[i], r[(i + 1) % n]);
+            distance_to_ring(p, &[a, b]) > tol
+        })
+        .map(|i| r[i])
+        .collect();
+    if corners.len() != 4 {
+        return None;
+    }
+    let along_axes = (0..4).all(|i| {
+        let (a, b) = (corners[i], corners[(i + 1) % 4]);
+        (a.x - b.x).abs() <= tol || (a.y - b.y).abs() <= tol
+    });
+    along_axes.then(|| outline.bounds())
+}
+
 /// Distance from `p` to the nearest edge of a ring.
 pub fn distance_to_ring(p: Point, ring: &[Point]) -> f64 {
     let n = ring.len();
@@ -422,6 +444,22 @@ mod tests {
         // a sheet thinner than the band everywhere
         let thin = Outline { ring: pts(&[(0.0, 0.0), (100.0, 0.0), (100.0, 5.0), (0.0, 5.0)]), units: "mm".into() };
         assert!(texture_zone(&thin, 4.0, p).unwrap_err().to_string().contains("nowhere wider"));
+    }
+
+    #[test]
+    fn axis_aligned_rectangles_are_recognised_with_extra_vertices_on_their_edges() {
+        let o = |v: &[(f64, f64)]| Outline { ring: pts(v), units: "mm".into() };
+        let r = o(&[(50.0, 30.0), (110.0, 30.0), (170.0, 30.0), (170.0, 54.0), (50.0, 54.0)]);
+        assert_eq!(axis_rectangle(&r, 0.05), Some([50.0, 30.0, 170.0, 54.0]));
+        assert_eq!(axis_rectangle(&o(&[(0.0, 0.0), (10.0, 1.0), (10.0, 5.0), (0.0, 5.0)]), 0.05), None);
+        assert_eq!(axis_rectangle(&o(&[(0.0, 0.0), (10.0, 0.0), (5.0, 5.0)]), 0.05), None);
+        // rotated by 30 degrees
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let rot: Vec<(f64, f64)> = [(0.0, 0.0), (10.0, 0.0), (10.0, 5.0), (0.0, 5.0)]
+            .iter()
+            .map(|&(x, y)| (c * x - s * y, s * x + c * y))
+            .collect();
+        assert_eq!(axis_rectangle(&o(&rot), 0.05), None);
     }
 
     #[test]

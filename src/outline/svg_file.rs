@@ -401,7 +401,7 @@ fn page_transform(
             return Err(invalid(
                 path,
                 "states no units: its root <svg> has no width or height in mm, cm, in, pt or pc",
-                "give the root element a width such as \"200mm\" with its viewBox (Inkscape: Document Properties, display units mm), or, if its numbers are mm, say so (fspa inspect --assume-mm)",
+                "give the root element a width such as \"200mm\" with its viewBox (Inkscape: Document Properties, display units mm), or, if its numbers are mm, say so (scene: sheet.outline_units = \"mm\"; fspa inspect: --assume-mm)",
             ));
         }
     };

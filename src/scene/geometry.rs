@@ -6,6 +6,19 @@ use crate::geom::RectMm;
 use super::{Sheet, ValveEnd};
 
 impl Sheet {
+    /// A rectangular sheet of `length_mm` x `width_mm` with a seal band and the default valve.
+    pub fn rectangle(length_mm: f64, width_mm: f64, seal_band_mm: f64) -> Self {
+        Sheet {
+            length_mm,
+            width_mm,
+            outline: None,
+            outline_units: None,
+            outline_tolerance_mm: None,
+            seal_band_mm,
+            valve: Default::default(),
+        }
+    }
+
     /// The texture zone: the sheet inside the seal band (the valve zone is cut out of it, see
     /// [`Sheet::valve_zone`]).
     pub fn texture_zone(&self) -> RectMm {

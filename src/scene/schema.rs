@@ -432,16 +432,43 @@ impl Default for CamSettings {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sheet {
-    /// Length along the actuator axis, mm.
+    /// Length along the actuator axis, mm (or from `outline`).
+    #[serde(default = "unset_mm")]
     pub length_mm: f64,
-    /// Flat width across the actuator, mm.
+    /// Flat width across the actuator, mm (or from `outline`).
+    #[serde(default = "unset_mm")]
     pub width_mm: f64,
+    /// An SVG or DXF file holding the sheet's outline, one closed path (docs/formats.md),
+    /// relative to the scene, instead of `length_mm` and `width_mm`. The stages take sheets
+    /// that are rectangles with edges along x and y so far: such an outline gives the sheet of
+    /// its length and width, moved to the origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outline: Option<std::path::PathBuf>,
+    /// `"mm"`: an outline file that states no unit is read as mm. Default: such a file is
+    /// refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outline_units: Option<OutlineUnits>,
+    /// Largest distance between the outline's curves and their polygon, mm. Default 0.05.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outline_tolerance_mm: Option<f64>,
     /// Width of the bare seal band along every edge, mm. Default 6.
     #[serde(default = "default_seal_band")]
     pub seal_band_mm: f64,
     /// The valve (inlet) zone, kept free of texture.
     #[serde(default)]
     pub valve: Valve,
+}
+
+/// A length the scene left out (NaN until an outline gives it, refused by validation otherwise).
+fn unset_mm() -> f64 {
+    f64::NAN
+}
+
+/// The unit a scene states for an outline file that states none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OutlineUnits {
+    Mm,
 }
 
 fn default_seal_band() -> f64 {

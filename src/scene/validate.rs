@@ -363,6 +363,20 @@ impl Scene {
 
     fn validate_sheet(&self, p: &mut Problems) {
         let s = &self.sheet;
+        if s.outline.is_none() {
+            for (field, v, what) in
+                [("sheet.length_mm", s.length_mm, "length"), ("sheet.width_mm", s.width_mm, "width")]
+            {
+                if v.is_nan() {
+                    p.push(
+                        field,
+                        "is missing",
+                        format!("give the sheet's {what} in mm, or its outline (sheet.outline = \"finger.svg\")"),
+                    );
+                    return;
+                }
+            }
+        }
         let ok_l = check_range(
             p,
             "sheet.length_mm",

@@ -47,6 +47,9 @@ for v, (_, _, b) in zip(pl.vertices, finger):
     v.dxf.bulge = b
 dw.saveas(os.path.join(d, "finger-polyline.dxf"))
 
+# a 120 x 24 mm rectangle away from the origin, with an extra vertex on its bottom edge
+lw("rect.dxf", [(50, 30, 0), (110, 30, 0), (170, 30, 0), (170, 54, 0), (50, 54, 0)])
+
 dw = doc(4)
 msp = dw.modelspace()
 for a, b in [((0, 0), (10, 0)), ((10, 0), (10, 10)), ((10, 10), (0, 0))]:
