@@ -80,17 +80,7 @@ pub fn inspect_outline(
         .into());
     }
     let bytes = std::fs::read(file).map_err(|e| IoError::new("read", file, e))?;
-    let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let o = if ext == "svg" {
-        let text = String::from_utf8(bytes).map_err(|_| outline::OutlineError::Invalid {
-            path: file.into(),
-            what: "is not UTF-8 text".into(),
-            fix: "save the SVG as UTF-8".into(),
-        })?;
-        outline::outline_from_svg(&text, file, opts)?
-    } else {
-        outline::outline_from_dxf(&bytes, file, opts)?
-    };
+    let o = outline::outline_from_file(&bytes, file, opts)?;
     let b = o.bounds();
     say.info(format!(
         "{}: one closed outline, {} vertices (units {}, tolerance {} mm)",
@@ -140,7 +130,7 @@ pub fn inspect_outline(
             "texture_zone_mm2": zone,
             "ring_mm": o.ring.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
         });
-        println!("{}", serde_json::to_string_pretty(&v).expect("serialises"));
+        println!("{v:#}");
     }
     Ok(())
 }

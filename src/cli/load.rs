@@ -147,16 +147,7 @@ fn resolve_outline(scene: &mut Scene, scene_path: &Path) -> Result<Option<pipeli
     let bytes = std::fs::read(&path).map_err(|e| crate::io::IoError::new("read", &path, e))?;
     let opts =
         OutlineOptions { tolerance_mm: tol, assume_mm: scene.sheet.outline_units == Some(scene::OutlineUnits::Mm) };
-    let o = if ext == "svg" {
-        let text = String::from_utf8(bytes.clone()).map_err(|_| OutlineError::Invalid {
-            path: path.clone(),
-            what: "is not UTF-8 text".into(),
-            fix: "save the SVG as UTF-8".into(),
-        })?;
-        outline::outline_from_svg(&text, &path, &opts)?
-    } else {
-        outline::outline_from_dxf(&bytes, &path, &opts)?
-    };
+    let o = outline::outline_from_file(&bytes, &path, &opts)?;
     let [x0, y0, x1, y1] = outline::axis_rectangle(&o, tol).ok_or_else(|| OutlineError::Invalid {
         path: path.clone(),
         what: format!(

@@ -9,7 +9,7 @@ use dxf::entities::EntityType;
 use dxf::enums::Units;
 use kurbo::Point;
 
-use super::{Outline, OutlineError, OutlineOptions, RawPath, invalid, single_outline};
+use super::{Outline, OutlineError, OutlineOptions, RawPath, invalid, single_outline, unstated_units};
 
 /// mm per drawing unit and its name; None for a unitless drawing.
 fn units_mm(u: Units) -> Option<(f64, &'static str)> {
@@ -78,14 +78,12 @@ pub fn outline_from_dxf(bytes: &[u8], path: &Path, opts: &OutlineOptions) -> Res
         .map_err(|e| invalid(path, format!("cannot be read as DXF: {e}"), "save the outline as DXF (R12 or later)"))?;
     let (scale, units) = match units_mm(drawing.header.default_drawing_units) {
         Some((s, name)) => (s, name.to_string()),
-        None if opts.assume_mm => (1.0, "mm (assumed)".to_string()),
-        None => {
-            return Err(invalid(
-                path,
-                "states no units ($INSUNITS is unitless or missing)",
-                "save it with drawing units mm (AutoCAD: UNITS, insertion scale millimeters; LibreCAD: Drawing Preferences, units), or, if its numbers are mm, say so (scene: sheet.outline_units = \"mm\"; fspa inspect: --assume-mm)",
-            ));
-        }
+        None => unstated_units(
+            path,
+            opts,
+            "$INSUNITS is unitless or missing",
+            "save it with drawing units mm (AutoCAD: UNITS, insertion scale millimeters; LibreCAD: Drawing Preferences, units)",
+        )?,
     };
     let mut paths = Vec::new();
     let mut others: Vec<&'static str> = Vec::new();

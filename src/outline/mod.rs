@@ -81,6 +81,40 @@ pub enum OutlineError {
     Invalid { path: PathBuf, what: String, fix: String },
 }
 
+/// The outline in a file's bytes, read by its extension (`.svg` or `.dxf`, any case).
+pub fn outline_from_file(bytes: &[u8], path: &Path, opts: &OutlineOptions) -> Result<Outline, OutlineError> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    match ext.as_str() {
+        "svg" => {
+            let text =
+                std::str::from_utf8(bytes).map_err(|_| invalid(path, "is not UTF-8 text", "save the SVG as UTF-8"))?;
+            outline_from_svg(text, path, opts)
+        }
+        "dxf" => outline_from_dxf(bytes, path, opts),
+        _ => Err(invalid(path, "is neither an .svg nor a .dxf file", "give the outline as SVG or DXF")),
+    }
+}
+
+/// The scale and unit name of a drawing that states no unit: mm when the reader was told so,
+/// else the refusal, `what` saying what is missing and `how` how to state it in the drawing.
+pub(crate) fn unstated_units(
+    path: &Path,
+    opts: &OutlineOptions,
+    what: &str,
+    how: &str,
+) -> Result<(f64, String), OutlineError> {
+    if opts.assume_mm {
+        return Ok((1.0, "mm (assumed)".to_string()));
+    }
+    Err(invalid(
+        path,
+        format!("states no units: {what}"),
+        format!(
+            "{how}, or, if its numbers are mm, say so (scene: sheet.outline_units = \"mm\"; fspa inspect: --assume-mm)"
+        ),
+    ))
+}
+
 pub(crate) fn invalid(path: &Path, what: impl Into<String>, fix: impl Into<String>) -> OutlineError {
     OutlineError::Invalid { path: path.to_path_buf(), what: what.into(), fix: fix.into() }
 }

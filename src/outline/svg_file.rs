@@ -9,7 +9,7 @@ use kurbo::{Affine, BezPath, Circle, Ellipse, PathEl, Point, Rect, RoundedRect, 
 use svg::node::element::tag::Type;
 use svg::parser::Event;
 
-use super::{Outline, OutlineError, OutlineOptions, RawPath, invalid, single_outline};
+use super::{Outline, OutlineError, OutlineOptions, RawPath, invalid, single_outline, unstated_units};
 
 /// Tolerance of an arc's cubic approximation relative to its radius: far below any flattening
 /// tolerance, so that the flattening's is the only error that counts (cubics approximate a
@@ -35,8 +35,9 @@ fn unit_mm(unit: &str) -> Option<f64> {
 /// A length attribute: its number and unit.
 fn length(v: &str) -> Option<(f64, String)> {
     let v = v.trim();
-    let split = v.find(|c: char| c.is_ascii_alphabetic() || c == '%').unwrap_or(v.len());
-    let (num, unit) = v.split_at(split);
+    // the unit is the trailing run of letters (or %), so an exponent (1.5e2mm) stays in the number
+    let num = v.trim_end_matches(|c: char| c.is_ascii_alphabetic() || c == '%');
+    let unit = &v[num.len()..];
     let x: f64 = num.trim().parse().ok()?;
     x.is_finite().then(|| (x, unit.trim().to_string()))
 }
@@ -396,14 +397,12 @@ fn page_transform(
         (Some(vb), None, Some((hm, u))) => (hm / vb[3], u.clone()),
         // without a viewBox user units are CSS pixels, 1/96 in
         (None, Some((_, u)), _) | (None, None, Some((_, u))) => (25.4 / 96.0, u.clone()),
-        _ if opts.assume_mm => (1.0, "mm (assumed)".to_string()),
-        _ => {
-            return Err(invalid(
-                path,
-                "states no units: its root <svg> has no width or height in mm, cm, in, pt or pc",
-                "give the root element a width such as \"200mm\" with its viewBox (Inkscape: Document Properties, display units mm), or, if its numbers are mm, say so (scene: sheet.outline_units = \"mm\"; fspa inspect: --assume-mm)",
-            ));
-        }
+        _ => unstated_units(
+            path,
+            opts,
+            "its root <svg> has no width or height in mm, cm, in, pt or pc",
+            "give the root element a width such as \"200mm\" with its viewBox (Inkscape: Document Properties, display units mm)",
+        )?,
     };
     let (x0, top) = match &vb {
         Some(vb) => (vb[0], vb[1] + vb[3]),
@@ -427,6 +426,15 @@ mod tests {
         assert!((o.area() - 12000.0).abs() < 1e-9);
         assert_eq!(o.bounds(), [0.0, 0.0, 300.0, 40.0]);
         assert_eq!(o.units, "mm");
+    }
+
+    #[test]
+    fn lengths_keep_their_exponent_apart_from_their_unit() {
+        assert_eq!(length("1.5e2mm"), Some((150.0, "mm".to_string())));
+        assert_eq!(length(" 20 cm "), Some((20.0, "cm".to_string())));
+        assert_eq!(length("100"), Some((100.0, String::new())));
+        assert_eq!(length("50%"), Some((50.0, "%".to_string())));
+        assert_eq!(length("mm"), None);
     }
 
     #[test]
