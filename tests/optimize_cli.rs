@@ -38,10 +38,10 @@ fn the_c_bend_sample_runs_from_targets_to_machine_files_and_beats_the_stripes() 
     let r = json(&out.join("report.json"));
     assert!(r["stages"]["optimise"]["provenance"]["computed"].is_object(), "{r}");
     let rows = check_history(&out);
-    let d = rows.numbers("end_distance_mm");
-    let (d0, d1) = (d[0], *d.last().unwrap());
-    // the ends come closer: the shortening from the flat 300 mm at least doubles
-    assert!(300.0 - d1 > 2.0 * (300.0 - d0), "end distance {d0} -> {d1}");
+    let bend = rows.numbers("bend_angle_deg");
+    let (b0, b1) = (bend[0], *bend.last().unwrap());
+    // the sample asks for 90 degrees toward the top face at 41 kPa
+    assert!(b1 > b0 + 20.0 && b1 > 30.0, "bend {b0} -> {b1} deg");
     // every fabrication target ran on the optimised texture
     for f in ["laser/c-bend-cut.dxf", "heatpress/c-bend-layout.dxf", "pattern/top.fspat", "pattern/bottom.fspat"] {
         assert!(out.join(f).exists(), "{f}");
@@ -51,13 +51,35 @@ fn the_c_bend_sample_runs_from_targets_to_machine_files_and_beats_the_stripes() 
     }
     assert!(std::fs::read_to_string(out.join("optimise/history.svg")).unwrap().contains("<polyline"));
     // the scene's simulation of the continuous design is the optimiser's own result
-    let sim_d = measure_at(&out, "41", "end_distance_mm");
-    assert!((sim_d - d1).abs() < 1e-3, "simulated {sim_d} vs optimised {d1}");
-    // the classical design (transverse stripes, same materials) at the same pressure
+    let sim_b = measure_at(&out, "41", "bend_angle_deg");
+    assert!((sim_b - b1).abs() < 1e-3, "simulated {sim_b} vs optimised {b1}");
+    // it bends more than the classical design (transverse stripes on the top face, bare bottom,
+    // same materials) and the simple one (fibres along the axis on one face, across it on the
+    // other, fully aligned) at each of the paper's pressures, in the same continuous model
     let base = tmp.path().join("stripes");
     ok(fspa(&["-q", "simulate", "samples/c-bend-stripes.toml", "--out", base.to_str().unwrap()]));
-    let stripes = measure_at(&base, "41", "end_distance_mm");
-    assert!(d1 < stripes, "optimised {d1} mm vs stripes {stripes} mm");
+    let simple_text = sample_text("c-bend-stripes.toml", "")
+        .replace("kind = \"stripes\"\nangle_deg = 90      # transverse: the stripes run across the width\npitch_mm = 10\nduty = 0.5", "kind = \"uniform\"\nangle_deg = 0")
+        .replace("[orientation.bottom]\nkind = \"bare\"", "[orientation.bottom]\nkind = \"uniform\"\nangle_deg = 90");
+    assert!(simple_text.contains("angle_deg = 0") && simple_text.contains("angle_deg = 90"), "{simple_text}");
+    let simple_scene = write_scene(tmp.path(), "simple.toml", &simple_text);
+    let simple = tmp.path().join("simple");
+    ok(fspa(&["-q", "simulate", simple_scene.to_str().unwrap(), "--out", simple.to_str().unwrap()]));
+    for p in ["27", "41", "55"] {
+        let ours = measure_at(&out, p, "bend_angle_deg");
+        for other in [&base, &simple] {
+            let theirs = measure_at(other, p, "bend_angle_deg");
+            assert!(
+                ours > 1.5 * theirs.abs(),
+                "at {p} kPa: optimised {ours} deg vs {theirs} deg ({})",
+                other.display()
+            );
+        }
+    }
+    // the run tried the simple starts and says which it took
+    let opt = json(&out.join("report.json"));
+    let starts = &opt["stages"]["optimise"]["report"]["starts"];
+    assert!(starts.as_array().is_some_and(|a| a.len() == 3), "{opt}");
 
     // a rerun with only a CAM setting changed reuses the optimisation and the simulation
     let scene = write_scene(tmp.path(), "c.toml", &sample_text("c-bend.toml", "[cam]\nchord_tolerance_mm = 0.02\n"));
@@ -164,6 +186,9 @@ fn bad_optimisation_input_is_named_with_its_fix() {
         (base.replace("objective = \"twist\"", "objective = \"targets\""), "optimisation.targets"),
         (base.replace("max_iterations = 40", "max_iterations = 40\nmove_limit = 3"), "optimisation.move_limit"),
         (base.replace("objective = \"twist\"", "objective = \"wiggle\""), "wiggle"),
+        (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_deg = 0"), "optimisation.bend_deg"),
+        (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_deg = 400"), "optimisation.bend_deg"),
+        (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_axis = \"x\""), "optimisation.bend_axis"),
     ];
     for (i, (text, want)) in cases.iter().enumerate() {
         let scene = write_scene(tmp.path(), &format!("bad{i}.toml"), text);

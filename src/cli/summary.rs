@@ -61,14 +61,32 @@ fn optimisation(say: &Say, o: &OptOutcome) {
         "         {} forward solves ({} cold), {:.2} s forward, {:.2} s adjoint",
         rep.forward_solves, rep.cold_restarts, rep.forward_seconds, rep.adjoint_seconds
     ));
+    if rep.starts.len() > 1 {
+        let list: Vec<String> = rep
+            .starts
+            .iter()
+            .map(|st| {
+                let j = st.objective.map(|j| format!("{j:.4e}")).unwrap_or_else(|| "did not converge".into());
+                format!("[{:.0}, {:.0}] deg at {:.2}: J {j}", st.angles_deg[0], st.angles_deg[1], st.strength)
+            })
+            .collect();
+        say.info(format!(
+            "         started from the best of {} starts ({}): {}",
+            rep.starts.len(),
+            rep.start + 1,
+            list.join("; ")
+        ));
+    }
     if let (Some(first), Some(m)) = (r.history.first(), o.measures.last()) {
         let f = &first.measures;
         let angle = |v: Option<f64>| v.map(|v| format!("{v:+.1} deg")).unwrap_or_else(|| "-".into());
         say.info(format!(
-            "         at {:.1} kPa: end distance {:.2} -> {:.2} mm, twist {:+.2} -> {:+.2} deg, inflection angle {} -> {}",
+            "         at {:.1} kPa: end distance {:.2} -> {:.2} mm, bend {:+.1} -> {:+.1} deg, twist {:+.2} -> {:+.2} deg, inflection angle {} -> {}",
             m.p_kpa,
             f.end_distance_mm,
             m.end_distance_mm,
+            f.bend_angle_deg,
+            m.bend_angle_deg,
             f.twist_deg,
             m.twist_deg,
             angle(f.inflection_angle_deg),

@@ -7,6 +7,11 @@
 //! * **twist angle** (twisting, Fig. 6): the rotation about the actuator's axis of the free end's
 //!   seam (the vector from its y = 0 corner to its y = W corner), in degrees, counter-clockwise
 //!   about +x;
+//! * **bend angle** (the `bend` objective, and verify's C-bend): the turn, about the sheet's y
+//!   axis (positive toward the top face), between the centreline's chords over the second and the
+//!   ninth tenth of the length, divided by 0.6: exact for a circular arc, which turns by that
+//!   angle between its end tangents; the end caps and the valve, whose local kinks dominate the
+//!   end tangents, stay out of it ([`BendChords`]);
 //! * inflation height (top-bottom distance at mid length) and axial shortening (L minus the end
 //!   distance), which drive all three.
 
@@ -26,6 +31,9 @@ pub struct Measures {
     pub inflection_angle_deg: Option<f64>,
     /// Total turning of the centreline between its ends, degrees.
     pub end_tangent_turn_deg: f64,
+    /// The bend about the sheet's y axis ([`BendChords`]), degrees, positive toward the top face.
+    #[serde(default)]
+    pub bend_angle_deg: f64,
     pub volume_mm3: f64,
     /// Largest principal Green-Lagrange strain of any triangle (St. Venant-Kirchhoff is a
     /// moderate-strain law: above about 0.3 the model's numbers should not be trusted).
@@ -43,6 +51,7 @@ impl Measures {
             twist_deg: 0.0,
             inflection_angle_deg: None,
             end_tangent_turn_deg: 0.0,
+            bend_angle_deg: 0.0,
             volume_mm3: 0.0,
             max_strain: 0.0,
         }
@@ -96,6 +105,69 @@ pub fn centreline(mesh: &Mesh, x: &[[f64; 3]]) -> Vec<[f64; 3]> {
         .zip(&mesh.sets.far_edge)
         .map(|(&a, &b)| [0.5 * (x[a][0] + x[b][0]), 0.5 * (x[a][1] + x[b][1]), 0.5 * (x[a][2] + x[b][2])])
         .collect()
+}
+
+/// The share of the length between the midpoints of the bend angle's two chords: a circular arc
+/// turns by `ARC_SHARE` of its end-to-end angle between them.
+const ARC_SHARE: f64 = 0.6;
+
+/// The bend angle's two chords of the centreline, each the difference of two centreline points
+/// (the midpoints of the long seams' nodes nearest to 0.1 L and 0.3 L, and to 0.7 L and 0.9 L), and
+/// the plane it is measured in: the one normal to `axis` (1: y, the bend out of the sheet's
+/// plane, positive toward +z, the top face; 2: z, in the plane, positive toward +y).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BendChords {
+    /// Seam node pairs of the four centreline points, in chord order.
+    pub points: [(usize, usize); 4],
+    pub axis: usize,
+}
+
+impl BendChords {
+    pub fn of(mesh: &Mesh, axis: usize) -> Self {
+        let (near, far) = (&mesh.sets.near_edge, &mesh.sets.far_edge);
+        let x = |i: usize| mesh.nodes[near[i]][0];
+        let (x0, x1) = (x(0), x(near.len() - 1));
+        let at = |share: f64| {
+            let want = x0 + share * (x1 - x0);
+            let i = (0..near.len()).min_by(|&a, &b| (x(a) - want).abs().total_cmp(&(x(b) - want).abs())).unwrap_or(0);
+            (near[i], far[i])
+        };
+        BendChords { points: [at(0.1), at(0.3), at(0.7), at(0.9)], axis }
+    }
+
+    /// The in-plane components (x and the one normal to the axis) of a chord.
+    fn chord(&self, x: &[[f64; 3]], k: usize) -> [f64; 2] {
+        let q = 3 - self.axis;
+        let ((a0, b0), (a1, b1)) = (self.points[2 * k], self.points[2 * k + 1]);
+        let d = |c: usize| 0.5 * (x[a1][c] + x[b1][c] - x[a0][c] - x[b0][c]);
+        [d(0), d(q)]
+    }
+
+    /// The bend angle, radians.
+    pub fn angle(&self, x: &[[f64; 3]]) -> f64 {
+        let (u, v) = (self.chord(x, 0), self.chord(x, 1));
+        // the turn from u to v, in (-pi, pi]
+        let turn = (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]);
+        turn / ARC_SHARE
+    }
+
+    /// d angle / dx, as (node, component, coefficient).
+    pub fn gradient(&self, x: &[[f64; 3]]) -> Vec<(usize, usize, f64)> {
+        let q = 3 - self.axis;
+        let mut out = Vec::with_capacity(16);
+        for (k, sign) in [(0usize, -1.0), (1, 1.0)] {
+            // d atan2(c_q, c_x) = (-c_q, c_x) / |c|^2 . dc
+            let c = self.chord(x, k);
+            let n2 = (c[0] * c[0] + c[1] * c[1]).max(1e-300);
+            let (gx, gq) = (sign * -c[1] / n2 / ARC_SHARE, sign * c[0] / n2 / ARC_SHARE);
+            let ((a0, b0), (a1, b1)) = (self.points[2 * k], self.points[2 * k + 1]);
+            for (node, s) in [(a0, -0.5), (b0, -0.5), (a1, 0.5), (b1, 0.5)] {
+                out.push((node, 0, s * gx));
+                out.push((node, q, s * gq));
+            }
+        }
+        out
+    }
 }
 
 /// Tangent angles (radians, unwrapped) of a polyline in its best-fit plane.
@@ -202,7 +274,58 @@ pub fn measure(mesh: &Mesh, x: &[[f64; 3]], p_kpa: f64, volume: f64) -> Measures
         twist_deg: twist,
         inflection_angle_deg: inflection,
         end_tangent_turn_deg: turn,
+        bend_angle_deg: BendChords::of(mesh, 1).angle(x).to_degrees(),
         volume_mm3: volume,
         max_strain: max_strain(mesh, x),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::RectMm;
+
+    fn arc(mesh: &Mesh, radius: f64, axis: usize) -> Vec<[f64; 3]> {
+        let q = 3 - axis;
+        mesh.nodes
+            .iter()
+            .map(|n| {
+                let a = n[0] / radius;
+                let mut p = *n;
+                p[0] = radius * a.sin();
+                p[q] += radius * (1.0 - a.cos());
+                p
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_bend_angle_of_a_circular_arc_is_its_turn_and_its_gradient_matches_finite_differences() {
+        let mesh = Mesh::pillow(100.0, 20.0, 5.0, &RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 15.0 }, None);
+        for (axis, turn_deg) in [(1, 90.0), (1, -40.0), (2, 25.0), (1, 200.0)] {
+            let radius = 100.0 / f64::to_radians(turn_deg);
+            let x = arc(&mesh, radius, axis);
+            let chords = BendChords::of(&mesh, axis);
+            let got = chords.angle(&x).to_degrees();
+            assert!((got - turn_deg).abs() < 1e-9, "{got} for an arc of {turn_deg} about axis {axis}");
+            let g = chords.gradient(&x);
+            let mut dense = vec![[0.0; 3]; x.len()];
+            for &(n, c, v) in &g {
+                dense[n][c] += v;
+            }
+            for &(n, c, _) in &g {
+                let h = 1e-6;
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[n][c] += h;
+                xm[n][c] -= h;
+                let fd = (chords.angle(&xp) - chords.angle(&xm)) / (2.0 * h);
+                assert!((fd - dense[n][c]).abs() < 1e-7, "node {n} comp {c}: {fd} vs {}", dense[n][c]);
+            }
+        }
+        // a flat sheet does not bend; the measure sees it as the full pillow's measure does
+        let flat = mesh.nodes.clone();
+        assert_eq!(BendChords::of(&mesh, 1).angle(&flat), 0.0);
+        let m = measure(&mesh, &arc(&mesh, 100.0 / 1.0, 1), 10.0, 0.0);
+        assert!((m.bend_angle_deg - 1f64.to_degrees()).abs() < 1e-9, "{m:?}");
     }
 }

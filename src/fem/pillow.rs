@@ -592,6 +592,37 @@ mod tests {
     }
 
     #[test]
+    fn an_inextensible_hoop_without_bending_rigidity_inflates_to_w_over_pi() {
+        // The fabric model's limit that the physics fixes: hoop fibres (composite at 90 degrees,
+        // hoop strain about 2e-4 here) and rigidities of 1e-5 N mm, so that the only bending
+        // left is the bonded layers' parallel-axis term (0.068 N mm, 0.034 in the composite):
+        // p r^3 / D = 500. A long chamber of width W between its seams becomes a tube of
+        // perimeter 2 W, one-face height W / pi at mid length. Measured: 9.700, 9.635, 9.613 mm
+        // at 3, 2 and 1.5 mm (observed order 2.1); extrapolated from 3 and 2 mm at second order
+        // 9.583 against W / pi = 9.549.
+        // A patch that bends like a plate (15 N mm, p r^3 / D about 2) keeps the faces flatter:
+        // 8.75 mm at 3 mm.
+        let field = FaceField::Uniform(Tensor2::from_angle(std::f64::consts::FRAC_PI_2, 1.0));
+        let face = FaceDesign::Continuous { field: &field, vf: 0.5 };
+        let height = |h: f64, d_stiff: f64| {
+            let mut sp = spec(240.0, 40.0, h, Boundary::Free);
+            sp.materials.stiff.bending_rigidity_nmm = Some(d_stiff);
+            sp.materials.soft.bending_rigidity_nmm = Some(1e-5);
+            let (m, eq) = solve(&sp, &face, &face, &[20.0]);
+            measure(&m.mesh, &eq[0].x, 20.0, eq[0].volume).inflation_height_mm / 2.0
+        };
+        let w_over_pi = 30.0 / std::f64::consts::PI;
+        let z = [3.0, 2.0].map(|h| height(h, 1e-5));
+        assert!(z[0] > z[1], "converging from above: {z:?}");
+        // Richardson at second order
+        let extrapolated = z[1] + (z[1] - z[0]) / (1.5f64.powi(2) - 1.0);
+        assert!((z[1] / w_over_pi - 1.0).abs() < 0.012, "{z:?} against W / pi = {w_over_pi}");
+        assert!((extrapolated / w_over_pi - 1.0).abs() < 0.006, "{extrapolated} against W / pi = {w_over_pi}");
+        let plate = height(3.0, 15.0);
+        assert!(plate < 0.95 * z[0], "a plate-like patch keeps the faces flatter: {plate} against {}", z[0]);
+    }
+
+    #[test]
     fn mirrored_helices_twist_in_opposite_directions() {
         let sp = spec(150.0, 30.0, 5.0, Boundary::ClampedStart { length_mm: 5.0 });
         let plus = FaceField::Uniform(Tensor2::from_angle(45f64.to_radians(), 1.0));

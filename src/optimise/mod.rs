@@ -44,7 +44,7 @@ use crate::field::{Face, FaceField, GridField, Tensor2};
 use crate::material::{Q3, composite, q_and_dq};
 use crate::mesh::Zone;
 use crate::progress::{Progress, Silent};
-use crate::scene::OptimisationSettings;
+use crate::scene::{ObjectiveKind, OptimisationSettings};
 
 use design::{DesignGrid, Filter};
 use mma::{Evaluation, Mma, MmaSettings};
@@ -138,6 +138,13 @@ pub struct OptimisationReport {
     /// Forward solves that needed a full load-stepped solve (the warm start failed).
     pub cold_restarts: usize,
     pub adjoint_solves: usize,
+    /// The starting designs tried ([`starts`]), with their objective; the run starts from the
+    /// best of them.
+    #[serde(default)]
+    pub starts: Vec<Start>,
+    /// Which of `starts` the run started from.
+    #[serde(default)]
+    pub start: usize,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub forward_seconds: f64,
@@ -146,6 +153,38 @@ pub struct OptimisationReport {
     #[serde(skip)]
     pub total_seconds: f64,
 }
+
+/// A uniform starting design: the fibre angle of each face and the alignment strength.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Start {
+    pub angles_deg: [f64; 2],
+    pub strength: f64,
+    /// The objective of the start (None: its inflation did not converge).
+    pub objective: Option<f64>,
+}
+
+/// The starting designs of an optimisation. A gradient method stops in the local optimum of its
+/// start, so a run that begins from one arbitrary design can end in one that a simple design
+/// beats. Unless the scene gives `initial_angle_deg`, the run also evaluates the simple designs a
+/// designer would try first, fully aligned: for a bend, fibres along the axis on one face and
+/// across it on the other (both ways round), and for a twist the +-45 degree helix (both
+/// handednesses); it starts from the best. Since no accepted step raises the objective, the
+/// optimum is at least as good as each of them.
+pub fn starts(settings: &OptimisationSettings) -> Vec<([f64; 2], f64)> {
+    let first = (settings.initial_angles(), settings.initial_strength);
+    if settings.initial_angle_deg.is_some() {
+        return vec![first];
+    }
+    let simple: &[[f64; 2]] = match settings.objective {
+        ObjectiveKind::CBend | ObjectiveKind::Bend | ObjectiveKind::SBend => &[[0.0, 90.0], [90.0, 0.0]],
+        ObjectiveKind::Twist => &[[45.0, -45.0], [-45.0, 45.0]],
+        ObjectiveKind::Targets => &[],
+    };
+    std::iter::once(first).chain(simple.iter().map(|&a| (a, SIMPLE_STRENGTH))).collect()
+}
+
+/// The alignment of the simple starting designs (just inside the design space's bound of 1).
+const SIMPLE_STRENGTH: f64 = 0.95;
 
 /// The optimised design and its inflation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -433,6 +472,11 @@ impl Evaluator {
         self.warm = Some(positions);
     }
 
+    /// The next evaluation load-steps from the flat sheet.
+    pub fn clear_warm(&mut self) {
+        self.warm = None;
+    }
+
     /// The measures of state `x` at pressure `p`.
     pub fn measures(&self, x: &[[f64; 3]], p: f64) -> Measures {
         measure(&self.model.mesh, x, p, self.model.volume(x))
@@ -445,7 +489,6 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
     let s = &problem.settings;
     let mut ev = Evaluator::new(problem)?;
     let nvar = ev.variables();
-    let mut x = ev.uniform(s.initial_angles(), s.initial_strength);
     let mut report = OptimisationReport {
         variables: nvar,
         designed_triangles: ev.designed_triangles(),
@@ -458,6 +501,8 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         forward_solves: 0,
         cold_restarts: 0,
         adjoint_solves: 0,
+        starts: Vec::new(),
+        start: 0,
         forward_seconds: 0.0,
         adjoint_seconds: 0.0,
         total_seconds: 0.0,
@@ -472,11 +517,31 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         r.adjoint_seconds += e.adjoint_seconds;
     };
     progress.begin("optimisation", s.max_iterations as u64);
+    // the starts, each solved from the flat sheet; the first must converge, the simple ones may not
+    let candidates = starts(s);
+    let (angles, strength) = candidates[0];
+    let mut x = ev.uniform(angles, strength);
     let mut cur = ev.evaluate(&x).map_err(|e| {
         progress.finish();
         OptimiseError::Initial(e)
     })?;
     tally(&mut report, &cur);
+    report.starts.push(Start { angles_deg: angles, strength, objective: Some(cur.objective) });
+    for (i, &(angles, strength)) in candidates.iter().enumerate().skip(1) {
+        let xs = ev.uniform(angles, strength);
+        ev.clear_warm();
+        let objective = ev.evaluate(&xs).ok().map(|e| {
+            tally(&mut report, &e);
+            let j = e.objective;
+            if j < cur.objective {
+                report.start = i;
+                (x, cur) = (xs, e);
+            }
+            j
+        });
+        report.starts.push(Start { angles_deg: angles, strength, objective });
+    }
+    ev.set_warm(cur.positions.clone());
     let j0 = cur.objective.max(1e-300);
     report.initial_objective = cur.objective;
     let record = |it: usize, e: &Evaluated, change: f64, backtracks: usize, ev: &Evaluator| Iteration {
@@ -699,6 +764,7 @@ mod tests {
             (ObjectiveKind::SBend, Boundary::Free, false),
             (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 }, false),
             (ObjectiveKind::Targets, Boundary::Free, true),
+            (ObjectiveKind::Bend, Boundary::Free, false),
         ] {
             let worst = check_gradient(&problem(kind, boundary, tied));
             eprintln!("{kind:?}: largest relative gradient error {worst:.2e}");
@@ -733,5 +799,27 @@ mod tests {
             assert!(f.values.iter().all(|t| t.check(1e-9).is_ok()));
         }
         assert_eq!(o.history.len(), o.report.iterations + 1);
+    }
+
+    #[test]
+    fn a_short_bend_run_bends_the_pillow_toward_its_target() {
+        let mut p = problem(ObjectiveKind::Bend, Boundary::Free, false);
+        p.settings.bend_deg = 60.0;
+        p.settings.max_iterations = 6;
+        p.settings.pressures_kpa = vec![12.0];
+        p.solver.tol = 1e-8;
+        let o = optimise(&p, &Silent).unwrap();
+        let (first, last) = (&o.history[0].measures, &o.history[o.history.len() - 1].measures);
+        // it starts from the best of the three starts, the axial/transverse design here
+        let js: Vec<f64> = o.report.starts.iter().filter_map(|s| s.objective).collect();
+        assert_eq!(js.len(), 3, "{:?}", o.report);
+        assert_eq!(o.report.initial_objective, js.iter().copied().fold(f64::INFINITY, f64::min));
+        assert!(o.report.final_objective < 0.95 * o.report.initial_objective, "{:?}", o.report);
+        assert!(
+            last.bend_angle_deg > first.bend_angle_deg + 1.0,
+            "{} -> {}",
+            first.bend_angle_deg,
+            last.bend_angle_deg
+        );
     }
 }

@@ -20,7 +20,14 @@
 //! * **Targets**: each chosen node's displacement components, weighted; scale 1 mm.
 //!
 //! Because each term is linear in x, `dJ/dx = sum_i w_i r_i l_i / s^2` is exact and cheap.
+//!
+//! One objective is not linear in x: **bend**, the bend angle about a stated axis
+//! ([`crate::fem::measures::BendChords`]: the turn between two chords of the centreline, away
+//! from the end caps), `J = 1/2 ((theta - theta_t) / theta_t)^2`, 0.5 for the flat sheet. It
+//! asks for the bend itself, where the C-bend's end gap is met by shortening as well: a 300 mm
+//! pillow bent uniformly by 27 degrees closes its gap by less than 1 % of its length.
 
+use crate::fem::measures::BendChords;
 use crate::mesh::Mesh;
 use crate::scene::{ObjectiveKind, OptimisationSettings};
 
@@ -35,12 +42,24 @@ pub struct Term {
     pub label: String,
 }
 
+/// A bend angle with its target: `1/2 w ((theta - target) / scale)^2`, radians.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AngleTerm {
+    pub chords: BendChords,
+    pub target: f64,
+    pub scale: f64,
+    pub weight: f64,
+    pub label: String,
+}
+
 /// A least-squares objective.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Objective {
     pub terms: Vec<Term>,
     /// Length scale s, mm.
     pub scale: f64,
+    /// Bend angles (the `bend` objective).
+    pub angles: Vec<AngleTerm>,
 }
 
 fn mean_of(nodes: &[usize], comp: usize, sign: f64) -> Vec<(usize, usize, f64)> {
@@ -81,7 +100,22 @@ impl Objective {
                     })
                     .collect(),
                 scale: length,
+                angles: Vec::new(),
             },
+            ObjectiveKind::Bend => {
+                let target = settings.bend_deg.to_radians();
+                Objective {
+                    terms: Vec::new(),
+                    scale: 1.0,
+                    angles: vec![AngleTerm {
+                        chords: BendChords::of(mesh, settings.bend_axis.index()),
+                        target,
+                        scale: target.abs().max(1e-6),
+                        weight: 1.0,
+                        label: format!("bend about {}", ["x", "y", "z"][settings.bend_axis.index()]),
+                    }],
+                }
+            }
             ObjectiveKind::SBend => {
                 let delta = settings.deflection_mm.unwrap_or(0.1 * length);
                 let c = settings.deflection_axis.index();
@@ -97,6 +131,7 @@ impl Objective {
                         defl(&s.end_edge, 0.0, "deflection of the end"),
                     ],
                     scale: delta,
+                    angles: Vec::new(),
                 }
             }
             ObjectiveKind::Twist => {
@@ -109,7 +144,7 @@ impl Objective {
                     terms.push(term(vec![(node, 1, 1.0)], half + sign * half * phi.cos(), format!("{name} corner y")));
                     terms.push(term(vec![(node, 2, 1.0)], sign * half * phi.sin(), format!("{name} corner z")));
                 }
-                Objective { terms, scale: half }
+                Objective { terms, scale: half, angles: Vec::new() }
             }
             ObjectiveKind::Targets => {
                 let mut terms = Vec::new();
@@ -135,7 +170,7 @@ impl Objective {
                         }
                     }
                 }
-                Objective { terms, scale: 1.0 }
+                Objective { terms, scale: 1.0, angles: Vec::new() }
             }
         }
     }
@@ -148,7 +183,11 @@ impl Objective {
     /// J at `x`.
     pub fn value(&self, x: &[[f64; 3]]) -> f64 {
         let s2 = self.scale * self.scale;
-        self.terms.iter().zip(self.functionals(x)).map(|(t, l)| 0.5 * t.weight * (l - t.target).powi(2) / s2).sum()
+        let linear: f64 =
+            self.terms.iter().zip(self.functionals(x)).map(|(t, l)| 0.5 * t.weight * (l - t.target).powi(2) / s2).sum();
+        let angles: f64 =
+            self.angles.iter().map(|a| 0.5 * a.weight * ((a.chords.angle(x) - a.target) / a.scale).powi(2)).sum();
+        linear + angles
     }
 
     /// dJ/dx per node and component.
@@ -158,6 +197,12 @@ impl Objective {
         for (t, l) in self.terms.iter().zip(self.functionals(x)) {
             let r = t.weight * (l - t.target) / s2;
             for &(n, c, k) in &t.coefficients {
+                g[n][c] += r * k;
+            }
+        }
+        for a in &self.angles {
+            let r = a.weight * (a.chords.angle(x) - a.target) / (a.scale * a.scale);
+            for (n, c, k) in a.chords.gradient(x) {
                 g[n][c] += r * k;
             }
         }
@@ -173,7 +218,13 @@ mod tests {
     #[test]
     fn the_gradient_matches_finite_differences_and_the_c_bend_measures_the_gap() {
         let mesh = Mesh::pillow(100.0, 20.0, 5.0, &RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 15.0 }, None);
-        for kind in [ObjectiveKind::CBend, ObjectiveKind::SBend, ObjectiveKind::Twist, ObjectiveKind::Targets] {
+        for kind in [
+            ObjectiveKind::CBend,
+            ObjectiveKind::SBend,
+            ObjectiveKind::Twist,
+            ObjectiveKind::Targets,
+            ObjectiveKind::Bend,
+        ] {
             let mut s = OptimisationSettings { objective: kind, ..Default::default() };
             s.targets.push(crate::scene::TargetPoint {
                 at_mm: [50.0, 10.0],
@@ -182,12 +233,13 @@ mod tests {
                 weights: [0.0, 1.0, 1.0],
             });
             let o = Objective::of(&s, &mesh, 100.0, 20.0);
-            assert!(!o.terms.is_empty(), "{kind:?}");
+            assert!(!o.terms.is_empty() || !o.angles.is_empty(), "{kind:?}");
             let x: Vec<[f64; 3]> =
                 mesh.nodes.iter().map(|p| [p[0] * 0.9, p[1] + 0.01 * p[0], 3.0 * (p[0] / 30.0).sin()]).collect();
             let g = o.gradient(&x);
             let h = 1e-5;
-            for n in [0, 7, mesh.nodes.len() - 1, mesh.sets.end_edge[0]] {
+            let chord_node = mesh.sets.far_edge[mesh.sets.far_edge.len() / 4];
+            for n in [0, 7, mesh.nodes.len() - 1, mesh.sets.end_edge[0], chord_node, mesh.sets.near_edge[2]] {
                 for c in 0..3 {
                     let mut xp = x.clone();
                     xp[n][c] += h;
@@ -201,5 +253,13 @@ mod tests {
         let o = Objective::of(&OptimisationSettings::default(), &mesh, 100.0, 20.0);
         // the flat sheet: the gap is the length, J = 1/2
         assert!((o.value(&mesh.nodes) - 0.5).abs() < 1e-12);
+        // the bend: J = 1/2 flat, 0 at the wanted bend
+        let s = OptimisationSettings { objective: ObjectiveKind::Bend, bend_deg: 60.0, ..Default::default() };
+        let o = Objective::of(&s, &mesh, 100.0, 20.0);
+        assert!((o.value(&mesh.nodes) - 0.5).abs() < 1e-12);
+        let r = 100.0 / 60f64.to_radians();
+        let bent: Vec<[f64; 3]> =
+            mesh.nodes.iter().map(|p| [r * (p[0] / r).sin(), p[1], r * (1.0 - (p[0] / r).cos())]).collect();
+        assert!(o.value(&bent) < 1e-20, "{}", o.value(&bent));
     }
 }

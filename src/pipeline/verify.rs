@@ -45,7 +45,7 @@ use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings, VerifyStart};
 
 /// Version of the verification; part of its cache key.
-pub const VERIFY_ALGORITHM: u32 = 3;
+pub const VERIFY_ALGORITHM: u32 = 4;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -65,7 +65,7 @@ pub enum Performance {
 impl Performance {
     pub fn label(self) -> &'static str {
         match self {
-            Performance::Bending => "bending angle (end tangent turn), deg",
+            Performance::Bending => "bend angle (chords over 0.1-0.3 L and 0.7-0.9 L), deg",
             Performance::Twist => "twist angle, deg",
             Performance::Inflection => "bending angle at the inflection, deg",
             Performance::ObjectiveReduction => "objective reduction from the flat sheet",
@@ -84,7 +84,7 @@ impl Performance {
 
     fn of(self, m: &Measures, objective: Option<f64>, flat: Option<f64>) -> f64 {
         match self {
-            Performance::Bending => m.end_tangent_turn_deg,
+            Performance::Bending => m.bend_angle_deg,
             Performance::Twist => m.twist_deg,
             Performance::Inflection => m.inflection_angle_deg.map(f64::abs).unwrap_or(0.0),
             Performance::ObjectiveReduction => match (flat, objective) {
@@ -215,8 +215,10 @@ fn purpose(plan: &Plan) -> (Baseline, Performance, Vec<f64>) {
     let s = &plan.scene;
     let objective = s.optimisation.as_ref().map(|o| o.objective);
     let bottom_bare = plan.faces[1].source == TextureSource::Bare;
+    let bend_about_y = s.optimisation.as_ref().is_some_and(|o| o.bend_axis == crate::scene::Axis::Y);
     let baseline = match (s.verify_settings().baseline, objective) {
         (Baseline::Auto, Some(ObjectiveKind::CBend)) => Baseline::CBend,
+        (Baseline::Auto, Some(ObjectiveKind::Bend)) if bend_about_y => Baseline::CBend,
         (Baseline::Auto, Some(ObjectiveKind::Twist)) => Baseline::Twist,
         (Baseline::Auto, Some(_)) => Baseline::None,
         (Baseline::Auto, None) if bottom_bare => Baseline::CBend,
@@ -225,6 +227,8 @@ fn purpose(plan: &Plan) -> (Baseline, Performance, Vec<f64>) {
     };
     let performance = match objective {
         Some(ObjectiveKind::CBend) => Performance::Bending,
+        Some(ObjectiveKind::Bend) if bend_about_y => Performance::Bending,
+        Some(ObjectiveKind::Bend) => Performance::ObjectiveReduction,
         Some(ObjectiveKind::Twist) => Performance::Twist,
         Some(ObjectiveKind::SBend) => Performance::Inflection,
         Some(ObjectiveKind::Targets) => Performance::ObjectiveReduction,
@@ -656,7 +660,8 @@ mod tests {
     #[test]
     fn performance_reads_the_measure_the_design_is_for() {
         let mut m = case(CaseKind::Texture, &[10.0], &[0.0]).measures.remove(0);
-        m.end_tangent_turn_deg = 12.0;
+        m.end_tangent_turn_deg = 7.0;
+        m.bend_angle_deg = 12.0;
         m.twist_deg = -30.0;
         assert_eq!(Performance::Bending.of(&m, None, None), 12.0);
         assert_eq!(Performance::Twist.of(&m, None, None), -30.0);

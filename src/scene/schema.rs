@@ -141,6 +141,9 @@ pub enum ObjectiveKind {
     Twist,
     /// Move chosen points to chosen displacements (`optimisation.targets`).
     Targets,
+    /// Bend by `optimisation.bend_deg` about `optimisation.bend_axis` (the bend angle of
+    /// [`crate::fem::measures::BendChords`]).
+    Bend,
 }
 
 impl ObjectiveKind {
@@ -150,6 +153,7 @@ impl ObjectiveKind {
             ObjectiveKind::SBend => "s-bend",
             ObjectiveKind::Twist => "twist",
             ObjectiveKind::Targets => "targets",
+            ObjectiveKind::Bend => "bend",
         }
     }
 }
@@ -217,6 +221,12 @@ pub struct OptimisationSettings {
     pub twist_deg: f64,
     /// The points of the `targets` objective.
     pub targets: Vec<TargetPoint>,
+    /// The `bend` objective's wanted bend angle, degrees, positive toward the top face (about
+    /// y) or toward +y (about z). Default 90.
+    pub bend_deg: f64,
+    /// The axis the `bend` objective bends about: `y` (out of the sheet's plane, the paper's C)
+    /// or `z` (in it). Default `y`.
+    pub bend_axis: Axis,
     /// Radius of the linear (hat) smoothing filter of the design, mm. Default: `pattern.pitch_mm`.
     pub filter_radius_mm: Option<f64>,
     /// Spacing of the design grid, mm. Default: `simulation.mesh_size_mm`.
@@ -244,6 +254,8 @@ impl Default for OptimisationSettings {
             deflection_mm: None,
             twist_deg: 90.0,
             targets: Vec::new(),
+            bend_deg: 90.0,
+            bend_axis: Axis::Y,
             filter_radius_mm: None,
             design_spacing_mm: None,
             initial_angle_deg: None,
@@ -259,7 +271,7 @@ impl OptimisationSettings {
     /// The starting angles of the top and bottom faces, degrees.
     pub fn initial_angles(&self) -> [f64; 2] {
         self.initial_angle_deg.unwrap_or(match self.objective {
-            ObjectiveKind::CBend | ObjectiveKind::SBend => [60.0, 30.0],
+            ObjectiveKind::CBend | ObjectiveKind::SBend | ObjectiveKind::Bend => [60.0, 30.0],
             ObjectiveKind::Twist => [20.0, -20.0],
             ObjectiveKind::Targets => [0.0, 0.0],
         })

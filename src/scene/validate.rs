@@ -142,6 +142,28 @@ impl Scene {
         if o.twist_deg.abs() < 1e-6 && o.objective == ObjectiveKind::Twist {
             p.push("optimisation.twist_deg", "is 0", "give the wanted twist of the free end in degrees, e.g. 90");
         }
+        check_range(
+            p,
+            "optimisation.bend_deg",
+            o.bend_deg,
+            -299.0,
+            299.0,
+            " deg",
+            "give the wanted bend in degrees, up to 299 either way (the measure's chords turn by 0.6 of it and \
+             wrap at 180), e.g. 90",
+        );
+        if o.objective == ObjectiveKind::Bend {
+            if o.bend_deg.abs() < 1e-6 {
+                p.push("optimisation.bend_deg", "is 0", "give the wanted bend in degrees, e.g. 90");
+            }
+            if o.bend_axis == crate::scene::Axis::X {
+                p.push(
+                    "optimisation.bend_axis",
+                    "is `x`, the pillow's own axis: a turn about it is a twist",
+                    "bend about `y` (out of the sheet's plane) or `z` (in it), or use objective = \"twist\"",
+                );
+            }
+        }
         if o.objective == ObjectiveKind::Targets && o.targets.is_empty() {
             p.push(
                 "optimisation.targets",

@@ -23,6 +23,7 @@ pub fn history_csv(history: &[Iteration]) -> String {
         .col("end_distance_mm", |h| format!("{:.6}", h.measures.end_distance_mm))
         .col("twist_deg", |h| format!("{:.6}", h.measures.twist_deg))
         .col("inflection_angle_deg", |h| opt(h.measures.inflection_angle_deg, 6))
+        .col("bend_angle_deg", |h| format!("{:.6}", h.measures.bend_angle_deg))
         .col("inflation_height_mm", |h| format!("{:.6}", h.measures.inflation_height_mm))
         .col("newton_iterations", |h| h.newton_iterations.to_string())
         .col("backtracks", |h| h.backtracks.to_string());
@@ -54,6 +55,9 @@ pub fn files(plan: &Plan, o: &OptOutcome) -> Files {
         ObjectiveKind::Twist => (format!("Twist at {pmax} kPa, degrees"), Box::new(|h| Some(h.measures.twist_deg))),
         ObjectiveKind::SBend => {
             (format!("Bending angle at the inflection, {pmax} kPa"), Box::new(|h| h.measures.inflection_angle_deg))
+        }
+        ObjectiveKind::Bend => {
+            (format!("Bend angle about y at {pmax} kPa, degrees"), Box::new(|h| Some(h.measures.bend_angle_deg)))
         }
         _ => (format!("End distance at {pmax} kPa, mm"), Box::new(|h| Some(h.measures.end_distance_mm))),
     };

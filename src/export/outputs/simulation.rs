@@ -22,6 +22,7 @@ pub fn measures_csv(measures: &[Measures]) -> String {
         .col("twist_deg", |m| format!("{:.6}", m.twist_deg))
         .col("inflection_angle_deg", |m| opt(m.inflection_angle_deg, 6))
         .col("end_tangent_turn_deg", |m| format!("{:.6}", m.end_tangent_turn_deg))
+        .col("bend_angle_deg", |m| format!("{:.6}", m.bend_angle_deg))
         .col("volume_mm3", |m| format!("{:.3}", m.volume_mm3))
         .col("max_strain", |m| format!("{:.6}", m.max_strain));
     table.write(measures)

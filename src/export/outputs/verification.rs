@@ -23,6 +23,7 @@ pub fn verification_csv(v: &Verification) -> String {
         .col("objective", |r| r.0.objective.as_ref().map(|o| format!("{:.6e}", o[r.1])).unwrap_or_default())
         .col("end_distance_mm", |r| format!("{:.6}", r.0.measures[r.1].end_distance_mm))
         .col("end_tangent_turn_deg", |r| format!("{:.6}", r.0.measures[r.1].end_tangent_turn_deg))
+        .col("bend_angle_deg", |r| format!("{:.6}", r.0.measures[r.1].bend_angle_deg))
         .col("twist_deg", |r| format!("{:.6}", r.0.measures[r.1].twist_deg))
         .col("inflection_angle_deg", |r| opt(r.0.measures[r.1].inflection_angle_deg, 6))
         .col("inflation_height_mm", |r| format!("{:.6}", r.0.measures[r.1].inflation_height_mm))
