@@ -97,7 +97,15 @@ fn the_twist_sample_turns_the_free_end_as_far_as_the_diagonal_stripes_and_its_fi
     let rows = check_history(&out);
     let t = rows.numbers("twist_deg");
     let (t0, t1) = (t[0], *t.last().unwrap());
-    assert!(t1 > t0 + 20.0, "twist {t0} -> {t1} deg");
+    // the sample asks for 90 degrees at 48 kPa; the run starts from the best of its starts (the
+    // +45 / -45 helix, 87 degrees in the fabric model) and gets closer
+    assert!(t1 >= t0 && t1 > 85.0 && t1 < 95.0, "twist {t0} -> {t1} deg");
+    let opt = json(&out.join("report.json"));
+    let starts = opt["stages"]["optimise"]["report"]["starts"].as_array().unwrap().clone();
+    assert_eq!(starts.len(), 3, "{opt}");
+    let taken = opt["stages"]["optimise"]["report"]["start"].as_u64().unwrap() as usize;
+    let best = starts.iter().map(|s| s["objective"].as_f64().unwrap_or(f64::INFINITY)).fold(f64::INFINITY, f64::min);
+    assert_eq!(starts[taken]["objective"].as_f64(), Some(best));
     // `optimize` runs no other stage
     assert!(!out.join("pattern").exists() && !out.join("laser").exists());
     // the classical design: diagonal stripes at +-45 degrees
