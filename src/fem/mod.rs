@@ -40,6 +40,7 @@
 //! carried over by [`prolong`] (`fspa verify`'s nested meshes), and load-steps only where Newton
 //! does not converge from there.
 
+mod assemble;
 pub mod bending;
 pub mod limits;
 pub mod measures;
@@ -372,140 +373,6 @@ impl Model {
     /// Enclosed volume of the surface at positions `x` (mm^3).
     pub fn volume(&self, x: &[[f64; 3]]) -> f64 {
         self.tris.iter().filter(|t| t.pressurised).map(|t| dot(x[t.n[0]], cross(x[t.n[1]], x[t.n[2]])) / 6.0).sum()
-    }
-
-    /// Energy, gradient over free dofs and (optionally) the matrix values in pattern order.
-    fn evaluate(&self, x: &[[f64; 3]], p: f64, hessian: bool) -> (f64, Vec<f64>, Vec<f64>, f64) {
-        let mut energy = 0.0;
-        let mut grad = vec![0.0; self.nfree];
-        let mut pforce = vec![0.0; self.nfree];
-        let mut vals = if hessian { vec![0.0; self.symbolic.compute_nnz()] } else { Vec::new() };
-        let mut next = 0usize;
-        let slot = &self.slot;
-        let free = &self.free;
-        for t in &self.tris {
-            let xs = t.n.map(|k| x[k]);
-            // deformation gradient columns F1 = sum x_a g_a1, F2 = sum x_a g_a2
-            let mut f1 = [0.0; 3];
-            let mut f2 = [0.0; 3];
-            for a in 0..3 {
-                for i in 0..3 {
-                    f1[i] += xs[a][i] * t.g[a][0];
-                    f2[i] += xs[a][i] * t.g[a][1];
-                }
-            }
-            let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
-            let (wd, s, tangent) = tension::membrane(&t.section.q, &e, self.relax, self.residual);
-            let q = &tangent;
-            let w = t.area * t.section.thickness;
-            energy += w * wd;
-            // B_a rows (Voigt) for node a: [g1 F1, g2 F2, g1 F2 + g2 F1]
-            let b = |a: usize| -> [[f64; 3]; 3] {
-                let (g1, g2) = (t.g[a][0], t.g[a][1]);
-                [
-                    [g1 * f1[0], g1 * f1[1], g1 * f1[2]],
-                    [g2 * f2[0], g2 * f2[1], g2 * f2[2]],
-                    [g1 * f2[0] + g2 * f1[0], g1 * f2[1] + g2 * f1[1], g1 * f2[2] + g2 * f1[2]],
-                ]
-            };
-            let bs = [b(0), b(1), b(2)];
-            // pressure: V_t = 1/6 x1 . (x2 x x3), on the closed surface only
-            let p = if t.pressurised { p } else { 0.0 };
-            let dv = [cross(xs[1], xs[2]), cross(xs[2], xs[0]), cross(xs[0], xs[1])];
-            energy -= p * dot(xs[0], dv[0]) / 6.0;
-            for a in 0..3 {
-                for i in 0..3 {
-                    if let Some(r) = free[3 * t.n[a] + i] {
-                        let fm = w * (bs[a][0][i] * s[0] + bs[a][1][i] * s[1] + bs[a][2][i] * s[2]);
-                        let fp = p * dv[a][i] / 6.0;
-                        grad[r] += fm - fp;
-                        pforce[r] += fp;
-                    }
-                }
-            }
-            if hessian {
-                // skew matrix [v]x
-                let skew = |v: [f64; 3]| [[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]];
-                for a in 0..3 {
-                    for i in 0..3 {
-                        if free[3 * t.n[a] + i].is_none() {
-                            continue;
-                        }
-                        for bb in 0..3 {
-                            // pressure Hessian block d2V/dx_a dx_b = sign * [x_c]x / 6
-                            let ph: [[f64; 3]; 3] = if a == bb {
-                                [[0.0; 3]; 3]
-                            } else {
-                                let c = 3 - a - bb;
-                                let m = skew(xs[c]);
-                                let sign = if (bb + 3 - a) % 3 == 1 { -1.0 } else { 1.0 };
-                                [
-                                    [sign * m[0][0], sign * m[0][1], sign * m[0][2]],
-                                    [sign * m[1][0], sign * m[1][1], sign * m[1][2]],
-                                    [sign * m[2][0], sign * m[2][1], sign * m[2][2]],
-                                ]
-                            };
-                            let geo = w
-                                * (t.g[a][0] * (s[0] * t.g[bb][0] + s[2] * t.g[bb][1])
-                                    + t.g[a][1] * (s[2] * t.g[bb][0] + s[1] * t.g[bb][1]));
-                            for j in 0..3 {
-                                if free[3 * t.n[bb] + j].is_none() {
-                                    continue;
-                                }
-                                let mut v = if i == j { geo } else { 0.0 };
-                                for r in 0..3 {
-                                    let qb = q[r][0] * bs[bb][0][j] + q[r][1] * bs[bb][1][j] + q[r][2] * bs[bb][2][j];
-                                    v += w * bs[a][r][i] * qb;
-                                }
-                                v -= p * ph[i][j] / 6.0;
-                                vals[slot[next] as usize] += v;
-                                next += 1;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        for (p, (dc, _)) in self.patches.iter().zip(&self.bend) {
-            let k = bending::kinematics(p, x, hessian);
-            let m: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dc[i][j] * k.kappa[j]).sum());
-            energy += 0.5 * p.area * (0..3).map(|i| m[i] * k.kappa[i]).sum::<f64>();
-            for (j, &node) in p.nodes.iter().enumerate() {
-                for c in 0..3 {
-                    if let Some(r) = free[3 * node + c] {
-                        grad[r] += p.area * (0..3).map(|i| m[i] * k.grad[j][i][c]).sum::<f64>();
-                    }
-                }
-            }
-            if let Some(hs) = &k.hess {
-                let n = p.nodes.len();
-                for (j, &nj) in p.nodes.iter().enumerate() {
-                    for c in 0..3 {
-                        if free[3 * nj + c].is_none() {
-                            continue;
-                        }
-                        // D' J_l for this row's J_j: sum_ab D'_ab J[j][a][c] J[l][b][c2]
-                        let dj: [f64; 3] = std::array::from_fn(|b| (0..3).map(|a| dc[a][b] * k.grad[j][a][c]).sum());
-                        for (l, &nl) in p.nodes.iter().enumerate() {
-                            for c2 in 0..3 {
-                                if free[3 * nl + c2].is_none() {
-                                    continue;
-                                }
-                                let mut v: f64 = (0..3).map(|b| dj[b] * k.grad[l][b][c2]).sum();
-                                for (i, hi) in hs.iter().enumerate() {
-                                    v += m[i] * hi[j * n + l][(c, c2)];
-                                }
-                                vals[slot[next] as usize] += p.area * v;
-                                next += 1;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        debug_assert!(!hessian || next == slot.len());
-        let fref = pforce.iter().map(|v| v * v).sum::<f64>().sqrt();
-        (energy, grad, vals, fref)
     }
 
     fn positions(&self, base: &[[f64; 3]], u: &[f64]) -> Vec<[f64; 3]> {

@@ -1,0 +1,277 @@
+//! Assembly of the potential, its gradient and its tangent, in parallel and deterministically.
+//!
+//! Every element's contributions (energy terms, gradient and pressure-force entries, tangent
+//! values in `pattern` order) are computed by independent tasks of [`TASK`] elements on rayon's
+//! pool, and then added into the global vectors by one thread in element order, exactly as a
+//! serial loop adds them. Floating-point addition is not associative, so this order, not the
+//! number of threads, fixes the result: the assembly is bit-identical on one core or many, and so
+//! is everything downstream (identical inputs give identical files). Tasks are run [`BLOCK`] at a
+//! time, which bounds the contributions held at once (a bending stencil's block has up to
+//! 18 x 18 entries).
+
+use rayon::prelude::*;
+
+use super::{Model, bending, cross, dot, tension};
+
+/// Elements per parallel task.
+const TASK: usize = 256;
+/// Tasks whose contributions are held at once.
+const BLOCK: usize = 16;
+
+/// One task's contributions, in element order.
+#[derive(Default)]
+struct Part {
+    energy: Vec<f64>,
+    /// (free dof, gradient contribution).
+    grad: Vec<(usize, f64)>,
+    /// (free dof, pressure-force contribution).
+    pforce: Vec<(usize, f64)>,
+    /// Tangent values, in the order of the model's `slot` map.
+    hess: Vec<f64>,
+}
+
+/// The global sums.
+struct Sums<'a> {
+    energy: f64,
+    grad: Vec<f64>,
+    pforce: Vec<f64>,
+    vals: Vec<f64>,
+    next: usize,
+    slot: &'a [u32],
+}
+
+impl Sums<'_> {
+    fn add(&mut self, part: Part) {
+        for e in part.energy {
+            self.energy += e;
+        }
+        for (r, g) in part.grad {
+            self.grad[r] += g;
+        }
+        for (r, f) in part.pforce {
+            self.pforce[r] += f;
+        }
+        for v in part.hess {
+            self.vals[self.slot[self.next] as usize] += v;
+            self.next += 1;
+        }
+    }
+
+    /// Runs `task` over `0..n` in tasks of [`TASK`] elements, [`BLOCK`] tasks at a time in
+    /// parallel, and adds their parts in order.
+    fn run(&mut self, n: usize, task: impl Fn(std::ops::Range<usize>) -> Part + Sync) {
+        let mut start = 0;
+        while start < n {
+            let ranges: Vec<std::ops::Range<usize>> = (0..BLOCK)
+                .map(|k| (start + k * TASK).min(n)..(start + (k + 1) * TASK).min(n))
+                .filter(|r| !r.is_empty())
+                .collect();
+            start = (start + BLOCK * TASK).min(n);
+            let parts: Vec<Part> = if ranges.len() > 1 {
+                ranges.into_par_iter().map(&task).collect()
+            } else {
+                ranges.into_iter().map(&task).collect()
+            };
+            for part in parts {
+                self.add(part);
+            }
+        }
+    }
+}
+
+impl Model {
+    /// Energy, gradient over free dofs, (optionally) the matrix values in pattern order, and the
+    /// norm of the pressure forces.
+    pub(super) fn evaluate(&self, x: &[[f64; 3]], p: f64, hessian: bool) -> (f64, Vec<f64>, Vec<f64>, f64) {
+        let mut sums = Sums {
+            energy: 0.0,
+            grad: vec![0.0; self.nfree],
+            pforce: vec![0.0; self.nfree],
+            vals: if hessian { vec![0.0; self.symbolic.compute_nnz()] } else { Vec::new() },
+            next: 0,
+            slot: &self.slot,
+        };
+        sums.run(self.tris.len(), |r| self.membrane_part(r, x, p, hessian));
+        sums.run(self.patches.len(), |r| self.bending_part(r, x, hessian));
+        debug_assert!(!hessian || sums.next == self.slot.len());
+        let fref = sums.pforce.iter().map(|v| v * v).sum::<f64>().sqrt();
+        (sums.energy, sums.grad, sums.vals, fref)
+    }
+
+    /// Membrane and pressure contributions of triangles `range`.
+    fn membrane_part(&self, range: std::ops::Range<usize>, x: &[[f64; 3]], p_kpa: f64, hessian: bool) -> Part {
+        let mut out = Part::default();
+        let free = &self.free;
+        for t in &self.tris[range] {
+            let xs = t.n.map(|k| x[k]);
+            // deformation gradient columns F1 = sum x_a g_a1, F2 = sum x_a g_a2
+            let mut f1 = [0.0; 3];
+            let mut f2 = [0.0; 3];
+            for a in 0..3 {
+                for i in 0..3 {
+                    f1[i] += xs[a][i] * t.g[a][0];
+                    f2[i] += xs[a][i] * t.g[a][1];
+                }
+            }
+            let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+            let (wd, s, tangent) = tension::membrane(&t.section.q, &e, self.relax, self.residual);
+            let q = &tangent;
+            let w = t.area * t.section.thickness;
+            out.energy.push(w * wd);
+            // B_a rows (Voigt) for node a: [g1 F1, g2 F2, g1 F2 + g2 F1]
+            let b = |a: usize| -> [[f64; 3]; 3] {
+                let (g1, g2) = (t.g[a][0], t.g[a][1]);
+                [
+                    [g1 * f1[0], g1 * f1[1], g1 * f1[2]],
+                    [g2 * f2[0], g2 * f2[1], g2 * f2[2]],
+                    [g1 * f2[0] + g2 * f1[0], g1 * f2[1] + g2 * f1[1], g1 * f2[2] + g2 * f1[2]],
+                ]
+            };
+            let bs = [b(0), b(1), b(2)];
+            // pressure: V_t = 1/6 x1 . (x2 x x3), on the closed surface only
+            let p = if t.pressurised { p_kpa } else { 0.0 };
+            let dv = [cross(xs[1], xs[2]), cross(xs[2], xs[0]), cross(xs[0], xs[1])];
+            out.energy.push(-(p * dot(xs[0], dv[0]) / 6.0));
+            for a in 0..3 {
+                for i in 0..3 {
+                    if let Some(r) = free[3 * t.n[a] + i] {
+                        let fm = w * (bs[a][0][i] * s[0] + bs[a][1][i] * s[1] + bs[a][2][i] * s[2]);
+                        let fp = p * dv[a][i] / 6.0;
+                        out.grad.push((r, fm - fp));
+                        out.pforce.push((r, fp));
+                    }
+                }
+            }
+            if !hessian {
+                continue;
+            }
+            // skew matrix [v]x
+            let skew = |v: [f64; 3]| [[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]];
+            for a in 0..3 {
+                for i in 0..3 {
+                    if free[3 * t.n[a] + i].is_none() {
+                        continue;
+                    }
+                    for bb in 0..3 {
+                        // pressure Hessian block d2V/dx_a dx_b = sign * [x_c]x / 6
+                        let ph: [[f64; 3]; 3] = if a == bb {
+                            [[0.0; 3]; 3]
+                        } else {
+                            let c = 3 - a - bb;
+                            let m = skew(xs[c]);
+                            let sign = if (bb + 3 - a) % 3 == 1 { -1.0 } else { 1.0 };
+                            [
+                                [sign * m[0][0], sign * m[0][1], sign * m[0][2]],
+                                [sign * m[1][0], sign * m[1][1], sign * m[1][2]],
+                                [sign * m[2][0], sign * m[2][1], sign * m[2][2]],
+                            ]
+                        };
+                        let geo = w
+                            * (t.g[a][0] * (s[0] * t.g[bb][0] + s[2] * t.g[bb][1])
+                                + t.g[a][1] * (s[2] * t.g[bb][0] + s[1] * t.g[bb][1]));
+                        for j in 0..3 {
+                            if free[3 * t.n[bb] + j].is_none() {
+                                continue;
+                            }
+                            let mut v = if i == j { geo } else { 0.0 };
+                            for r in 0..3 {
+                                let qb = q[r][0] * bs[bb][0][j] + q[r][1] * bs[bb][1][j] + q[r][2] * bs[bb][2][j];
+                                v += w * bs[a][r][i] * qb;
+                            }
+                            v -= p * ph[i][j] / 6.0;
+                            out.hess.push(v);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Bending contributions of stencils `range`.
+    fn bending_part(&self, range: std::ops::Range<usize>, x: &[[f64; 3]], hessian: bool) -> Part {
+        let mut out = Part::default();
+        let free = &self.free;
+        for (p, (dc, _)) in self.patches[range.clone()].iter().zip(&self.bend[range]) {
+            let k = bending::kinematics(p, x, hessian);
+            let m: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dc[i][j] * k.kappa[j]).sum());
+            out.energy.push(0.5 * p.area * (0..3).map(|i| m[i] * k.kappa[i]).sum::<f64>());
+            for (j, &node) in p.nodes.iter().enumerate() {
+                for c in 0..3 {
+                    if let Some(r) = free[3 * node + c] {
+                        out.grad.push((r, p.area * (0..3).map(|i| m[i] * k.grad[j][i][c]).sum::<f64>()));
+                    }
+                }
+            }
+            let Some(hs) = &k.hess else { continue };
+            let n = p.nodes.len();
+            for (j, &nj) in p.nodes.iter().enumerate() {
+                for c in 0..3 {
+                    if free[3 * nj + c].is_none() {
+                        continue;
+                    }
+                    // D' J_l for this row's J_j: sum_ab D'_ab J[j][a][c] J[l][b][c2]
+                    let dj: [f64; 3] = std::array::from_fn(|b| (0..3).map(|a| dc[a][b] * k.grad[j][a][c]).sum());
+                    for (l, &nl) in p.nodes.iter().enumerate() {
+                        for c2 in 0..3 {
+                            if free[3 * nl + c2].is_none() {
+                                continue;
+                            }
+                            let mut v: f64 = (0..3).map(|b| dj[b] * k.grad[l][b][c2]).sum();
+                            for (i, hi) in hs.iter().enumerate() {
+                                v += m[i] * hi[j * n + l][(c, c2)];
+                            }
+                            out.hess.push(p.area * v);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, ShellModel, build};
+    use crate::field::{FaceField, Tensor2};
+    use crate::geom::RectMm;
+    use crate::material::MaterialPair;
+    use crate::scene::MaterialPreset;
+
+    #[test]
+    fn the_assembly_is_bit_identical_on_one_thread_and_on_several() {
+        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+        let spec = PillowSpec {
+            length_mm: 120.0,
+            width_mm: 30.0,
+            mesh_size_mm: 1.5,
+            zone: RectMm { x0: 4.0, y0: 4.0, x1: 116.0, y1: 26.0 },
+            valve: None,
+            materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
+            boundary: Boundary::ClampedStart { length_mm: 4.0 },
+            bending: true,
+            model: ShellModel::Fabric,
+            texture_edge_mm: None,
+        };
+        let field = FaceField::Uniform(Tensor2::from_angle(0.7, 0.9));
+        let face = FaceDesign::Continuous { field: &field, vf: 0.5 };
+        let (model, start) = build(&spec, &face, &face).unwrap();
+        assert!(model.tris.len() > super::TASK * super::BLOCK, "several blocks: {}", model.tris.len());
+        // a wrinkled, inflated-looking state: every branch of the tension law is taken somewhere
+        let x: Vec<[f64; 3]> = start
+            .iter()
+            .map(|p| [p[0] * 0.98 + 0.3 * (p[1] / 3.0).sin(), p[1] * 0.97, p[2] + 2.0 * (p[0] / 17.0).sin()])
+            .collect();
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| model.evaluate(&x, 20.0, true))
+        };
+        let (one, many) = (run(1), run(3));
+        assert_eq!(one.0.to_bits(), many.0.to_bits());
+        assert_eq!(one.3.to_bits(), many.3.to_bits());
+        assert!(one.1.iter().zip(&many.1).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(one.2.iter().zip(&many.2).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(one.2.iter().any(|v| *v != 0.0) && one.1.iter().all(|v| v.is_finite()));
+    }
+}
