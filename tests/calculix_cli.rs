@@ -36,6 +36,8 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model() {
             "bare",
             "--meshes",
             "10",
+            "--procedure",
+            "static",
             "--keep",
             work.to_str().unwrap(),
             "--json",
