@@ -12,7 +12,7 @@ fn a_twisting_sample_simulates_and_its_outputs_are_complete_and_cached() {
     ok(fspa(&["-q", "run", "samples/twist-stripes.toml", "--out", out.to_str().unwrap()]));
     let s = out.join("simulate");
     let csv = Csv::read(&s.join("measures.csv"));
-    assert_eq!(csv.header.len(), 9, "docs/formats.md lists nine columns: {:?}", csv.header);
+    assert_eq!(csv.header.len(), 10, "docs/formats.md lists ten columns: {:?}", csv.header);
     let rows = &csv.rows;
     assert_eq!(rows.len(), 3);
     let twist = csv.numbers("twist_deg");
