@@ -233,27 +233,12 @@ impl Model {
 
 #[cfg(test)]
 mod tests {
-    use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, ShellModel, build};
+    use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
     use crate::field::{FaceField, Tensor2};
-    use crate::geom::RectMm;
-    use crate::material::MaterialPair;
-    use crate::scene::MaterialPreset;
 
     #[test]
     fn the_assembly_is_bit_identical_on_one_thread_and_on_several() {
-        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
-        let spec = PillowSpec {
-            length_mm: 120.0,
-            width_mm: 30.0,
-            mesh_size_mm: 1.5,
-            zone: RectMm { x0: 4.0, y0: 4.0, x1: 116.0, y1: 26.0 },
-            valve: None,
-            materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
-            boundary: Boundary::ClampedStart { length_mm: 4.0 },
-            bending: true,
-            model: ShellModel::Fabric,
-            texture_edge_mm: None,
-        };
+        let spec = PillowSpec::preset(120.0, 30.0, 1.5, 4.0, Boundary::ClampedStart { length_mm: 4.0 });
         let field = FaceField::Uniform(Tensor2::from_angle(0.7, 0.9));
         let face = FaceDesign::Continuous { field: &field, vf: 0.5 };
         let (model, start) = build(&spec, &face, &face).unwrap();

@@ -96,6 +96,27 @@ pub struct PillowSpec {
     pub texture_edge_mm: Option<f64>,
 }
 
+#[cfg(test)]
+impl PillowSpec {
+    /// A test pillow: `l` x `w` mm, mesh `h`, a welded seal band `seal` wide, Dyneema patches on
+    /// TPU (stiff fraction 0.5), no valve, bending on, the fabric model, a uniform mesh.
+    pub fn preset(l: f64, w: f64, h: f64, seal: f64, boundary: Boundary) -> Self {
+        let (stiff, soft) = crate::scene::MaterialPreset::DyneemaTpu.materials();
+        PillowSpec {
+            length_mm: l,
+            width_mm: w,
+            mesh_size_mm: h,
+            zone: RectMm { x0: seal, y0: seal, x1: l - seal, y1: w - seal },
+            valve: None,
+            materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
+            boundary,
+            bending: true,
+            model: ShellModel::Fabric,
+            texture_edge_mm: None,
+        }
+    }
+}
+
 /// The stiff phase's effective modulus in a shell of the base's thickness.
 pub fn stiff_modulus(m: &MaterialPair) -> f64 {
     (m.stiff.youngs_modulus_mpa * m.stiff.thickness_mm + m.soft.youngs_modulus_mpa * m.soft.thickness_mm)
@@ -471,22 +492,9 @@ mod tests {
     use crate::fem::SolverSettings;
     use crate::fem::measures::measure;
     use crate::progress::Silent;
-    use crate::scene::MaterialPreset;
 
     fn spec(l: f64, w: f64, h: f64, boundary: Boundary) -> PillowSpec {
-        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
-        PillowSpec {
-            length_mm: l,
-            width_mm: w,
-            mesh_size_mm: h,
-            zone: RectMm { x0: 5.0, y0: 5.0, x1: l - 5.0, y1: w - 5.0 },
-            valve: None,
-            materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
-            boundary,
-            bending: true,
-            model: ShellModel::Fabric,
-            texture_edge_mm: None,
-        }
+        PillowSpec::preset(l, w, h, 5.0, boundary)
     }
 
     #[test]
