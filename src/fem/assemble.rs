@@ -235,10 +235,12 @@ impl Model {
 mod tests {
     use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
     use crate::field::{FaceField, Tensor2};
+    use crate::scene::MaterialPreset;
 
     #[test]
     fn the_assembly_is_bit_identical_on_one_thread_and_on_several() {
-        let spec = PillowSpec::preset(120.0, 30.0, 1.5, 4.0, Boundary::ClampedStart { length_mm: 4.0 });
+        let clamp = Boundary::ClampedStart { length_mm: 4.0 };
+        let spec = PillowSpec::preset(120.0, 30.0, 1.5, 4.0, clamp, MaterialPreset::DyneemaTpu.materials());
         let field = FaceField::Uniform(Tensor2::from_angle(0.7, 0.9));
         let face = FaceDesign::Continuous { field: &field, vf: 0.5 };
         let (model, start) = build(&spec, &face, &face).unwrap();

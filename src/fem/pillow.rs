@@ -96,27 +96,6 @@ pub struct PillowSpec {
     pub texture_edge_mm: Option<f64>,
 }
 
-#[cfg(test)]
-impl PillowSpec {
-    /// A test pillow: `l` x `w` mm, mesh `h`, a welded seal band `seal` wide, Dyneema patches on
-    /// TPU (stiff fraction 0.5), no valve, bending on, the fabric model, a uniform mesh.
-    pub fn preset(l: f64, w: f64, h: f64, seal: f64, boundary: Boundary) -> Self {
-        let (stiff, soft) = crate::scene::MaterialPreset::DyneemaTpu.materials();
-        PillowSpec {
-            length_mm: l,
-            width_mm: w,
-            mesh_size_mm: h,
-            zone: RectMm { x0: seal, y0: seal, x1: l - seal, y1: w - seal },
-            valve: None,
-            materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
-            boundary,
-            bending: true,
-            model: ShellModel::Fabric,
-            texture_edge_mm: None,
-        }
-    }
-}
-
 /// The stiff phase's effective modulus in a shell of the base's thickness.
 pub fn stiff_modulus(m: &MaterialPair) -> f64 {
     (m.stiff.youngs_modulus_mpa * m.stiff.thickness_mm + m.soft.youngs_modulus_mpa * m.soft.thickness_mm)
@@ -494,7 +473,7 @@ mod tests {
     use crate::progress::Silent;
 
     fn spec(l: f64, w: f64, h: f64, boundary: Boundary) -> PillowSpec {
-        PillowSpec::preset(l, w, h, 5.0, boundary)
+        PillowSpec::preset(l, w, h, 5.0, boundary, crate::scene::MaterialPreset::DyneemaTpu.materials())
     }
 
     #[test]
@@ -767,6 +746,33 @@ mod tangent_tests {
                     );
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+impl PillowSpec {
+    /// A test pillow: `l` x `w` mm, mesh `h`, a welded seal band `seal` wide, the materials at a
+    /// stiff fraction of 0.5, no valve, bending on, the fabric model, a uniform mesh.
+    pub fn preset(
+        l: f64,
+        w: f64,
+        h: f64,
+        seal: f64,
+        boundary: Boundary,
+        (stiff, soft): (crate::material::Material, crate::material::Material),
+    ) -> Self {
+        PillowSpec {
+            length_mm: l,
+            width_mm: w,
+            mesh_size_mm: h,
+            zone: RectMm { x0: seal, y0: seal, x1: l - seal, y1: w - seal },
+            valve: None,
+            materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
+            boundary,
+            bending: true,
+            model: ShellModel::Fabric,
+            texture_edge_mm: None,
         }
     }
 }
