@@ -34,6 +34,8 @@ pub enum Error {
     #[error(transparent)]
     Simulation(#[from] crate::fem::SolveError),
     #[error(transparent)]
+    Homogenise(#[from] crate::homogenise::HomogeniseError),
+    #[error(transparent)]
     Optimisation(#[from] crate::optimise::OptimiseError),
     #[error(transparent)]
     Io(#[from] IoError),

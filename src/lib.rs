@@ -30,6 +30,7 @@ pub mod export;
 pub mod fem;
 pub mod field;
 pub mod geom;
+pub mod homogenise;
 pub mod io;
 pub mod laser;
 pub mod layout;

@@ -118,6 +118,13 @@ impl Stored for Verification {
     }
 }
 
+impl Stored for crate::pipeline::LawState {
+    const FILES: &'static [&'static str] = &["homogenise/law.json"];
+    fn read(bytes: &[u8], key: &str) -> Option<Self> {
+        serde_json::from_slice::<Self>(bytes).ok().filter(|s| s.key == key)
+    }
+}
+
 /// The output folder as the cache of every stage.
 pub struct DirCache {
     pub out: PathBuf,

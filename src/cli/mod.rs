@@ -53,7 +53,7 @@ pub fn exit_code(e: &Error) -> i32 {
         Error::Cam(_) => 2,
         Error::StitchFile(_) => 2,
         Error::Outline(_) => 2,
-        Error::Simulation(_) | Error::Optimisation(_) => 3,
+        Error::Simulation(_) | Error::Optimisation(_) | Error::Homogenise(_) => 3,
     }
 }
 

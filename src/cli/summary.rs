@@ -3,7 +3,7 @@
 
 use crate::pipeline::verify::Verification;
 use crate::pipeline::{
-    CamOutcome, EmbroideryOutcome, FaceOutcome, OptOutcome, Outcomes, Plan, Provenance, SimOutcome, Warning,
+    CamOutcome, EmbroideryOutcome, FaceOutcome, LawOutcome, OptOutcome, Outcomes, Plan, Provenance, SimOutcome, Warning,
 };
 
 use super::console::Say;
@@ -17,6 +17,9 @@ pub fn warnings(say: &Say, warnings: &[Warning]) {
 
 /// Prints every stage's summary, in stage order.
 pub fn outcomes(say: &Say, plan: &Plan, o: &Outcomes) {
+    if let Some(h) = &o.homogenisation {
+        homogenisation(say, h);
+    }
     if let Some(opt) = &o.optimisation {
         optimisation(say, opt);
     }
@@ -39,6 +42,35 @@ pub fn outcomes(say: &Say, plan: &Plan, o: &Outcomes) {
         say.info(format!(
             "sheet    jobsheet.html: {} (one page to open in a browser or print on A4)",
             crate::export::jobsheet::section_ids(o).join(", ")
+        ));
+    }
+}
+
+fn homogenisation(say: &Say, o: &LawOutcome) {
+    let r = &o.state.report;
+    let at = |s: f64| r.strengths.iter().find(|x| (x.strength - s).abs() < 1e-12);
+    let along = |s: f64| at(s).map_or("-".into(), |x| format!("{:.0}", x.q[0][0]));
+    say.info(format!(
+        "law      texture: {} strengths on a {:.0} mm cell, {}: Q11 along the fibres {} MPa at strength 1 (rule of mixtures {:.0}), {} at 0.5, {} at 0",
+        r.strengths.len(),
+        r.cell_mm,
+        o.provenance,
+        along(1.0),
+        r.rule_of_mixtures[0],
+        along(0.5),
+        along(0.0),
+    ));
+    for x in &r.strengths {
+        say.detail(format!(
+            "         strength {:.2}: Q11 {:.1}, Q22 {:.2}, Q12 {:.2}, Q66 {:.2} MPa; stiff share {:.3}; {} dofs{}",
+            x.strength,
+            x.q[0][0],
+            x.q[1][1],
+            x.q[0][1],
+            x.q[2][2],
+            x.stiff_share,
+            x.dofs,
+            if x.settled { "" } else { "; a texture NOT settled (time cap)" }
         ));
     }
 }

@@ -63,13 +63,16 @@ fn material_card(m: &ElementMaterial) -> (String, String) {
         ElementMaterial::Isotropic { e, nu, .. } => {
             (format!("ISO_{}", (e * 1e3).round() as i64), format!("*ELASTIC\n{e:.6e}, {nu:.6}\n"))
         }
-        ElementMaterial::Composite { b, a, .. } => {
+        ElementMaterial::Composite { law, a, .. } => {
             let ang = a.angle().to_degrees();
             let s = a.trace();
             let (ab, sb) = ((ang / 2.0).round() * 2.0, (s / 0.05).round() * 0.05);
             let t = crate::field::Tensor2::from_angle(ab.to_radians(), sb);
-            let c = rotated(b, &crate::material::in_plane(&t));
-            (format!("COMP_A{}_S{}", (ab.round() as i64 + 90), (sb * 100.0).round() as i64), aniso_card(&c))
+            let card = match law {
+                crate::material::CompositeLaw::Eq7(b) => aniso_card(&rotated(b, &crate::material::in_plane(&t))),
+                crate::material::CompositeLaw::Texture(_) => aniso_card(&solid_of_plane_stress(&law.q(&t))),
+            };
+            (format!("COMP_A{}_S{}", (ab.round() as i64 + 90), (sb * 100.0).round() as i64), card)
         }
         ElementMaterial::Laminate { phi, theta, q } => {
             // bins of 0.05 in share and 2 degrees in direction (the first element's values)

@@ -69,6 +69,8 @@ pub enum SolveError {
     NoConvergence { p_kpa: f64, step_kpa: f64, iterations: usize, residual: f64, reference: f64, why: String },
     #[error("the linear solver failed: {0}")]
     Linear(String),
+    #[error("the shell model cannot be built: {0}")]
+    Model(String),
 }
 
 /// Per-triangle material: plane-stress stiffness (MPa), thickness (mm) and bending stiffness

@@ -18,9 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::field::{Face, FaceField, Tensor2};
 use crate::geom::RectMm;
-use crate::material::{
-    MaterialPair, Q3, composite, isotropic_bending, isotropic_q, laminate_q, laminate_rigidity, q_of,
-};
+use crate::material::{CompositeLaw, MaterialPair, Q3, isotropic_bending, isotropic_q, laminate_q, laminate_rigidity};
 use crate::mesh::{Mesh, Zone};
 use crate::pattern::FacePattern;
 
@@ -98,8 +96,7 @@ pub struct PillowSpec {
 
 /// The stiff phase's effective modulus in a shell of the base's thickness.
 pub fn stiff_modulus(m: &MaterialPair) -> f64 {
-    (m.stiff.youngs_modulus_mpa * m.stiff.thickness_mm + m.soft.youngs_modulus_mpa * m.soft.thickness_mm)
-        / m.soft.thickness_mm
+    m.stiff_modulus()
 }
 
 fn centroid(mesh: &Mesh, n: [usize; 3]) -> (f64, f64) {
@@ -108,13 +105,14 @@ fn centroid(mesh: &Mesh, n: [usize; 3]) -> (f64, f64) {
 }
 
 /// What a triangle is made of.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum ElementMaterial {
     /// An isotropic material: the soft base (`phi` 0), the stiff laminate of a textured face
     /// (`phi` 1), or their area-weighted mixture with stiff share `phi`.
     Isotropic { e: f64, nu: f64, phi: f64 },
-    /// The homogenised composite (eq 7 coefficients) at orientation `a` and stiff fraction `vf`.
-    Composite { b: [f64; 5], a: Tensor2, vf: f64 },
+    /// The homogenised composite (eq 7 or the measured texture law) at orientation `a` and
+    /// stiff fraction `vf`.
+    Composite { law: CompositeLaw, a: Tensor2, vf: f64 },
     /// A textured triangle the texture's edge crosses: the laminate of the stiff phase (share
     /// `phi`) and the soft base with layers along `theta` (radians from x), stiffness `q`
     /// ([`crate::material::laminate_q`]).
@@ -126,7 +124,7 @@ impl ElementMaterial {
     pub fn q(&self) -> Q3 {
         match self {
             ElementMaterial::Isotropic { e, nu, .. } => isotropic_q(*e, *nu),
-            ElementMaterial::Composite { b, a, .. } => q_of(b, a),
+            ElementMaterial::Composite { law, a, .. } => law.q(a),
             ElementMaterial::Laminate { q, .. } => *q,
         }
     }
@@ -191,16 +189,7 @@ pub fn material_at(design: &FaceDesign, m: &MaterialPair, x: f64, y: f64, zone: 
     match design {
         FaceDesign::Bare => soft,
         FaceDesign::Continuous { field, vf } => {
-            let b = composite(
-                es,
-                m.stiff.poisson_ratio,
-                m.soft.youngs_modulus_mpa,
-                m.soft.poisson_ratio,
-                *vf,
-                m.micromechanics,
-            )
-            .coefficients();
-            ElementMaterial::Composite { b, a: field.at(x, y), vf: *vf }
+            ElementMaterial::Composite { law: m.law(*vf), a: field.at(x, y), vf: *vf }
         }
         FaceDesign::Texture(p) => {
             if stiff_at(p, x, y) {
@@ -446,6 +435,12 @@ pub fn sections(mesh: &Mesh, spec: &PillowSpec, top: &FaceDesign, bottom: &FaceD
 
 /// Builds the pillow model; returns it with its bumped start positions.
 pub fn build(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result<(Model, Vec<[f64; 3]>), SolveError> {
+    let m = &spec.materials;
+    if m.micromechanics == crate::material::Micromechanics::Texture && m.texture_law.is_none() {
+        return Err(SolveError::Model(
+            "`materials.micromechanics = \"texture\"` needs the texture law, which was not measured".into(),
+        ));
+    }
     let mesh = pillow_mesh(spec, top, bottom);
     let sections = sections(&mesh, spec, top, bottom);
     let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
@@ -707,6 +702,7 @@ mod tangent_tests {
                     soft: soft.clone(),
                     stiff_fraction: 0.5,
                     micromechanics: Default::default(),
+                    texture_law: None,
                 },
                 boundary: Boundary::Free,
                 bending: true,
@@ -768,7 +764,13 @@ impl PillowSpec {
             mesh_size_mm: h,
             zone: RectMm { x0: seal, y0: seal, x1: l - seal, y1: w - seal },
             valve: None,
-            materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
+            materials: MaterialPair {
+                stiff,
+                soft,
+                stiff_fraction: 0.5,
+                micromechanics: Default::default(),
+                texture_law: None,
+            },
             boundary,
             bending: true,
             model: ShellModel::Fabric,

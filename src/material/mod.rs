@@ -25,8 +25,14 @@
 //! area-weighted mixture instead makes a half-covered triangle nearly as stiff as the patch in
 //! every direction, which widens the patches by a fraction of a triangle along every edge.
 
+pub mod law;
+
+use std::sync::Arc;
+
 use crate::field::Tensor2;
 use serde::{Deserialize, Serialize};
+
+pub use law::{CompositeLaw, TextureLaw};
 
 /// One isotropic constituent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -99,6 +105,9 @@ pub enum Micromechanics {
     RuleOfMixtures,
     /// Halpin-Tsai with xi = 2 for E2 and xi = 1 for G12.
     HalpinTsai,
+    /// Measured on textures grown with the scene's pattern settings ([`TextureLaw`], computed by
+    /// [`crate::homogenise`]).
+    Texture,
 }
 
 /// The resolved material pair.
@@ -108,6 +117,45 @@ pub struct MaterialPair {
     pub soft: Material,
     pub stiff_fraction: f64,
     pub micromechanics: Micromechanics,
+    /// The measured texture law, present when `micromechanics` is `Texture`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub texture_law: Option<Arc<TextureLaw>>,
+}
+
+impl MaterialPair {
+    /// The stiff phase's effective modulus in a shell of the base's thickness: the patch and the
+    /// base under it stretch together, `(E_s t_s + E_m t_m) / t_m`.
+    pub fn stiff_modulus(&self) -> f64 {
+        (self.stiff.youngs_modulus_mpa * self.stiff.thickness_mm
+            + self.soft.youngs_modulus_mpa * self.soft.thickness_mm)
+            / self.soft.thickness_mm
+    }
+
+    /// The law of a continuous design's triangles at stiff fraction `vf`: the measured texture
+    /// law where the pair has one, else eq 7 with the pair's micromechanics (rule of mixtures
+    /// when the texture law is asked for but absent; [`crate::fem::pillow::build`] refuses that
+    /// case before any triangle is made).
+    pub fn law(&self, vf: f64) -> CompositeLaw {
+        if let (Micromechanics::Texture, Some(t)) = (self.micromechanics, &self.texture_law) {
+            return CompositeLaw::Texture(t.clone());
+        }
+        let rule = if self.micromechanics == Micromechanics::HalpinTsai {
+            Micromechanics::HalpinTsai
+        } else {
+            Micromechanics::RuleOfMixtures
+        };
+        CompositeLaw::Eq7(
+            composite(
+                self.stiff_modulus(),
+                self.stiff.poisson_ratio,
+                self.soft.youngs_modulus_mpa,
+                self.soft.poisson_ratio,
+                vf,
+                rule,
+            )
+            .coefficients(),
+        )
+    }
 }
 
 /// A transversely isotropic material, fibre axis 1.
@@ -128,7 +176,9 @@ pub fn composite(ef: f64, nuf: f64, em: f64, num: f64, vf: f64, law: Micromechan
     let e1 = vf * ef + vm * em;
     let nu12 = vf * nuf + vm * num;
     let (e2, g12) = match law {
-        Micromechanics::RuleOfMixtures => (1.0 / (vf / ef + vm / em), 1.0 / (vf / gf + vm / gm)),
+        Micromechanics::RuleOfMixtures | Micromechanics::Texture => {
+            (1.0 / (vf / ef + vm / em), 1.0 / (vf / gf + vm / gm))
+        }
         Micromechanics::HalpinTsai => {
             let ht = |pf: f64, pm: f64, xi: f64| {
                 let eta = (pf / pm - 1.0) / (pf / pm + xi);
@@ -285,7 +335,7 @@ pub fn q_and_dq(b: &[f64; 5], a: &Tensor2) -> (Q3, [Q3; 3]) {
 
 /// The strain transformation to axes turned by `theta`: `e' = T e` (engineering shear), so that
 /// a stiffness given in the turned axes is `Q = T^T Q' T` in the original ones.
-fn strain_rotation(theta: f64) -> nalgebra::Matrix3<f64> {
+pub(crate) fn strain_rotation(theta: f64) -> nalgebra::Matrix3<f64> {
     let (s, c) = theta.sin_cos();
     nalgebra::Matrix3::new(c * c, s * s, c * s, s * s, c * c, -c * s, -2.0 * c * s, 2.0 * c * s, c * c - s * s)
 }

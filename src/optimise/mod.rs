@@ -38,10 +38,10 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::fem::measures::{Measures, measure};
-use crate::fem::pillow::{FaceDesign, PillowSpec, ShellModel, build, sections, stiff_modulus};
+use crate::fem::pillow::{FaceDesign, PillowSpec, ShellModel, build, sections};
 use crate::fem::{Model, Section, SolveError, SolverSettings, plate_bending};
 use crate::field::{Face, FaceField, GridField, Tensor2};
-use crate::material::{Q3, composite, q_and_dq};
+use crate::material::{CompositeLaw, Q3};
 use crate::mesh::Zone;
 use crate::progress::{Progress, Silent};
 use crate::scene::{ObjectiveKind, OptimisationSettings};
@@ -233,7 +233,7 @@ pub struct Evaluator {
     slots: usize,
     tris: Vec<DesignedTri>,
     base: Vec<Section>,
-    coefficients: [f64; 5],
+    law: CompositeLaw,
     thickness: f64,
     /// The bending stiffness follows the membrane's (`t^3/12 Q`, the shell model).
     plate: bool,
@@ -264,15 +264,7 @@ impl Evaluator {
         // the shell model's bending follows the design (D = t^3/12 Q); the fabric model's is the
         // phases' mixture, whatever the orientation
         let plate = problem.pillow.model == ShellModel::Shell;
-        let coefficients = composite(
-            stiff_modulus(m),
-            m.stiff.poisson_ratio,
-            m.soft.youngs_modulus_mpa,
-            m.soft.poisson_ratio,
-            vf,
-            m.micromechanics,
-        )
-        .coefficients();
+        let law = m.law(vf);
         let grid = DesignGrid::over(&problem.pillow.zone, problem.spacing_mm);
         let lookup = grid.field(vec![Tensor2::ZERO; grid.len()]);
         let slot_of = |face: Face| -> Option<usize> {
@@ -315,7 +307,7 @@ impl Evaluator {
             slots,
             tris,
             base,
-            coefficients,
+            law,
             thickness,
             plate,
             pressures,
@@ -397,7 +389,7 @@ impl Evaluator {
         let mut dq = Vec::with_capacity(self.tris.len());
         for d in &self.tris {
             let a = d.weights.iter().fold(Tensor2::ZERO, |acc, &(k, w)| acc.add(&nodal[d.slot].0[k].scale(w)));
-            let (q, dqa) = q_and_dq(&self.coefficients, &a);
+            let (q, dqa) = self.law.q_and_dq(&a);
             sections[d.tri].q = q;
             if self.plate {
                 sections[d.tri].d = plate_bending(&q, self.thickness);
@@ -702,7 +694,13 @@ mod tests {
                 mesh_size_mm: 5.0,
                 zone: RectMm { x0: 5.0, y0: 5.0, x1: l - 5.0, y1: w - 5.0 },
                 valve: None,
-                materials: MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default() },
+                materials: MaterialPair {
+                    stiff,
+                    soft,
+                    stiff_fraction: 0.5,
+                    micromechanics: Default::default(),
+                    texture_law: None,
+                },
                 boundary,
                 bending: true,
                 model,
@@ -768,6 +766,32 @@ mod tests {
         ] {
             let worst = check_gradient(&problem(kind, boundary, tied));
             eprintln!("{kind:?}: largest relative gradient error {worst:.2e}");
+        }
+    }
+
+    #[test]
+    fn adjoint_gradients_match_central_differences_with_the_texture_law() {
+        // a law of the shape the homogenisation measures (Dyneema/TPU, 8 mm pitch): the design's
+        // stiffness depends on the tensor through the interpolated table, not eq 7
+        let law = crate::material::TextureLaw {
+            strengths: vec![0.0, 0.1, 0.25, 0.5, 0.75, 1.0],
+            q: vec![
+                [143.2, 94.4, 25.8, 23.0],
+                [750.7, 32.3, 36.4, 12.0],
+                [1371.2, 28.8, 30.1, 8.7],
+                [1925.8, 28.2, 25.1, 8.3],
+                [2234.5, 26.7, 21.5, 7.3],
+                [2399.5, 26.6, 22.0, 7.2],
+            ],
+        };
+        for (kind, boundary) in
+            [(ObjectiveKind::Bend, Boundary::Free), (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 })]
+        {
+            let mut p = problem(kind, boundary, false);
+            p.pillow.materials.micromechanics = crate::material::Micromechanics::Texture;
+            p.pillow.materials.texture_law = Some(std::sync::Arc::new(law.clone()));
+            let worst = check_gradient(&p);
+            eprintln!("texture law {kind:?}: largest relative gradient error {worst:.2e}");
         }
     }
 

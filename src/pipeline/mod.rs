@@ -7,7 +7,7 @@
 //! half-written outputs. [`run`] then runs the stages a [`Request`] asks for, in order:
 //!
 //! ```text
-//! optimise ──> pattern (both faces) ──> cam (laser, heat press) ──> embroidery ──> simulate ──> verify
+//! homogenise ──> optimise ──> pattern (both faces) ──> cam (laser, heat press) ──> embroidery ──> simulate ──> verify
 //! ```
 //!
 //! One file per stage: [`plan`](mod@plan), [`pattern`](mod@pattern), [`cam`](mod@cam),
@@ -21,6 +21,7 @@
 pub mod cache;
 pub mod cam;
 pub mod embroidery;
+pub mod homogenise;
 pub mod optimise;
 pub mod pattern;
 pub mod plan;
@@ -31,6 +32,7 @@ pub mod verify;
 pub use cache::{Cache, NoCache};
 pub use cam::{CamOutcome, LaserOutcome, PressOutcome, run_cam};
 pub use embroidery::{EmbroideryOutcome, run_embroidery};
+pub use homogenise::{LawOutcome, LawState, law_key, run_homogenisation};
 pub use optimise::{
     OPTIMISATION_ALGORITHM, OptOutcome, OptState, apply_optimised, optimisation_model, optimisation_pillow,
     run_optimisation,

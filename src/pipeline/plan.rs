@@ -65,6 +65,17 @@ pub struct Plan {
     /// What the run's outputs were made from, by content: the scene file, every file it refers
     /// to and the resolved machine profiles (the job sheet's provenance).
     pub inputs: Vec<InputDigest>,
+    /// The measured texture law, once [`super::run_homogenisation`] has run (scenes with
+    /// `materials.micromechanics = "texture"`).
+    pub texture_law: Option<std::sync::Arc<crate::material::TextureLaw>>,
+}
+
+impl Plan {
+    /// The scene's resolved materials with the texture law where there is one: what every model
+    /// and cache key of the later stages is made of.
+    pub fn materials(&self) -> crate::material::MaterialPair {
+        crate::material::MaterialPair { texture_law: self.texture_law.clone(), ..self.scene.materials.resolve() }
+    }
 }
 
 /// One input of a run by name (a file name without its folder, so the digest list is the same
@@ -444,6 +455,7 @@ pub fn plan(
         machines,
         warnings,
         inputs,
+        texture_law: None,
     })
 }
 

@@ -1,4 +1,4 @@
-//! The stages a command asks for, in order, as one function from a plan to its outcomes.
+//! The stages a command asks for, in order (the texture law first when the scene uses it), as one function from a plan to its outcomes.
 
 use crate::error::Result;
 use crate::pattern::FacePattern;
@@ -7,9 +7,9 @@ use crate::scene::SimulationSettings;
 
 use super::verify::{Verification, verify, verify_key};
 use super::{
-    CamOutcome, EmbroideryOutcome, FaceOutcome, OptOutcome, OptState, Plan, Provenance, SimOutcome, SimState, Warning,
-    apply_optimised, cached_simulation, pattern_warnings, run_cam, run_embroidery, run_optimisation, run_patterns,
-    run_simulation, simulation_warnings,
+    CamOutcome, EmbroideryOutcome, FaceOutcome, LawOutcome, LawState, OptOutcome, OptState, Plan, Provenance,
+    SimOutcome, SimState, Warning, apply_optimised, cached_simulation, pattern_warnings, run_cam, run_embroidery,
+    run_homogenisation, run_optimisation, run_patterns, run_simulation, simulation_warnings,
 };
 
 /// What a command runs beyond the optimisation (which runs whenever a face is `optimise`).
@@ -29,18 +29,28 @@ pub struct Request {
 
 /// A cache of every stage's results.
 pub trait StageCache:
-    super::Cache<FacePattern> + super::Cache<SimState> + super::Cache<OptState> + super::Cache<Verification>
+    super::Cache<FacePattern>
+    + super::Cache<SimState>
+    + super::Cache<OptState>
+    + super::Cache<Verification>
+    + super::Cache<LawState>
 {
 }
 
 impl<C> StageCache for C where
-    C: super::Cache<FacePattern> + super::Cache<SimState> + super::Cache<OptState> + super::Cache<Verification>
+    C: super::Cache<FacePattern>
+        + super::Cache<SimState>
+        + super::Cache<OptState>
+        + super::Cache<Verification>
+        + super::Cache<LawState>
 {
 }
 
 /// Every stage's result, None (or empty) for the stages that did not run.
 #[derive(Debug, Clone)]
 pub struct Outcomes {
+    /// The texture law (scenes with `materials.micromechanics = "texture"`).
+    pub homogenisation: Option<LawOutcome>,
     pub optimisation: Option<OptOutcome>,
     pub patterns: Vec<FaceOutcome>,
     pub cam: Option<CamOutcome>,
@@ -54,6 +64,7 @@ pub struct Outcomes {
 /// Runs the optimisation (when a face is designed; its fields then go into `plan`), then the
 /// stages `request` asks for, reusing what `cache` holds.
 pub fn run(plan: &mut Plan, request: &Request, cache: &impl StageCache, progress: &dyn Progress) -> Result<Outcomes> {
+    let homogenisation = run_homogenisation(plan, cache, progress)?;
     let optimisation = run_optimisation(plan, cache, progress)?;
     if let Some(o) = &optimisation {
         apply_optimised(plan, o);
@@ -87,5 +98,5 @@ pub fn run(plan: &mut Plan, request: &Request, cache: &impl StageCache, progress
     } else {
         None
     };
-    Ok(Outcomes { optimisation, patterns, cam, embroidery, simulation, verification, warnings })
+    Ok(Outcomes { homogenisation, optimisation, patterns, cam, embroidery, simulation, verification, warnings })
 }

@@ -67,7 +67,7 @@ pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate
         mesh_size_mm: sim.mesh_size_mm,
         zone: plan.zone,
         valve: plan.valve,
-        materials: s.materials.resolve(),
+        materials: plan.materials(),
         boundary: match sim.boundary {
             crate::scene::SimBoundary::Free => Boundary::Free,
             crate::scene::SimBoundary::ClampedStart => {
@@ -148,7 +148,7 @@ impl Prepared {
             SimDesign::Texture => plan.faces.iter().map(|f| f.key.as_str()).collect(),
         };
         let key = key_of(&json!({
-            "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "texture_model": TEXTURE_MODEL, "sheet": s.sheet, "materials": s.materials.resolve(),
+            "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "texture_model": TEXTURE_MODEL, "sheet": s.sheet, "materials": plan.materials(),
             "settings": sim, "faces": design_keys, "zone": plan.zone, "valve": plan.valve,
         }));
         let owned = face_designs(plan, patterns, sim);

@@ -96,6 +96,7 @@ impl Materials {
             soft: self.soft.clone().unwrap_or(pm),
             stiff_fraction: self.stiff_fraction,
             micromechanics: self.micromechanics,
+            texture_law: None,
         }
     }
 }

@@ -55,6 +55,10 @@ pub struct Scene {
     /// uses the defaults.
     #[serde(default)]
     pub verify: Option<VerifySettings>,
+    /// How the texture law (`materials.micromechanics = "texture"`) is measured: the cell and the
+    /// strengths. Defaults when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub homogenise: Option<crate::homogenise::CellSettings>,
 }
 
 /// The classical stripe design `fspa verify` compares against.

@@ -530,6 +530,44 @@ impl Scene {
                 "swap `stiff` and `soft`, or correct the moduli",
             );
         }
+        self.validate_texture_law(p);
+    }
+
+    /// The texture law's own settings, and whether the scene can use one: the grown textures are
+    /// half stiff, and a law of an unbounded texture says nothing of a zone a pitch or two wide.
+    fn validate_texture_law(&self, p: &mut Problems) {
+        if let Some(c) = &self.homogenise {
+            if let Err(e) = c.check() {
+                let field = ["periods", "supersample", "seeds", "strengths"]
+                    .iter()
+                    .find(|f| e.to_string().contains(&format!("`{f}`")))
+                    .map_or("homogenise".to_string(), |f| format!("homogenise.{f}"));
+                p.push(field, e.to_string(), "leave `[homogenise]` out for the defaults (docs/scene.md)");
+            }
+        }
+        if self.materials.micromechanics != crate::material::Micromechanics::Texture {
+            return;
+        }
+        if (self.materials.stiff_fraction - 0.5).abs() > 1e-9 {
+            p.push(
+                "materials.stiff_fraction",
+                format!("is {} with `micromechanics = \"texture\"`", self.materials.stiff_fraction),
+                "use 0.5 (the grown textures are half stiff), or another `micromechanics`",
+            );
+        }
+        let seal = self.sheet.seal_band_mm;
+        let across = (self.sheet.width_mm - 2.0 * seal).min(self.sheet.length_mm - 2.0 * seal);
+        let pitch = self.pattern.pitch_mm;
+        if across.is_finite() && pitch.is_finite() && pitch > 0.0 && across < 2.0 * pitch {
+            p.push(
+                "materials.micromechanics",
+                format!(
+                    "is \"texture\", but the texture zone is {across:.1} mm across, {:.1} pitches: a law measured on an unbounded texture does not describe a zone under 2 pitches wide",
+                    across / pitch
+                ),
+                format!("use a pitch of at most {:.1} mm (`pattern.pitch_mm`), or `micromechanics = \"rule-of-mixtures\"`", across / 2.0),
+            );
+        }
     }
 
     fn validate_orientation(&self, p: &mut Problems) {

@@ -155,7 +155,20 @@ fn header(plan: &Plan, scene_file: &str, warnings: &[Warning], sections: &[Secti
                 num(plan.scene.sheet.seal_band_mm, 1)
             ),
         ),
-        ("Materials", format!("stiff {} on soft {}", esc(&pair.stiff.name), esc(&pair.soft.name))),
+        (
+            "Materials",
+            format!(
+                "stiff {} on soft {}, {}",
+                esc(&pair.stiff.name),
+                esc(&pair.soft.name),
+                match pair.micromechanics {
+                    crate::material::Micromechanics::RuleOfMixtures => "design law: rule of mixtures (eq 7)",
+                    crate::material::Micromechanics::HalpinTsai => "design law: Halpin-Tsai",
+                    crate::material::Micromechanics::Texture =>
+                        "design law: measured on grown textures (homogenise/law.csv)",
+                }
+            ),
+        ),
         ("Made by", format!("fspa {}", env!("CARGO_PKG_VERSION"))),
     ]);
     s += "<details class=\"inputs\" open><summary>Input digests (SHA-256)</summary><table class=\"digests\"><tbody>";

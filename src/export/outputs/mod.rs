@@ -3,6 +3,7 @@
 //!
 //! | folder | stage | files |
 //! |---|---|---|
+//! | `homogenise/` | [`homogenisation`] | the texture law (JSON, the cache) and its table (CSV) |
 //! | `optimise/` | [`optimisation`] | state (the cache), field (JSON, PNG), history (CSV, SVG), shapes, report |
 //! | `pattern/` | [`pattern`] | the lossless texture, previews, `pattern.json` |
 //! | `laser/`, `heatpress/` | [`cam`] | cut DXF/SVG and `laser.json`; layout DXF/SVG and process record |
@@ -16,6 +17,7 @@
 
 pub mod cam;
 pub mod embroidery;
+pub mod homogenisation;
 pub mod optimisation;
 pub mod pattern;
 pub mod simulation;
@@ -31,6 +33,9 @@ pub type Files = Vec<(String, Vec<u8>)>;
 /// Every file of a run's outcomes, in stage order.
 pub fn files(plan: &Plan, o: &Outcomes) -> Files {
     let mut out = Files::new();
+    if let Some(h) = &o.homogenisation {
+        out.extend(homogenisation::files(h));
+    }
     if let Some(opt) = &o.optimisation {
         out.extend(optimisation::files(plan, opt));
     }
@@ -57,6 +62,9 @@ pub fn files(plan: &Plan, o: &Outcomes) -> Files {
 /// The summary of every stage that ran, for `report.json` and `--json` (wall times included).
 pub fn stages(plan: &Plan, o: &Outcomes) -> serde_json::Value {
     let mut s = json!({});
+    if let Some(h) = &o.homogenisation {
+        s["homogenise"] = homogenisation::stage(h);
+    }
     if let Some(opt) = &o.optimisation {
         s["optimise"] = optimisation::stage(opt);
     }

@@ -1,0 +1,274 @@
+//! The composite laws a continuous design's triangle takes its membrane stiffness from: eq 7's
+//! rotated transversely isotropic solid, or a table measured on grown textures
+//! ([`TextureLaw`], from [`crate::homogenise`]).
+//!
+//! # The texture law
+//!
+//! A texture grown from the uniform field `a = s p p` (fibre direction `p`, strength `s`) is
+//! orthotropic in the frame of `p`; its plane-stress stiffness `Q'(s)` (Q11 along `p`, Q22
+//! across, Q12, Q66 with engineering shear) is measured at a few strengths. Turned to the angle
+//! `theta` of `p` it is (the invariants of Tsai and Pagano)
+//!
+//! ```text
+//! Q11 = U1 + U2 cos 2t + U3 cos 4t      Q16 = U2/2 sin 2t + U3 sin 4t
+//! Q22 = U1 - U2 cos 2t + U3 cos 4t      Q26 = U2/2 sin 2t - U3 sin 4t
+//! Q12 = U4 - U3 cos 4t                  Q66 = U5 - U3 cos 4t
+//! ```
+//!
+//! and with `X = a11 - a22 = s cos 2t`, `Y = 2 a12 = s sin 2t`, `s = tr a`:
+//! `U2 cos 2t = (U2 / s) X`, `U3 cos 4t = (U3 / s^2) (X^2 - Y^2)`, `U3 sin 4t = (U3 / s^2) 2 X Y`.
+//! The law interpolates `U1, U4, U5` and `g2 = U2 / s`, `g3 = U3 / s^2` in `s` (piecewise cubic
+//! Hermite with centred slopes: C1, exact at the measured strengths), so Q is a smooth function
+//! of the tensor's components with an exact derivative, as the optimiser's adjoint needs. Below
+//! the smallest measured nonzero strength `g2` and `g3` are held at their values there (their
+//! terms vanish with `s` anyway).
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use super::{Q3, q_and_dq, q_of};
+use crate::field::Tensor2;
+
+/// A texture's measured membrane stiffness against its orientation strength.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TextureLaw {
+    /// The strengths measured, ascending, the first 0.
+    pub strengths: Vec<f64>,
+    /// The texture's stiffness in its fibre frame at each strength, MPa in a shell of the soft
+    /// base's thickness: `[Q11, Q22, Q12, Q66]` (1 along the fibre, engineering shear).
+    pub q: Vec<[f64; 4]>,
+}
+
+/// The composite law of a continuous triangle.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CompositeLaw {
+    /// Eq 7 with these Advani-Tucker coefficients.
+    Eq7([f64; 5]),
+    /// The measured texture law.
+    Texture(Arc<TextureLaw>),
+}
+
+impl CompositeLaw {
+    /// Plane-stress stiffness at orientation `a`.
+    pub fn q(&self, a: &Tensor2) -> Q3 {
+        match self {
+            CompositeLaw::Eq7(b) => q_of(b, a),
+            CompositeLaw::Texture(t) => t.q_and_dq(a).0,
+        }
+    }
+
+    /// Q and its derivatives with respect to (a11, a12, a22).
+    pub fn q_and_dq(&self, a: &Tensor2) -> (Q3, [Q3; 3]) {
+        match self {
+            CompositeLaw::Eq7(b) => q_and_dq(b, a),
+            CompositeLaw::Texture(t) => t.q_and_dq(a),
+        }
+    }
+}
+
+/// The Tsai-Pagano invariants `[U1, U2, U3, U4, U5]` of an orthotropic `[Q11, Q22, Q12, Q66]`.
+pub fn invariants(q: &[f64; 4]) -> [f64; 5] {
+    let [q11, q22, q12, q66] = *q;
+    [
+        (3.0 * q11 + 3.0 * q22 + 2.0 * q12 + 4.0 * q66) / 8.0,
+        (q11 - q22) / 2.0,
+        (q11 + q22 - 2.0 * q12 - 4.0 * q66) / 8.0,
+        (q11 + q22 + 6.0 * q12 - 4.0 * q66) / 8.0,
+        (q11 + q22 - 2.0 * q12 + 4.0 * q66) / 8.0,
+    ]
+}
+
+/// Piecewise cubic Hermite interpolation through `(xs, ys)` with centred (one-sided at the
+/// ends) slopes, held constant outside: the value and its derivative at `x`.
+fn hermite(xs: &[f64], ys: &[f64], x: f64) -> (f64, f64) {
+    let n = xs.len();
+    if n == 1 {
+        return (ys[0], 0.0);
+    }
+    if x <= xs[0] {
+        return (ys[0], 0.0);
+    }
+    if x >= xs[n - 1] {
+        return (ys[n - 1], 0.0);
+    }
+    let slope = |i: usize| -> f64 {
+        if i == 0 {
+            (ys[1] - ys[0]) / (xs[1] - xs[0])
+        } else if i == n - 1 {
+            (ys[n - 1] - ys[n - 2]) / (xs[n - 1] - xs[n - 2])
+        } else {
+            (ys[i + 1] - ys[i - 1]) / (xs[i + 1] - xs[i - 1])
+        }
+    };
+    let k = xs.windows(2).position(|w| x < w[1]).unwrap_or(n - 2);
+    let h = xs[k + 1] - xs[k];
+    let t = (x - xs[k]) / h;
+    let (m0, m1) = (slope(k) * h, slope(k + 1) * h);
+    let (t2, t3) = (t * t, t * t * t);
+    let v = (2.0 * t3 - 3.0 * t2 + 1.0) * ys[k]
+        + (t3 - 2.0 * t2 + t) * m0
+        + (-2.0 * t3 + 3.0 * t2) * ys[k + 1]
+        + (t3 - t2) * m1;
+    let dv = ((6.0 * t2 - 6.0 * t) * ys[k]
+        + (3.0 * t2 - 4.0 * t + 1.0) * m0
+        + (-6.0 * t2 + 6.0 * t) * ys[k + 1]
+        + (3.0 * t2 - 2.0 * t) * m1)
+        / h;
+    (v, dv)
+}
+
+impl TextureLaw {
+    /// Checks the table's shape: at least two strengths, ascending from 0 to 1, finite values.
+    pub fn check(&self) -> Result<(), String> {
+        let s = &self.strengths;
+        if s.len() < 2 || s.len() != self.q.len() {
+            return Err(format!("{} strengths for {} stiffnesses (at least 2 needed)", s.len(), self.q.len()));
+        }
+        if s[0] != 0.0 || (s[s.len() - 1] - 1.0).abs() > 1e-12 || s.windows(2).any(|w| w[1] <= w[0]) {
+            return Err("the strengths must ascend from 0 to 1".into());
+        }
+        if self.q.iter().flatten().any(|v| !v.is_finite())
+            || self.q.iter().any(|q| q[0] <= 0.0 || q[1] <= 0.0 || q[3] <= 0.0)
+        {
+            return Err("a stiffness is not finite and positive".into());
+        }
+        Ok(())
+    }
+
+    /// The interpolated `[U1, g2, g3, U4, U5]` and their derivatives in `s`.
+    fn coefficients(&self, s: f64) -> ([f64; 5], [f64; 5]) {
+        let us: Vec<[f64; 5]> = self.q.iter().map(invariants).collect();
+        let (mut v, mut d) = ([0.0; 5], [0.0; 5]);
+        // U1, U4, U5 over every strength
+        for (slot, comp) in [(0usize, 0usize), (3, 3), (4, 4)] {
+            let ys: Vec<f64> = us.iter().map(|u| u[comp]).collect();
+            (v[slot], d[slot]) = hermite(&self.strengths, &ys, s);
+        }
+        // g2 = U2 / s and g3 = U3 / s^2 over the nonzero strengths
+        let xs: Vec<f64> = self.strengths.iter().copied().filter(|&x| x > 0.0).collect();
+        let skip = self.strengths.len() - xs.len();
+        let g2: Vec<f64> = us[skip..].iter().zip(&xs).map(|(u, x)| u[1] / x).collect();
+        let g3: Vec<f64> = us[skip..].iter().zip(&xs).map(|(u, x)| u[2] / (x * x)).collect();
+        (v[1], d[1]) = hermite(&xs, &g2, s);
+        (v[2], d[2]) = hermite(&xs, &g3, s);
+        (v, d)
+    }
+
+    /// Q at orientation `a` and its derivatives with respect to (a11, a12, a22) (`a12` standing
+    /// for both off-diagonal entries, as in [`q_and_dq`]).
+    pub fn q_and_dq(&self, a: &Tensor2) -> (Q3, [Q3; 3]) {
+        let s = a.trace().max(0.0);
+        let (c, dc) = self.coefficients(s);
+        let [u1, g2, g3, u4, u5] = c;
+        let (x, y) = (a.a11 - a.a22, 2.0 * a.a12);
+        let (c4, s4) = (x * x - y * y, 2.0 * x * y);
+        let q_at = |u1: f64, g2: f64, g3: f64, u4: f64, u5: f64, x: f64, y: f64, c4: f64, s4: f64| -> Q3 {
+            let q11 = u1 + g2 * x + g3 * c4;
+            let q22 = u1 - g2 * x + g3 * c4;
+            let q12 = u4 - g3 * c4;
+            let q66 = u5 - g3 * c4;
+            let q16 = 0.5 * g2 * y + g3 * s4;
+            let q26 = 0.5 * g2 * y - g3 * s4;
+            [[q11, q12, q16], [q12, q22, q26], [q16, q26, q66]]
+        };
+        let q = q_at(u1, g2, g3, u4, u5, x, y, c4, s4);
+        // d/ds through the coefficients (ds/da11 = ds/da22 = 1), and through X, Y directly
+        let qs = q_at(dc[0], dc[1], dc[2], dc[3], dc[4], x, y, c4, s4);
+        let qx = q_at(0.0, g2, g3, 0.0, 0.0, 1.0, 0.0, 2.0 * x, 2.0 * y);
+        let qy = q_at(0.0, g2, g3, 0.0, 0.0, 0.0, 1.0, -2.0 * y, 2.0 * x);
+        let comb = |fs: f64, fx: f64, fy: f64| -> Q3 {
+            std::array::from_fn(|i| std::array::from_fn(|j| fs * qs[i][j] + fx * qx[i][j] + fy * qy[i][j]))
+        };
+        // a11: s + 1, X + 1; a12: Y + 2; a22: s + 1, X - 1
+        (q, [comb(1.0, 1.0, 0.0), comb(0.0, 0.0, 2.0), comb(1.0, -1.0, 0.0)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::strain_rotation;
+
+    fn law() -> TextureLaw {
+        TextureLaw {
+            strengths: vec![0.0, 0.25, 0.5, 0.75, 1.0],
+            q: vec![
+                [60.0, 60.0, 25.0, 17.5],
+                [80.0, 50.0, 24.0, 17.0],
+                [130.0, 42.0, 22.0, 16.0],
+                [220.0, 36.0, 20.0, 15.0],
+                [400.0, 30.0, 18.0, 14.0],
+            ],
+        }
+    }
+
+    #[test]
+    fn the_law_is_the_measured_stiffness_turned_to_the_fibre() {
+        let l = law();
+        l.check().unwrap();
+        for (k, &s) in l.strengths.iter().enumerate().skip(1) {
+            for theta in [0.0, 0.4, 1.1, -0.8, std::f64::consts::FRAC_PI_2] {
+                let (q, _) = l.q_and_dq(&Tensor2::from_angle(theta, s));
+                let [q11, q22, q12, q66] = l.q[k];
+                let local = nalgebra::Matrix3::new(q11, q12, 0.0, q12, q22, 0.0, 0.0, 0.0, q66);
+                // a stiffness in axes turned by theta: Q = T^T Q' T
+                let t = strain_rotation(theta);
+                let want = t.transpose() * local * t;
+                for i in 0..3 {
+                    for j in 0..3 {
+                        assert!(
+                            (q[i][j] - want[(i, j)]).abs() < 1e-9 * q11,
+                            "s {s} theta {theta} ({i},{j}) {q:?} {want}"
+                        );
+                    }
+                }
+            }
+        }
+        // isotropic at s = 0 when the measured texture is
+        let (q0, _) = l.q_and_dq(&Tensor2::ZERO);
+        assert!((q0[0][0] - 60.0).abs() < 1e-12 && q0[0][2].abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_derivative_matches_finite_differences() {
+        let l = CompositeLaw::Texture(Arc::new(law()));
+        for a in [Tensor2::from_angle(0.3, 0.9), Tensor2::from_angle(-1.2, 0.4), Tensor2::from_angle(2.0, 0.62)] {
+            let (q, dq) = l.q_and_dq(&a);
+            assert_eq!(q, l.q(&a));
+            let h = 1e-6;
+            for comp in 0..3 {
+                let bump = |e: f64| {
+                    let mut t = a;
+                    match comp {
+                        0 => t.a11 += e,
+                        1 => t.a12 += e,
+                        _ => t.a22 += e,
+                    }
+                    l.q(&t)
+                };
+                let (qp, qm) = (bump(h), bump(-h));
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let fd = (qp[i][j] - qm[i][j]) / (2.0 * h);
+                        assert!(
+                            (fd - dq[comp][i][j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                            "{comp} ({i},{j}) {fd} {}",
+                            dq[comp][i][j]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_bad_table_is_refused() {
+        let mut l = law();
+        l.strengths[4] = 0.9;
+        assert!(l.check().is_err());
+        let mut l = law();
+        l.q[2][0] = f64::NAN;
+        assert!(l.check().is_err());
+    }
+}
