@@ -12,7 +12,7 @@
 //!    is a solution of the same discrete equations on the torus (the field at angle 0 is
 //!    symmetric under both reflections), so the reflected square of `2 periods` pitches is a
 //!    periodic cell of a texture grown exactly as the sheet's is.
-//! //!    A cell's stiffness along the fibres depends on where its stripes end, so `seeds` textures
+//!    A cell's stiffness along the fibres depends on where its stripes end, so `seeds` textures
 //!    are grown per strength and their stiffnesses averaged.
 //! 2. **Phases.** The cell is sampled `supersample` times per grid cell along each axis, stiff
 //!    where the bilinear level set is positive (the rule of the textured pillow,
@@ -256,10 +256,10 @@ pub fn effective_q(cell: &Cell, qs: &Q3, qm: &Q3) -> Result<Q3, String> {
                     rhs[(r, e)] += f[(a, e)];
                 }
                 for b in 0..8 {
-                    if let Some(c) = dof(nodes[b / 2], b % 2) {
-                        if c <= r {
-                            trips.push(Triplet::new(r, c, k[(a, b)]));
-                        }
+                    if let Some(c) = dof(nodes[b / 2], b % 2)
+                        && c <= r
+                    {
+                        trips.push(Triplet::new(r, c, k[(a, b)]));
                     }
                 }
             }
@@ -429,8 +429,7 @@ mod tests {
 
     #[test]
     fn bad_settings_are_refused() {
-        let mut c = CellSettings::default();
-        c.strengths = vec![0.0, 0.5];
+        let c = CellSettings { strengths: vec![0.0, 0.5], ..Default::default() };
         assert!(c.check().unwrap_err().to_string().contains("strengths"));
         let c = CellSettings { periods: 1.0, ..Default::default() };
         assert!(c.check().unwrap_err().to_string().contains("periods"));
