@@ -197,6 +197,15 @@ fn bad_optimisation_input_is_named_with_its_fix() {
         (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_deg = 0"), "optimisation.bend_deg"),
         (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_deg = 400"), "optimisation.bend_deg"),
         (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_axis = \"x\""), "optimisation.bend_axis"),
+        (base.replace("max_iterations = 40", "max_iterations = 40\nspace_mapping_rounds = 6"), "optimisation.space_mapping_rounds"),
+        (
+            base.replace("objective = \"twist\"", "objective = \"c-bend\"\nspace_mapping_rounds = 1"),
+            "optimisation.space_mapping_rounds",
+        ),
+        (
+            base.replace("max_iterations = 40", "max_iterations = 40\nspace_mapping_rounds = 1\nspace_mapping_edge_mm = 0.001"),
+            "optimisation.space_mapping_edge_mm",
+        ),
     ];
     for (i, (text, want)) in cases.iter().enumerate() {
         let scene = write_scene(tmp.path(), &format!("bad{i}.toml"), text);

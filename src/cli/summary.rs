@@ -109,6 +109,12 @@ fn optimisation(say: &Say, o: &OptOutcome) {
             list.join("; ")
         ));
     }
+    for sm in &o.state.space_mapping {
+        say.info(format!(
+            "         space mapping round {}: target {:+.1} deg, continuous {:+.2}, texture {:+.2} deg ({} dofs, {} Newton iterations)",
+            sm.round, sm.target_deg, sm.continuous_deg, sm.texture_deg, sm.texture_dofs, sm.texture_newton_iterations
+        ));
+    }
     if let (Some(first), Some(m)) = (r.history.first(), o.measures.last()) {
         let f = &first.measures;
         let angle = |v: Option<f64>| v.map(|v| format!("{v:+.1} deg")).unwrap_or_else(|| "-".into());

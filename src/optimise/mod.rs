@@ -78,6 +78,9 @@ pub struct OptimisationProblem<'a> {
     pub filter_radius_mm: f64,
     /// Design grid spacing, mm.
     pub spacing_mm: f64,
+    /// Start from these variables (an earlier optimum, [`Optimised::variables`]) instead of the
+    /// uniform starts.
+    pub initial: Option<Vec<f64>>,
 }
 
 /// The optimisation failed.
@@ -197,6 +200,9 @@ pub struct Optimised {
     /// Equilibria of the optimised design at each pressure.
     pub positions: Vec<Vec<[f64; 3]>>,
     pub volumes: Vec<f64>,
+    /// The optimised design variables (a later optimisation's start).
+    #[serde(default)]
+    pub variables: Vec<f64>,
 }
 
 impl Optimised {
@@ -510,15 +516,22 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
     };
     progress.begin("optimisation", s.max_iterations as u64);
     // the starts, each solved from the flat sheet; the first must converge, the simple ones may not
-    let candidates = starts(s);
-    let (angles, strength) = candidates[0];
-    let mut x = ev.uniform(angles, strength);
+    // (an earlier optimum given as the start replaces them)
+    let given = problem.initial.as_ref().filter(|x0| x0.len() == nvar);
+    let candidates = if given.is_some() { Vec::new() } else { starts(s) };
+    let mut x = match (given, candidates.first()) {
+        (Some(x0), _) => x0.clone(),
+        (None, Some(&(angles, strength))) => ev.uniform(angles, strength),
+        (None, None) => ev.uniform(s.initial_angles(), s.initial_strength),
+    };
     let mut cur = ev.evaluate(&x).map_err(|e| {
         progress.finish();
         OptimiseError::Initial(e)
     })?;
     tally(&mut report, &cur);
-    report.starts.push(Start { angles_deg: angles, strength, objective: Some(cur.objective) });
+    if let Some(&(angles, strength)) = candidates.first() {
+        report.starts.push(Start { angles_deg: angles, strength, objective: Some(cur.objective) });
+    }
     for (i, &(angles, strength)) in candidates.iter().enumerate().skip(1) {
         let xs = ev.uniform(angles, strength);
         ev.clear_warm();
@@ -654,6 +667,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         pressures_kpa: ev.pressures().to_vec(),
         positions: cur.positions,
         volumes,
+        variables: x,
     })
 }
 
@@ -711,6 +725,7 @@ mod tests {
             roles: [Role::Designed, if tied { Role::Tied } else { Role::Designed }],
             filter_radius_mm: 8.0,
             spacing_mm: 5.0,
+            initial: None,
         }
     }
 

@@ -24,6 +24,23 @@ pub const OPTIMISATION_ALGORITHM: u32 = 3;
 pub struct OptState {
     pub key: String,
     pub result: crate::optimise::Optimised,
+    /// The rounds of output space mapping, when the scene asks for them.
+    #[serde(default)]
+    pub space_mapping: Vec<SpaceMappingRound>,
+}
+
+/// One round of output space mapping: the design optimised for `target_deg` in the continuous
+/// model, its angle there and as its texture (both at the highest design pressure).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct SpaceMappingRound {
+    pub round: usize,
+    /// The target the optimiser was given (the scene's, shifted by the last round's difference).
+    pub target_deg: f64,
+    pub continuous_deg: f64,
+    pub texture_deg: f64,
+    /// The textured pillow's size and solve.
+    pub texture_dofs: usize,
+    pub texture_newton_iterations: usize,
 }
 
 /// The optimisation's result with what is needed to report it.
@@ -96,6 +113,8 @@ pub fn run_optimisation(
         "sheet": s.sheet, "materials": plan.materials(), "settings": settings, "model": sim,
         "clamped": matches!(pillow.boundary, Boundary::ClampedStart { .. }), "tied": tied, "fixed": fixed,
         "filter_radius_mm": filter_radius_mm, "spacing_mm": spacing_mm, "zone": plan.zone, "valve": plan.valve,
+        // space mapping solves the grown texture: the pattern settings are its inputs too
+        "pattern": (settings.space_mapping_rounds > 0).then_some(&s.pattern),
     }));
     let solver = solver_settings(&sim);
     let problem = OptimisationProblem {
@@ -105,13 +124,18 @@ pub fn run_optimisation(
         roles,
         filter_radius_mm,
         spacing_mm,
+        initial: None,
     };
     let (state, provenance) = match cache.lookup(&key) {
         Some(st) => (st, Provenance::Cached),
         None => {
             let t0 = Instant::now();
-            let result = optimise(&problem, progress)?;
-            (OptState { key, result }, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() })
+            let (result, space_mapping) = if settings.space_mapping_rounds > 0 {
+                space_map(plan, problem.clone(), &sim, progress)?
+            } else {
+                (optimise(&problem, progress)?, Vec::new())
+            };
+            (OptState { key, result, space_mapping }, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() })
         }
     };
     // the optimised design's model, for the measures and shapes
@@ -162,4 +186,99 @@ pub fn apply_optimised(plan: &mut Plan, o: &OptOutcome) {
             o.state.result.report.initial_objective
         );
     }
+}
+
+/// The angle of `measures` the objective targets (bend about y, or twist).
+fn objective_angle(settings: &crate::scene::OptimisationSettings, m: &crate::fem::measures::Measures) -> f64 {
+    match settings.objective {
+        crate::scene::ObjectiveKind::Twist => m.twist_deg,
+        _ => m.bend_angle_deg,
+    }
+}
+
+/// The optimised design grown into its texture and inflated at the highest design pressure (the
+/// optimiser's pillow, refined toward the patches' edges): its objective angle, dofs and Newton
+/// iterations.
+fn texture_angle(
+    plan: &Plan,
+    problem: &crate::optimise::OptimisationProblem,
+    result: &crate::optimise::Optimised,
+    sim: &crate::scene::SimulationSettings,
+    round: usize,
+    progress: &dyn Progress,
+) -> Result<(f64, usize, usize)> {
+    use crate::scene::{SimDesign, SimulationSettings};
+    let mut grown = plan.clone();
+    let same_as_top = plan.scene.orientation.bottom == FaceSource::SameAsTop;
+    for f in grown.faces.iter_mut().filter(|f| f.optimised) {
+        let Some(grid) = result.field(f.face) else { continue };
+        let slot = if f.face == Face::Bottom && same_as_top { Face::Top } else { f.face };
+        f.source = TextureSource::Turing(FaceField::Grid(grid.clone()));
+        f.key = key_of(&turing_desc(&plan.scene, json!({"space mapping round": round, "face": slot})));
+    }
+    let patterns = super::run_patterns(&grown, &super::NoCache, progress)?;
+    let edge = problem.settings.space_mapping_edge_mm.unwrap_or(plan.scene.pattern.pitch_mm / 8.0);
+    let textured = SimulationSettings { design: SimDesign::Texture, texture_edge_mm: Some(edge), ..sim.clone() };
+    let owned = face_designs(&grown, Some(&patterns), &textured);
+    let designs: Vec<crate::fem::pillow::FaceDesign> = owned.iter().map(|d| d.as_design()).collect();
+    let spec = crate::fem::pillow::PillowSpec { texture_edge_mm: Some(edge), ..problem.pillow.clone() };
+    let (mut model, start) = crate::fem::pillow::build(&spec, &designs[0], &designs[1]).map_err(sim_error)?;
+    let pmax = *result.pressures_kpa.last().expect("validated: a design pressure");
+    let (eqs, report) = model.solve(&[pmax], &problem.solver, &start, progress).map_err(|(e, _)| sim_error(e))?;
+    let e = &eqs[0];
+    let m = crate::fem::measures::measure(&model.mesh, &e.x, pmax, e.volume);
+    Ok((objective_angle(&problem.settings, &m), model.dofs(), report.newton_iterations))
+}
+
+/// Output space mapping (Bandler et al. 1994; Koziel, Bandler and Madsen 2006): the continuous
+/// model is the cheap one, the grown texture's pillow the fine one. Each round solves the
+/// texture of the last optimum and shifts the optimiser's target by the difference between the
+/// texture's angle and the continuous design's, `t_{k+1} = t_0 - (theta_tex(x_k) - theta_cont(x_k))`,
+/// then optimises again from that optimum: where the two models differ by an offset that
+/// changes slowly with the design, the texture of the final design meets the scene's target.
+/// Returns the final optimum and every round (the last one's texture solved too).
+fn space_map(
+    plan: &Plan,
+    mut problem: crate::optimise::OptimisationProblem,
+    sim: &crate::scene::SimulationSettings,
+    progress: &dyn Progress,
+) -> Result<(crate::optimise::Optimised, Vec<SpaceMappingRound>)> {
+    use crate::scene::ObjectiveKind;
+    let rounds = problem.settings.space_mapping_rounds;
+    let twist = problem.settings.objective == ObjectiveKind::Twist;
+    let target0 = if twist { problem.settings.twist_deg } else { problem.settings.bend_deg };
+    let mut target = target0;
+    let mut result = crate::optimise::optimise(&problem, progress)?;
+    let starts = (result.report.starts.clone(), result.report.start);
+    let mut out = Vec::new();
+    for round in 0..=rounds {
+        let continuous = result.history.last().map_or(0.0, |h| objective_angle(&problem.settings, &h.measures));
+        let (texture, dofs, its) = texture_angle(plan, &problem, &result, sim, round, progress)?;
+        out.push(SpaceMappingRound {
+            round,
+            target_deg: target,
+            continuous_deg: continuous,
+            texture_deg: texture,
+            texture_dofs: dofs,
+            texture_newton_iterations: its,
+        });
+        if round == rounds {
+            break;
+        }
+        // the shifted target, kept inside what the scene accepts (and off zero)
+        target = (target0 - (texture - continuous)).clamp(-299.0, 299.0);
+        if target.abs() < 1.0 {
+            target = target0.signum();
+        }
+        if twist {
+            problem.settings.twist_deg = target;
+        } else {
+            problem.settings.bend_deg = target;
+        }
+        problem.initial = Some(result.variables.clone());
+        result = crate::optimise::optimise(&problem, progress)?;
+    }
+    // the first optimisation chose the start; the later ones start from the last optimum
+    (result.report.starts, result.report.start) = starts;
+    Ok((result, out))
 }

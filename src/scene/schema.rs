@@ -247,6 +247,20 @@ pub struct OptimisationSettings {
     /// Stop when the objective changed by less than this share over the last five iterations.
     /// Default 1e-3.
     pub tolerance: f64,
+    /// Rounds of output space mapping (bend and twist objectives): after each optimisation the
+    /// optimised field is grown into its texture, the textured pillow is solved, and the
+    /// optimiser's target is shifted by the difference between the texture's and the
+    /// continuous design's angle at the highest design pressure. Default 0 (none), at most 5.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub space_mapping_rounds: usize,
+    /// Smallest triangle of the space mapping's textured pillow toward the patches' edges, mm.
+    /// Default `pattern.pitch_mm / 8`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub space_mapping_edge_mm: Option<f64>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl Default for OptimisationSettings {
@@ -267,6 +281,8 @@ impl Default for OptimisationSettings {
             max_iterations: 40,
             move_limit: 0.1,
             tolerance: 1e-3,
+            space_mapping_rounds: 0,
+            space_mapping_edge_mm: None,
         }
     }
 }

@@ -230,6 +230,26 @@ impl Scene {
         }
         check_range(p, "optimisation.move_limit", o.move_limit, 1e-4, 1.0, "", "use about 0.1");
         check_range(p, "optimisation.tolerance", o.tolerance, 1e-9, 0.5, "", "use about 1e-3");
+        if o.space_mapping_rounds > 5 {
+            p.push(
+                "optimisation.space_mapping_rounds",
+                format!("is {}", o.space_mapping_rounds),
+                "use 1-3 (each round solves the textured pillow once more)",
+            );
+        }
+        let mapped = matches!(o.objective, ObjectiveKind::Twist)
+            || (o.objective == ObjectiveKind::Bend && o.bend_axis == crate::scene::Axis::Y);
+        if o.space_mapping_rounds > 0 && !mapped {
+            p.push(
+                "optimisation.space_mapping_rounds",
+                format!("is {} for the `{}` objective", o.space_mapping_rounds, o.objective.name()),
+                "space mapping shifts an angle target: use it with `objective = \"bend\"` (about y) or `\"twist\"`, or leave it out",
+            );
+        }
+        if let Some(e) = o.space_mapping_edge_mm {
+            let h = self.simulation.as_ref().map_or(SimulationSettings::default().mesh_size_mm, |s| s.mesh_size_mm);
+            self.validate_edge_size(p, "optimisation.space_mapping_edge_mm", h, e);
+        }
     }
 
     /// A texture edge size `e` on a mesh of `h`: in range, below `h`, and not too many cells.

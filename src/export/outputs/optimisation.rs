@@ -30,6 +30,18 @@ pub fn history_csv(history: &[Iteration]) -> String {
     table.write(history)
 }
 
+/// The rounds of space mapping, one row each.
+pub fn space_mapping_csv(rounds: &[crate::pipeline::optimise::SpaceMappingRound]) -> String {
+    let table = Table::<&crate::pipeline::optimise::SpaceMappingRound>::new()
+        .col("round", |r| r.round.to_string())
+        .col("target_deg", |r| format!("{:.6}", r.target_deg))
+        .col("continuous_deg", |r| format!("{:.6}", r.continuous_deg))
+        .col("texture_deg", |r| format!("{:.6}", r.texture_deg))
+        .col("texture_dofs", |r| r.texture_dofs.to_string())
+        .col("texture_newton_iterations", |r| r.texture_newton_iterations.to_string());
+    table.write(rounds)
+}
+
 /// A quantity of an optimisation iteration, for the history plot.
 type IterationMeasure = Box<dyn Fn(&Iteration) -> Option<f64>>;
 
@@ -45,6 +57,9 @@ pub fn files(plan: &Plan, o: &OptOutcome) -> Files {
         out.push((format!("optimise/{}-orientation.png", f.name()), png::field_png(g, plan.scene.pattern.pitch_mm)));
     }
     out.push(("optimise/history.csv".into(), history_csv(&r.history).into_bytes()));
+    if !o.state.space_mapping.is_empty() {
+        out.push(("optimise/space-mapping.csv".into(), space_mapping_csv(&o.state.space_mapping).into_bytes()));
+    }
     let series = |label: &str, f: &dyn Fn(&Iteration) -> Option<f64>| Series {
         label: label.into(),
         points: r.history.iter().map(|h| (h.iteration as f64, f(h).unwrap_or(f64::NAN))).collect(),
@@ -111,6 +126,6 @@ pub fn files(plan: &Plan, o: &OptOutcome) -> Files {
 /// The optimisation stage's summary.
 pub fn stage(o: &OptOutcome) -> serde_json::Value {
     let rep = &o.state.result.report;
-    json!({"provenance": o.provenance, "report": rep, "measures": o.measures,
+    json!({"provenance": o.provenance, "report": rep, "measures": o.measures, "space_mapping": o.state.space_mapping,
         "seconds": {"forward": rep.forward_seconds, "adjoint": rep.adjoint_seconds, "total": rep.total_seconds}})
 }
