@@ -40,7 +40,8 @@ struct Level {
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
-    let materials = MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default(), texture_law: None };
+    let materials =
+        MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default(), texture_law: None };
     let (l, w, seal) = (120.0, 24.0, 4.0);
     let zone = RectMm { x0: seal, y0: seal, x1: l - seal, y1: w - seal };
     let top = stripes(45.0, zone, Face::Top);

@@ -24,7 +24,8 @@ struct Case {
 
 fn main() {
     let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
-    let materials = MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default(), texture_law: None };
+    let materials =
+        MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default(), texture_law: None };
     let cases = [
         Case {
             name: "bare TPU pillow 300 x 40, end clamped, 20 kPa",

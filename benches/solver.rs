@@ -54,7 +54,8 @@ fn stripes(angle: f64, zone: RectMm, face: Face) -> FacePattern {
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
-    let materials = MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default(), texture_law: None };
+    let materials =
+        MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default(), texture_law: None };
     let clamp = Boundary::ClampedStart { length_mm: 5.0 };
     let cases = [
         Case {

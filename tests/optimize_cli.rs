@@ -197,13 +197,19 @@ fn bad_optimisation_input_is_named_with_its_fix() {
         (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_deg = 0"), "optimisation.bend_deg"),
         (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_deg = 400"), "optimisation.bend_deg"),
         (base.replace("objective = \"twist\"", "objective = \"bend\"\nbend_axis = \"x\""), "optimisation.bend_axis"),
-        (base.replace("max_iterations = 40", "max_iterations = 40\nspace_mapping_rounds = 6"), "optimisation.space_mapping_rounds"),
+        (
+            base.replace("max_iterations = 40", "max_iterations = 40\nspace_mapping_rounds = 6"),
+            "optimisation.space_mapping_rounds",
+        ),
         (
             base.replace("objective = \"twist\"", "objective = \"c-bend\"\nspace_mapping_rounds = 1"),
             "optimisation.space_mapping_rounds",
         ),
         (
-            base.replace("max_iterations = 40", "max_iterations = 40\nspace_mapping_rounds = 1\nspace_mapping_edge_mm = 0.001"),
+            base.replace(
+                "max_iterations = 40",
+                "max_iterations = 40\nspace_mapping_rounds = 1\nspace_mapping_edge_mm = 0.001",
+            ),
             "optimisation.space_mapping_edge_mm",
         ),
     ];
@@ -220,4 +226,32 @@ fn bad_optimisation_input_is_named_with_its_fix() {
     let o = fspa(&["optimize", "samples/c-bend-stripes.toml", "--out", tmp.path().join("x").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("nothing to optimise"), "{}", stderr(&o));
+}
+
+#[test]
+fn space_mapping_shifts_the_target_by_the_textures_shortfall_and_the_texture_twists_further() {
+    let tmp = TempDir::new("opt-sm");
+    // a small twisting pillow: its grown texture twists about a fifth as far as its continuous
+    // design at 10 kPa, so one round of space mapping raises the target by the difference
+    let scene = write_scene(
+        tmp.path(),
+        "sm.toml",
+        "version = 1\n[sheet]\nlength_mm = 80\nwidth_mm = 30\nseal_band_mm = 3\n[sheet.valve]\nend = \"none\"\n\
+         [orientation.top]\nkind = \"optimise\"\n[orientation.bottom]\nkind = \"optimise\"\n\
+         [optimisation]\nobjective = \"twist\"\ntwist_deg = 20\npressures_kpa = [10]\nmax_iterations = 6\n\
+         space_mapping_rounds = 1\nspace_mapping_edge_mm = 2\n[pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 5\n",
+    );
+    let out = tmp.path().join("out");
+    let o = fspa(&["optimise", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success() && stderr(&o).contains("space mapping round 1"), "{}", stderr(&o));
+    let csv = Csv::read(&out.join("optimise/space-mapping.csv"));
+    assert_eq!(csv.rows.len(), 2, "{:?}", csv.rows);
+    let (target, cont, tex) = (csv.numbers("target_deg"), csv.numbers("continuous_deg"), csv.numbers("texture_deg"));
+    assert_eq!(target[0], 20.0);
+    assert!((target[1] - (20.0 - (tex[0] - cont[0]))).abs() < 1e-5, "{target:?} {cont:?} {tex:?}");
+    assert!(tex[0] > 0.0 && tex[0] < cont[0], "the texture twists less than its design: {cont:?} {tex:?}");
+    assert!(tex[1] > tex[0], "the mapped design's texture twists further: {tex:?}");
+    assert!(csv.numbers("texture_dofs").iter().all(|d| *d > 1000.0));
+    let r = json(&out.join("report.json"));
+    assert_eq!(r["stages"]["optimise"]["space_mapping"].as_array().unwrap().len(), 2, "{r}");
 }
