@@ -81,3 +81,20 @@ fn a_texture_law_the_scene_cannot_use_is_refused_before_anything_is_written() {
         assert!(!out.exists(), "{field}: nothing is written");
     }
 }
+
+#[test]
+fn the_texture_law_sample_runs_at_its_defaults() {
+    // samples/twist-texture-law.toml: the default cell (8 pitches grown, two seeds, two samples
+    // per pattern cell); BENCHMARKS.md "The texture law" gives 2240-2840 MPa along the fibres at
+    // strength 1 over cells, seeds and grids
+    let tmp = TempDir::new("law-sample");
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "simulate", "samples/twist-texture-law.toml", "--out", out.to_str().unwrap()]));
+    let csv = Csv::read(&out.join("homogenise/law.csv"));
+    let q11 = csv.numbers("q11_mpa");
+    assert!(q11[5] > 2000.0 && q11[5] < 2900.0, "{q11:?}");
+    assert!(csv.cell(0, "settled") == "true" && csv.numbers("dofs")[0] > 200_000.0);
+    let twist = Csv::read(&out.join("simulate/measures.csv")).numbers("twist_deg");
+    // eq 7 twists this pillow 15.3 / 22.0 degrees at 20 / 30 kPa, the law 11.9 / 17.1
+    assert!(twist[0] > 10.0 && twist[0] < 14.0 && twist[1] > twist[0], "{twist:?}");
+}
