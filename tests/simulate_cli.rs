@@ -216,3 +216,28 @@ fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
     let report = json(&out.join("report.json"));
     assert!(report.to_string().contains("has no bending_rigidity_nmm"), "{report}");
 }
+
+#[test]
+fn a_textured_pillow_snaps_through_its_limit_point_instead_of_failing() {
+    // +-45 degree Turing textures on an 80 x 30 mm pillow, start clamped: near 7.8 kPa the
+    // wrinkle pattern gives way and no equilibrium is left near the load path's (each pressure
+    // step down to 0.004 kPa fails). The solver takes it as a snap-through, lets Newton's descent
+    // find the state the pillow jumps to, and goes on (issue 12; BENCHMARKS.md "Snap-through")
+    let tmp = TempDir::new("sim-snap");
+    let scene = write_scene(
+        tmp.path(),
+        "snap.toml",
+        "version = 1\n[sheet]\nlength_mm = 80\nwidth_mm = 30\nseal_band_mm = 3\n[sheet.valve]\nend = \"none\"\n\
+         [orientation.top]\nkind = \"uniform\"\nangle_deg = 45\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = -45\n\
+         [pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 5\ndesign = \"texture\"\ntexture_edge_mm = 2\n\
+         boundary = \"clamped-start\"\npressures_kpa = [10]\n",
+    );
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let sim = json(&out.join("simulate/simulation.json"));
+    let snaps: Vec<f64> = sim["solve"]["snaps"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!(snaps.len() == 1 && snaps[0] > 7.0 && snaps[0] < 9.0, "{snaps:?}");
+    let m = Csv::read(&out.join("simulate/measures.csv"));
+    let h = m.numbers("inflation_height_mm");
+    assert!(h[0] > 10.0 && h[0] < 25.0, "{h:?}");
+}

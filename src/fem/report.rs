@@ -44,6 +44,14 @@ pub struct SolverSettings {
     pub path_tol: f64,
     /// An increment converged in at most this many accepted Newton steps grows the next one.
     pub easy_iterations: usize,
+    /// Below this pressure step (kPa) a failing increment is taken as a snap-through: the
+    /// pillow has passed a limit point of its load path (a wrinkle pattern giving way), where
+    /// no nearby equilibrium exists, and Newton's descent at the next pressure is given
+    /// `snap_iterations` to reach the state it jumps to. 0: never (the step is cut to
+    /// `min_step_kpa`, then the solve fails).
+    pub snap_below_kpa: f64,
+    /// Newton iterations a snap-through's descent may take.
+    pub snap_iterations: usize,
 }
 
 impl Default for SolverSettings {
@@ -63,6 +71,8 @@ impl Default for SolverSettings {
             path_residual: 0.0,
             easy_iterations: 6,
             path_tol: 0.0,
+            snap_below_kpa: 0.05,
+            snap_iterations: 4000,
         }
     }
 }
@@ -71,7 +81,7 @@ impl SolverSettings {
     /// The solver before the line search, the damping hold and the loose load path: damping
     /// only, every increment converged to `tol` (kept for comparison).
     pub fn previous(self) -> Self {
-        Self { line_search: 0, damping_hold: 0, path_tol: 0.0, path_residual: 0.0, ..self }
+        Self { line_search: 0, damping_hold: 0, path_tol: 0.0, path_residual: 0.0, snap_below_kpa: 0.0, ..self }
     }
 }
 
@@ -100,6 +110,10 @@ pub struct SolveReport {
     pub trial_points: usize,
     #[serde(default)]
     pub backtracks: usize,
+    /// Pressures (kPa) at which the load path snapped through a limit point
+    /// ([`SolverSettings::snap_below_kpa`]).
+    #[serde(default)]
+    pub snaps: Vec<f64>,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub assemble_seconds: f64,

@@ -385,6 +385,35 @@ impl Model {
                         path.dp = (path.dp * 1.5).min(s.max_step_kpa);
                     }
                 }
+                None if path.dp < s.snap_below_kpa => {
+                    // a limit point: no equilibrium near the last one at `next`; the pillow
+                    // jumps, and Newton's descent from the last state finds where to
+                    let snap = SolverSettings { max_iterations: s.snap_iterations.max(s.max_iterations), ..*st };
+                    let (res, step) = self.newton(&path.x, next * 1e-3, path.mu, &snap, report);
+                    report.steps.push(step.clone());
+                    let Some(xn) = res else {
+                        return Err(SolveError::NoConvergence {
+                            p_kpa: next,
+                            step_kpa: path.dp,
+                            iterations: report.newton_iterations,
+                            residual: step.residual,
+                            reference: step.reference,
+                            why: format!(
+                                "the load path reached a limit point (a snap-through) and Newton's descent did not settle in {} iterations",
+                                snap.max_iterations
+                            ),
+                        });
+                    };
+                    report.snaps.push(next);
+                    path.prev = None;
+                    path.x = xn;
+                    path.p = next;
+                    path.dp = s.initial_step_kpa.min(s.max_step_kpa) * 0.5;
+                    progress.set(
+                        (path.p * 1000.0) as u64,
+                        &format!("{next:.3} kPa: snapped through a limit point ({} iterations)", step.iterations),
+                    );
+                }
                 None => {
                     report.cutbacks += 1;
                     path.dp *= 0.5;
