@@ -255,7 +255,12 @@ fn verification(say: &Say, v: &Verification, provenance: Provenance) {
         crate::scene::Baseline::Twist => "+-45 deg stripes baseline",
         _ => "no baseline",
     };
-    say.info(format!("verify   {provenance}; {} against pressure ({baseline}):", v.performance.label()));
+    let law = match v.design_law {
+        crate::material::Micromechanics::RuleOfMixtures => "design by eq 7",
+        crate::material::Micromechanics::HalpinTsai => "design by Halpin-Tsai",
+        crate::material::Micromechanics::Texture => "design by the texture law",
+    };
+    say.info(format!("verify   {provenance}; {} against pressure ({baseline}; {law}):", v.performance.label()));
     let head: String = v.pressures_kpa.iter().map(|p| format!("{:>10}", format!("{p} kPa"))).collect();
     say.info(format!(
         "         {:40} {:>7} {:>7} {:>7} {:>6} {:>7} {head}",

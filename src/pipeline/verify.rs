@@ -152,6 +152,10 @@ pub struct Verification {
     /// three reached ([`mesh_estimate`]).
     pub mesh_error: Vec<MeshEstimate>,
     pub warnings: Vec<Warning>,
+    /// The continuous design's law (eq 7's rule of mixtures, Halpin-Tsai, or the measured
+    /// texture law): what the retention is measured against.
+    #[serde(default)]
+    pub design_law: crate::material::Micromechanics,
 }
 
 /// The discretisation error of a result computed on three meshes, each twice as fine as the
@@ -587,6 +591,7 @@ pub fn verify(
         mesh_change,
         mesh_error,
         warnings,
+        design_law: plan.scene.materials.micromechanics,
     };
     Ok((v, Provenance::Computed { seconds: t0.elapsed().as_secs_f64() }))
 }
