@@ -234,6 +234,9 @@ impl Model {
 
     /// Inflates from the reference state through every pressure in `targets_kpa` (ascending),
     /// returning the equilibrium at each.
+    // the report comes back with the error as with the result (a solver returns its report):
+    // it is a few hundred bytes once per solve
+    #[allow(clippy::result_large_err)]
     pub fn solve(
         &mut self,
         targets_kpa: &[f64],
@@ -255,6 +258,7 @@ impl Model {
     /// compression, and each target's state is then relaxed to the model at the fixed target
     /// pressure, the residual lowered tenfold per Newton solve: only the reported states are the
     /// model's equilibria, the path between them is a stiffer membrane's.
+    #[allow(clippy::result_large_err)]
     pub fn solve_from(
         &mut self,
         targets_kpa: &[f64],
