@@ -23,6 +23,18 @@ struct Path {
     mu: f64,
 }
 
+/// The load path's failure at `p_kpa` with the last attempt's residual.
+fn no_convergence(p_kpa: f64, step_kpa: f64, report: &SolveReport, step: &StepReport, why: String) -> SolveError {
+    SolveError::NoConvergence {
+        p_kpa,
+        step_kpa,
+        iterations: report.newton_iterations,
+        residual: step.residual,
+        reference: step.reference,
+        why,
+    }
+}
+
 impl Model {
     /// Solves `(K + mu D) dx = -r` where `k` holds K's CSC values and D is K's absolute diagonal
     /// (floored at 1e-6 of its largest entry).
@@ -396,17 +408,11 @@ impl Model {
                     let (res, step) = self.newton(&path.x, next * 1e-3, path.mu, &snap, report);
                     report.steps.push(step.clone());
                     let Some(xn) = res else {
-                        return Err(SolveError::NoConvergence {
-                            p_kpa: next,
-                            step_kpa: path.dp,
-                            iterations: report.newton_iterations,
-                            residual: step.residual,
-                            reference: step.reference,
-                            why: format!(
-                                "the load path reached a limit point (a snap-through) and Newton's descent did not settle in {} iterations",
-                                snap.max_iterations
-                            ),
-                        });
+                        let why = format!(
+                            "the load path reached a limit point (a snap-through) and Newton's descent did not settle in {} iterations",
+                            snap.max_iterations
+                        );
+                        return Err(no_convergence(next, path.dp, report, &step, why));
                     };
                     report.snaps.push(next);
                     path.prev = None;
@@ -434,14 +440,7 @@ impl Model {
                         } else {
                             format!("Newton did not reach the tolerance in {} iterations", s.max_iterations)
                         };
-                        return Err(SolveError::NoConvergence {
-                            p_kpa: next,
-                            step_kpa: path.dp,
-                            iterations: report.newton_iterations,
-                            residual: step.residual,
-                            reference: step.reference,
-                            why,
-                        });
+                        return Err(no_convergence(next, path.dp, report, &step, why));
                     }
                 }
             }
@@ -479,16 +478,10 @@ impl Model {
                     failures += 1;
                     factor = factor.sqrt();
                     if failures > 4 {
-                        return Err(SolveError::NoConvergence {
-                            p_kpa,
-                            step_kpa: 0.0,
-                            iterations: report.newton_iterations,
-                            residual: step.residual,
-                            reference: step.reference,
-                            why: format!(
-                                "relaxing the compression-stiffened path's state to the tension-field membrane failed at a residual share of {next:.1e}"
-                            ),
-                        });
+                        let why = format!(
+                            "relaxing the compression-stiffened path's state to the tension-field membrane failed at a residual share of {next:.1e}"
+                        );
+                        return Err(no_convergence(p_kpa, 0.0, report, &step, why));
                     }
                 }
             }

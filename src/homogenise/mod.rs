@@ -75,8 +75,8 @@ impl Default for CellSettings {
 pub enum HomogeniseError {
     #[error("growing the texture law's cell at strength {strength}: {source}")]
     Pattern { strength: f64, source: PatternError },
-    #[error("the texture law's settings are invalid: {0}. Fix: leave `[homogenise]` out to use the defaults")]
-    Settings(String),
+    #[error("`homogenise.{field}` {why}. Fix: leave `[homogenise]` out to use the defaults")]
+    Settings { field: &'static str, why: String },
     #[error("the texture law's cell problem failed at strength {strength}: {why}")]
     Solve { strength: f64, why: String },
 }
@@ -132,20 +132,19 @@ pub struct LawReport {
 impl CellSettings {
     /// Checks the settings, naming the field.
     pub fn check(&self) -> Result<(), HomogeniseError> {
+        let bad = |field, why| Err(HomogeniseError::Settings { field, why });
         if !(self.periods.is_finite() && (2.0..=20.0).contains(&self.periods)) {
-            return Err(HomogeniseError::Settings(format!("`periods` = {} is outside 2..20", self.periods)));
+            return bad("periods", format!("is {}, outside 2..20", self.periods));
         }
         if !(1..=8).contains(&self.seeds) {
-            return Err(HomogeniseError::Settings(format!("`seeds` = {} is outside 1..8", self.seeds)));
+            return bad("seeds", format!("is {}, outside 1..8", self.seeds));
         }
         if !(1..=4).contains(&self.supersample) {
-            return Err(HomogeniseError::Settings(format!("`supersample` = {} is outside 1..4", self.supersample)));
+            return bad("supersample", format!("is {}, outside 1..4", self.supersample));
         }
         let s = &self.strengths;
         if s.len() < 2 || s[0] != 0.0 || s[s.len() - 1] != 1.0 || s.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(HomogeniseError::Settings(format!(
-                "`strengths` = {s:?} must ascend from 0 to 1 with at least two values"
-            )));
+            return bad("strengths", format!("is {s:?}: it must ascend from 0 to 1 with at least two values"));
         }
         Ok(())
     }
@@ -236,6 +235,8 @@ pub fn effective_q(cell: &Cell, qs: &Q3, qm: &Q3) -> Result<Q3, String> {
     let phases = [qm3(qm), qm3(qs)];
     let ke = phases.map(|q| bs.iter().fold(SMatrix::<f64, 8, 8>::zeros(), |acc, b| acc + b.transpose() * q * b * w));
     let bint: B = bs.iter().fold(B::zeros(), |acc, b| acc + b * w);
+    // an element's load for the three unit strains, f = -int B^T Q E, per phase
+    let loads = phases.map(|q| -(bint.transpose() * q));
     let node = |i: usize, j: usize| (j % ny) * nx + (i % nx);
     let elem_nodes = |i: usize, j: usize| [node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1)];
     // node 0 is held: dof d of the others is d - 2
@@ -247,9 +248,7 @@ pub fn effective_q(cell: &Cell, qs: &Q3, qm: &Q3) -> Result<Q3, String> {
         for i in 0..nx {
             let p = usize::from(cell.stiff[j * nx + i]);
             let nodes = elem_nodes(i, j);
-            let k = &ke[p];
-            // f = -int B^T Q E for the three unit strains
-            let f = -(bint.transpose() * phases[p]);
+            let (k, f) = (&ke[p], &loads[p]);
             for a in 0..8 {
                 let Some(r) = dof(nodes[a / 2], a % 2) else { continue };
                 for e in 0..3 {

@@ -79,26 +79,24 @@ pub fn invariants(q: &[f64; 4]) -> [f64; 5] {
     ]
 }
 
-/// Piecewise cubic Hermite interpolation through `(xs, ys)` with centred (one-sided at the
-/// ends) slopes, held constant outside: the value and its derivative at `x`.
-fn hermite(xs: &[f64], ys: &[f64], x: f64) -> (f64, f64) {
+/// Piecewise cubic Hermite interpolation through `(xs[i], y(i))` with centred (one-sided at
+/// the ends) slopes, held constant outside: the value and its derivative at `x`. The values come
+/// from a function so that a lookup on the optimiser's hot path allocates nothing.
+fn hermite(xs: &[f64], y: impl Fn(usize) -> f64, x: f64) -> (f64, f64) {
     let n = xs.len();
-    if n == 1 {
-        return (ys[0], 0.0);
-    }
-    if x <= xs[0] {
-        return (ys[0], 0.0);
+    if n == 1 || x <= xs[0] {
+        return (y(0), 0.0);
     }
     if x >= xs[n - 1] {
-        return (ys[n - 1], 0.0);
+        return (y(n - 1), 0.0);
     }
     let slope = |i: usize| -> f64 {
         if i == 0 {
-            (ys[1] - ys[0]) / (xs[1] - xs[0])
+            (y(1) - y(0)) / (xs[1] - xs[0])
         } else if i == n - 1 {
-            (ys[n - 1] - ys[n - 2]) / (xs[n - 1] - xs[n - 2])
+            (y(n - 1) - y(n - 2)) / (xs[n - 1] - xs[n - 2])
         } else {
-            (ys[i + 1] - ys[i - 1]) / (xs[i + 1] - xs[i - 1])
+            (y(i + 1) - y(i - 1)) / (xs[i + 1] - xs[i - 1])
         }
     };
     let k = xs.windows(2).position(|w| x < w[1]).unwrap_or(n - 2);
@@ -106,13 +104,11 @@ fn hermite(xs: &[f64], ys: &[f64], x: f64) -> (f64, f64) {
     let t = (x - xs[k]) / h;
     let (m0, m1) = (slope(k) * h, slope(k + 1) * h);
     let (t2, t3) = (t * t, t * t * t);
-    let v = (2.0 * t3 - 3.0 * t2 + 1.0) * ys[k]
-        + (t3 - 2.0 * t2 + t) * m0
-        + (-2.0 * t3 + 3.0 * t2) * ys[k + 1]
-        + (t3 - t2) * m1;
-    let dv = ((6.0 * t2 - 6.0 * t) * ys[k]
+    let (y0, y1) = (y(k), y(k + 1));
+    let v = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * y1 + (t3 - t2) * m1;
+    let dv = ((6.0 * t2 - 6.0 * t) * y0
         + (3.0 * t2 - 4.0 * t + 1.0) * m0
-        + (-6.0 * t2 + 6.0 * t) * ys[k + 1]
+        + (-6.0 * t2 + 6.0 * t) * y1
         + (3.0 * t2 - 2.0 * t) * m1)
         / h;
     (v, dv)
@@ -138,20 +134,17 @@ impl TextureLaw {
 
     /// The interpolated `[U1, g2, g3, U4, U5]` and their derivatives in `s`.
     fn coefficients(&self, s: f64) -> ([f64; 5], [f64; 5]) {
-        let us: Vec<[f64; 5]> = self.q.iter().map(invariants).collect();
+        let u = |i: usize, comp: usize| invariants(&self.q[i])[comp];
         let (mut v, mut d) = ([0.0; 5], [0.0; 5]);
         // U1, U4, U5 over every strength
         for (slot, comp) in [(0usize, 0usize), (3, 3), (4, 4)] {
-            let ys: Vec<f64> = us.iter().map(|u| u[comp]).collect();
-            (v[slot], d[slot]) = hermite(&self.strengths, &ys, s);
+            (v[slot], d[slot]) = hermite(&self.strengths, |i| u(i, comp), s);
         }
-        // g2 = U2 / s and g3 = U3 / s^2 over the nonzero strengths
-        let xs: Vec<f64> = self.strengths.iter().copied().filter(|&x| x > 0.0).collect();
-        let skip = self.strengths.len() - xs.len();
-        let g2: Vec<f64> = us[skip..].iter().zip(&xs).map(|(u, x)| u[1] / x).collect();
-        let g3: Vec<f64> = us[skip..].iter().zip(&xs).map(|(u, x)| u[2] / (x * x)).collect();
-        (v[1], d[1]) = hermite(&xs, &g2, s);
-        (v[2], d[2]) = hermite(&xs, &g3, s);
+        // g2 = U2 / s and g3 = U3 / s^2 over the nonzero strengths (all but the first, 0)
+        let skip = self.strengths.iter().take_while(|&&x| x <= 0.0).count();
+        let xs = &self.strengths[skip..];
+        (v[1], d[1]) = hermite(xs, |i| u(i + skip, 1) / xs[i], s);
+        (v[2], d[2]) = hermite(xs, |i| u(i + skip, 2) / (xs[i] * xs[i]), s);
         (v, d)
     }
 
@@ -185,27 +178,63 @@ impl TextureLaw {
     }
 }
 
+/// A table of the shape the homogenisation measures (for the tests of this module and of the
+/// optimiser's adjoint).
+#[cfg(test)]
+pub(crate) fn example() -> TextureLaw {
+    TextureLaw {
+        strengths: vec![0.0, 0.25, 0.5, 0.75, 1.0],
+        q: vec![
+            [60.0, 60.0, 25.0, 17.5],
+            [80.0, 50.0, 24.0, 17.0],
+            [130.0, 42.0, 22.0, 16.0],
+            [220.0, 36.0, 20.0, 15.0],
+            [400.0, 30.0, 18.0, 14.0],
+        ],
+    }
+}
+
+/// Asserts that `law`'s Q is its `q_and_dq`'s, and its derivative that of central differences
+/// (step 1e-6, relative 1e-5), at each of `points`.
+#[cfg(test)]
+pub(crate) fn assert_derivative(law: &CompositeLaw, points: &[Tensor2]) {
+    for &a in points {
+        let (q, dq) = law.q_and_dq(&a);
+        assert_eq!(q, law.q(&a));
+        let h = 1e-6;
+        for (comp, dqc) in dq.iter().enumerate() {
+            let bump = |e: f64| {
+                let mut t = a;
+                match comp {
+                    0 => t.a11 += e,
+                    1 => t.a12 += e,
+                    _ => t.a22 += e,
+                }
+                law.q(&t)
+            };
+            let (qp, qm) = (bump(h), bump(-h));
+            for i in 0..3 {
+                for j in 0..3 {
+                    let fd = (qp[i][j] - qm[i][j]) / (2.0 * h);
+                    assert!(
+                        (fd - dqc[i][j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                        "{a:?} comp {comp} ({i},{j}): {fd} vs {}",
+                        dqc[i][j]
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::material::strain_rotation;
 
-    fn law() -> TextureLaw {
-        TextureLaw {
-            strengths: vec![0.0, 0.25, 0.5, 0.75, 1.0],
-            q: vec![
-                [60.0, 60.0, 25.0, 17.5],
-                [80.0, 50.0, 24.0, 17.0],
-                [130.0, 42.0, 22.0, 16.0],
-                [220.0, 36.0, 20.0, 15.0],
-                [400.0, 30.0, 18.0, 14.0],
-            ],
-        }
-    }
-
     #[test]
     fn the_law_is_the_measured_stiffness_turned_to_the_fibre() {
-        let l = law();
+        let l = example();
         l.check().unwrap();
         for (k, &s) in l.strengths.iter().enumerate().skip(1) {
             for theta in [0.0, 0.4, 1.1, -0.8, std::f64::consts::FRAC_PI_2] {
@@ -232,42 +261,19 @@ mod tests {
 
     #[test]
     fn the_derivative_matches_finite_differences() {
-        let l = CompositeLaw::Texture(Arc::new(law()));
-        for a in [Tensor2::from_angle(0.3, 0.9), Tensor2::from_angle(-1.2, 0.4), Tensor2::from_angle(2.0, 0.62)] {
-            let (q, dq) = l.q_and_dq(&a);
-            assert_eq!(q, l.q(&a));
-            let h = 1e-6;
-            for comp in 0..3 {
-                let bump = |e: f64| {
-                    let mut t = a;
-                    match comp {
-                        0 => t.a11 += e,
-                        1 => t.a12 += e,
-                        _ => t.a22 += e,
-                    }
-                    l.q(&t)
-                };
-                let (qp, qm) = (bump(h), bump(-h));
-                for i in 0..3 {
-                    for j in 0..3 {
-                        let fd = (qp[i][j] - qm[i][j]) / (2.0 * h);
-                        assert!(
-                            (fd - dq[comp][i][j]).abs() < 1e-5 * (1.0 + fd.abs()),
-                            "{comp} ({i},{j}) {fd} {}",
-                            dq[comp][i][j]
-                        );
-                    }
-                }
-            }
-        }
+        let l = CompositeLaw::Texture(Arc::new(example()));
+        assert_derivative(
+            &l,
+            &[Tensor2::from_angle(0.3, 0.9), Tensor2::from_angle(-1.2, 0.4), Tensor2::from_angle(2.0, 0.62)],
+        );
     }
 
     #[test]
     fn a_bad_table_is_refused() {
-        let mut l = law();
+        let mut l = example();
         l.strengths[4] = 0.9;
         assert!(l.check().is_err());
-        let mut l = law();
+        let mut l = example();
         l.q[2][0] = f64::NAN;
         assert!(l.check().is_err());
     }

@@ -542,35 +542,12 @@ mod tests {
     #[test]
     fn dq_matches_finite_differences() {
         let b = dyneema_tpu().coefficients();
-        for a in
-            [Tensor2::from_angle(0.3, 1.0), Tensor2::from_angle(-1.1, 0.55), Tensor2 { a11: 0.2, a12: 0.05, a22: 0.3 }]
-        {
-            let (q, dq) = q_and_dq(&b, &a);
-            assert_eq!(q, q_of(&b, &a));
-            let h = 1e-6;
-            for comp in 0..3 {
-                let bump = |s: f64| {
-                    let mut t = a;
-                    match comp {
-                        0 => t.a11 += s,
-                        1 => t.a12 += s,
-                        _ => t.a22 += s,
-                    }
-                    q_of(&b, &t)
-                };
-                let (qp, qm) = (bump(h), bump(-h));
-                for i in 0..3 {
-                    for j in 0..3 {
-                        let fd = (qp[i][j] - qm[i][j]) / (2.0 * h);
-                        assert!(
-                            (fd - dq[comp][i][j]).abs() < 1e-5 * (1.0 + fd.abs()),
-                            "comp {comp} ({i},{j}): {fd} vs {}",
-                            dq[comp][i][j]
-                        );
-                    }
-                }
-            }
+        let points =
+            [Tensor2::from_angle(0.3, 1.0), Tensor2::from_angle(-1.1, 0.55), Tensor2 { a11: 0.2, a12: 0.05, a22: 0.3 }];
+        for a in &points {
+            assert_eq!(q_and_dq(&b, a).0, q_of(&b, a));
         }
+        law::assert_derivative(&CompositeLaw::Eq7(b), &points);
     }
 
     #[test]

@@ -786,19 +786,9 @@ mod tests {
 
     #[test]
     fn adjoint_gradients_match_central_differences_with_the_texture_law() {
-        // a law of the shape the homogenisation measures (Dyneema/TPU, 8 mm pitch): the design's
-        // stiffness depends on the tensor through the interpolated table, not eq 7
-        let law = crate::material::TextureLaw {
-            strengths: vec![0.0, 0.1, 0.25, 0.5, 0.75, 1.0],
-            q: vec![
-                [143.2, 94.4, 25.8, 23.0],
-                [750.7, 32.3, 36.4, 12.0],
-                [1371.2, 28.8, 30.1, 8.7],
-                [1925.8, 28.2, 25.1, 8.3],
-                [2234.5, 26.7, 21.5, 7.3],
-                [2399.5, 26.6, 22.0, 7.2],
-            ],
-        };
+        // a law of the shape the homogenisation measures: the design's stiffness depends on
+        // the tensor through the interpolated table, not eq 7
+        let law = crate::material::law::example();
         for (kind, boundary) in
             [(ObjectiveKind::Bend, Boundary::Free), (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 })]
         {

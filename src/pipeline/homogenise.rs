@@ -42,10 +42,12 @@ pub fn law_key(plan: &Plan) -> String {
 }
 
 /// Measures (or reuses) the texture law when the scene asks for it and puts it into `plan`;
-/// None when the scene uses another law.
+/// None when the scene uses another law, or when `compute` is false and the cache does not hold
+/// it.
 pub fn run_homogenisation(
     plan: &mut Plan,
     cache: &dyn Cache<LawState>,
+    compute: bool,
     progress: &dyn Progress,
 ) -> Result<Option<LawOutcome>> {
     if plan.scene.materials.micromechanics != Micromechanics::Texture {
@@ -54,6 +56,7 @@ pub fn run_homogenisation(
     let key = law_key(plan);
     let (state, provenance) = match cache.lookup(&key) {
         Some(st) => (st, Provenance::Cached),
+        None if !compute => return Ok(None),
         None => {
             let t0 = Instant::now();
             let s = &plan.scene;

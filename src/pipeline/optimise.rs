@@ -223,7 +223,7 @@ fn texture_angle(
     let designs: Vec<crate::fem::pillow::FaceDesign> = owned.iter().map(|d| d.as_design()).collect();
     let spec = crate::fem::pillow::PillowSpec { texture_edge_mm: Some(edge), ..problem.pillow.clone() };
     let (mut model, start) = crate::fem::pillow::build(&spec, &designs[0], &designs[1]).map_err(sim_error)?;
-    let pmax = *result.pressures_kpa.last().expect("validated: a design pressure");
+    let pmax = result.pressures_kpa.iter().copied().fold(0.0, f64::max);
     let (eqs, report) = model.solve(&[pmax], &problem.solver, &start, progress).map_err(|(e, _)| sim_error(e))?;
     let e = &eqs[0];
     let m = crate::fem::measures::measure(&model.mesh, &e.x, pmax, e.volume);

@@ -61,23 +61,30 @@ pub struct Outcomes {
     pub warnings: Vec<Warning>,
 }
 
-/// Whether the run builds a continuous model (the only user of the texture law): an optimised
-/// face, a continuous simulation (asked for, or reused for the job sheet), or the verification.
-fn needs_law(plan: &Plan, request: &Request) -> bool {
+/// What the run needs of the texture law: it is measured where the run builds a continuous model
+/// (an optimised face, a continuous simulation, the verification), and only looked up where it
+/// merely keys a result the job sheet reuses (a reused simulation or verification: without the
+/// stored law there is nothing stored to reuse).
+fn law_need(plan: &Plan, request: &Request) -> Option<bool> {
     use crate::scene::SimDesign;
     let optimised = plan.faces.iter().any(|f| f.optimised);
     let continuous = |s: &SimulationSettings| s.design == SimDesign::Continuous;
-    optimised
-        || request.verify
-        || request.simulate.as_ref().is_some_and(continuous)
-        || (request.reuse && plan.scene.simulation.as_ref().is_some_and(continuous))
-        || (request.reuse && plan.scene.verify.is_some())
+    if optimised || request.verify || request.simulate.as_ref().is_some_and(continuous) {
+        Some(true)
+    } else if request.reuse && (plan.scene.simulation.as_ref().is_some_and(continuous) || plan.scene.verify.is_some()) {
+        Some(false)
+    } else {
+        None
+    }
 }
 
 /// Runs the optimisation (when a face is designed; its fields then go into `plan`), then the
 /// stages `request` asks for, reusing what `cache` holds.
 pub fn run(plan: &mut Plan, request: &Request, cache: &impl StageCache, progress: &dyn Progress) -> Result<Outcomes> {
-    let homogenisation = if needs_law(plan, request) { run_homogenisation(plan, cache, progress)? } else { None };
+    let homogenisation = match law_need(plan, request) {
+        Some(compute) => run_homogenisation(plan, cache, compute, progress)?,
+        None => None,
+    };
     let optimisation = run_optimisation(plan, cache, progress)?;
     if let Some(o) = &optimisation {
         apply_optimised(plan, o);

@@ -556,12 +556,10 @@ impl Scene {
     /// The texture law's own settings, and whether the scene can use one: the grown textures are
     /// half stiff, and a law of an unbounded texture says nothing of a zone a pitch or two wide.
     fn validate_texture_law(&self, p: &mut Problems) {
-        if let Some(Err(e)) = self.homogenise.as_ref().map(|c| c.check()) {
-            let field = ["periods", "supersample", "seeds", "strengths"]
-                .iter()
-                .find(|f| e.to_string().contains(&format!("`{f}`")))
-                .map_or("homogenise".to_string(), |f| format!("homogenise.{f}"));
-            p.push(field, e.to_string(), "leave `[homogenise]` out for the defaults (docs/scene.md)");
+        if let Some(Err(crate::homogenise::HomogeniseError::Settings { field, why })) =
+            self.homogenise.as_ref().map(|c| c.check())
+        {
+            p.push(format!("homogenise.{field}"), why, "leave `[homogenise]` out for the defaults (docs/scene.md)");
         }
         if self.materials.micromechanics != crate::material::Micromechanics::Texture {
             return;
