@@ -42,6 +42,7 @@ fn pattern(sheet: &Sheet, cpp: f64) -> FacePattern {
         source: &src,
         zone: sheet.texture_zone(),
         valve: sheet.valve_zone(),
+        mask: None,
         settings: &settings,
     };
     generate(&job, "bench", &Silent).expect("pattern").0
@@ -124,15 +125,11 @@ fn main() {
     for (name, cpp, sheet, p) in &laser_rows {
         let mut bottom = p.clone();
         bottom.face = Face::Bottom;
-        let zone = sheet.texture_zone();
-        let (t_faces, faces) = best_of(3, || {
-            vec![
-                face_patches(p, &zone, sheet.valve_zone(), 1.5, &settings),
-                face_patches(&bottom, &zone, sheet.valve_zone(), 1.5, &settings),
-            ]
-        });
+        let zone = sheet.rect_shape().zone;
+        let (t_faces, faces) =
+            best_of(3, || vec![face_patches(p, &zone, 1.5, &settings), face_patches(&bottom, &zone, 1.5, &settings)]);
         let (t_rest, (cuts, bytes)) = best_of(3, || {
-            let layout = sheet_layout(sheet, &faces, &settings);
+            let layout = sheet_layout(&sheet.rect_shape(), &faces, &settings);
             let job = laser_job(&layout, 0.2, settings.chord_tolerance_mm);
             let d = laser_drawing("bench", &layout, &job);
             (job.cuts.len(), DxfWriter.write(&d).len())
@@ -155,7 +152,7 @@ fn main() {
     let (_, _, sheet, p) = &laser_rows[1];
     for chord in [0.005, 0.01, 0.03, 0.1, 0.3] {
         let s = CamSettings { chord_tolerance_mm: chord, ..Default::default() };
-        let (t, f) = best_of(3, || face_patches(p, &sheet.texture_zone(), sheet.valve_zone(), 1.5, &s));
+        let (t, f) = best_of(3, || face_patches(p, &sheet.rect_shape().zone, 1.5, &s));
         let r = &f.report;
         println!(
             "| {chord} | {} | {:.1} | {:+.5} | {:.4} |",

@@ -52,6 +52,7 @@ fn main() {
             source: &src,
             zone: sheet.texture_zone(),
             valve: sheet.valve_zone(),
+            mask: None,
             settings: &settings,
         };
         let p = generate(&job, "bench", &Silent).expect("pattern").0;
@@ -59,10 +60,10 @@ fn main() {
         b.face = Face::Bottom;
         let cam = CamSettings::default();
         let faces = vec![
-            face_patches(&p, &sheet.texture_zone(), sheet.valve_zone(), 1.5, &cam),
-            face_patches(&b, &sheet.texture_zone(), sheet.valve_zone(), 1.5, &cam),
+            face_patches(&p, &sheet.rect_shape().zone, 1.5, &cam),
+            face_patches(&b, &sheet.rect_shape().zone, 1.5, &cam),
         ];
-        let layout = sheet_layout(&sheet, &faces, &cam);
+        let layout = sheet_layout(&sheet.rect_shape(), &faces, &cam);
         let regions: Vec<Region> = layout
             .patches
             .iter()

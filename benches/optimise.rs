@@ -23,8 +23,8 @@ fn main() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples").join(format!("{name}.toml"));
         let text = std::fs::read_to_string(&path).expect("sample");
         let scene = fspa::scene::parse(&text, &path).expect("valid sample");
-        let plan =
-            pipeline::plan(scene, &path, &BTreeMap::new(), Machines::defaults(), Limits::default(), &[]).expect("plan");
+        let plan = pipeline::plan(scene, None, &path, &BTreeMap::new(), Machines::defaults(), Limits::default(), &[])
+            .expect("plan");
         let t0 = Instant::now();
         let o = pipeline::run_optimisation(&plan, &NoCache, &Silent).expect("optimises").expect("an optimised face");
         let wall = t0.elapsed().as_secs_f64();

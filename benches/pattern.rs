@@ -120,7 +120,7 @@ struct Row {
 
 fn run_case(field: &FaceField, settings: &PatternSettings) -> Row {
     let src = TextureSource::Turing(field.clone());
-    let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, settings };
+    let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, mask: None, settings };
     let t0 = Instant::now();
     let (p, _) = generate(&job, "bench", &Silent).unwrap();
     let wall = t0.elapsed().as_secs_f64();

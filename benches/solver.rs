@@ -47,7 +47,7 @@ struct Case {
 fn stripes(angle: f64, zone: RectMm, face: Face) -> FacePattern {
     let settings = PatternSettings { pitch_mm: 8.0, ..PatternSettings::default() };
     let source = TextureSource::Stripes { angle: angle.to_radians(), pitch_mm: 8.0, duty: 0.5, phase_mm: 0.0 };
-    let job = FaceJob { face, source: &source, zone, valve: None, settings: &settings };
+    let job = FaceJob { face, source: &source, zone, valve: None, mask: None, settings: &settings };
     generate(&job, "bench", &Silent).expect("stripes").0
 }
 

@@ -114,12 +114,13 @@ fn a_rectangular_outline_file_gives_the_same_outputs_as_its_length_and_width() {
     // refused before anything is written, naming the field or the file and the fix
     for (sheet, want, code) in [
         ("outline = \"rect.dxf\"\nlength_mm = 120", "give either the outline or the length and width", 2),
-        ("outline = \"finger-mm.dxf\"", "is not a rectangle with edges along x and y", 2),
+        ("outline = \"finger-mm.dxf\"\nfold_at_mm = [90, 90]", "no straight edge through sheet.fold_at_mm", 2),
         ("outline = \"finger-unitless.dxf\"", "sheet.outline_units", 2),
         ("outline = \"missing.dxf\"", "missing.dxf", 1),
         ("outline = \"rect.png\"", "not an .svg or .dxf file", 2),
         ("outline = \"rect.dxf\"\noutline_tolerance_mm = 0", "sheet.outline_tolerance_mm", 2),
         ("width_mm = 24", "sheet.length_mm", 2),
+        ("length_mm = 120\nwidth_mm = 24\nfold_at_mm = [60, 24]", "sheet.fold_at_mm", 2),
     ] {
         let sc = write_scene(tmp.path(), "bad.toml", &scene(sheet));
         let out = tmp.path().join("out-bad");
@@ -131,6 +132,109 @@ fn a_rectangular_outline_file_gives_the_same_outputs_as_its_length_and_width() {
     // the scene's word makes a unitless drawing mm
     let sc =
         write_scene(tmp.path(), "unitless.toml", &scene("outline = \"finger-unitless.dxf\"\noutline_units = \"mm\""));
-    let o = fspa(&["check", sc.to_str().unwrap()]);
-    assert!(stderr(&o).contains("is not a rectangle"), "read as mm, then refused for its shape: {}", stderr(&o));
+    ok(fspa(&["check", sc.to_str().unwrap()]));
+}
+
+fn check_layout(layout: &std::path::Path, stitches: Option<&std::path::Path>) -> serde_json::Value {
+    let mut args = vec![layout.to_str().unwrap()];
+    if let Some(s) = stitches {
+        args.extend(["--stitches", s.to_str().unwrap()]);
+    }
+    serde_json::from_str(&py("check_outline_layout.py", &args)).unwrap()
+}
+
+/// The two outline samples end to end: texture, laser, heat press and embroidery, every file
+/// read back by ezdxf and pyembroidery, every patch and stitch inside its face's texture zone,
+/// and the fold mapping one face onto the other.
+#[test]
+fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
+    let tmp = TempDir::new("outline-samples");
+    for (name, fold) in [("finger", true), ("trefoil", false)] {
+        let scene = root().join(format!("samples/{name}.toml"));
+        let out = tmp.path().join(name);
+        ok(fspa(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let laser: serde_json::Value = serde_json::from_str(&py(
+            "check_dxf.py",
+            &[out.join(format!("laser/{name}-cut.dxf")).to_str().unwrap(), "--kind", "laser"],
+        ))
+        .unwrap();
+        assert!(laser["cuts"].as_u64().unwrap() > 10, "{name}: {laser}");
+        let layout_dxf = out.join(format!("heatpress/{name}-layout.dxf"));
+        py("check_dxf.py", &[layout_dxf.to_str().unwrap(), "--kind", "layout"]);
+        // the embroidery of the same design shares the layout's frame
+        let emb = tmp.path().join(format!("{name}-e"));
+        ok(fspa(&["cam", scene.to_str().unwrap(), "--target", "embroidery", "--out", emb.to_str().unwrap()]));
+        let e = emb.join("embroidery");
+        let csv = e.join(format!("{name}-stitches.csv"));
+        let st: serde_json::Value = serde_json::from_str(&py(
+            "check_stitches.py",
+            &[
+                csv.to_str().unwrap(),
+                e.join(format!("{name}.dst")).to_str().unwrap(),
+                e.join(format!("{name}.exp")).to_str().unwrap(),
+                "12.1",
+            ],
+        ))
+        .unwrap();
+        assert!(st["max_deviation_mm"].as_f64().unwrap() <= 0.05 + 1e-9, "{name}: {st}");
+        let c = check_layout(&layout_dxf, Some(&csv));
+        // seal band 4 mm; the zone is the outline's inward offset, flattened to 0.04 mm
+        assert_eq!(c["patches_outside"], 0, "{name}: {c}");
+        assert!(c["patch_clearance_mm"].as_f64().unwrap() > 4.0 - 0.05, "{name}: {c}");
+        assert_eq!(c["patch_vertices_in_valve"], 0, "{name}: {c}");
+        assert_eq!(c["stitches_outside"], 0, "{name}: {c}");
+        assert!(c["stitch_clearance_mm"].as_f64().unwrap() > 4.0 - 0.1, "{name}: {c}");
+        let areas = c["face_area_mm2"].as_array().unwrap();
+        assert!((areas[0].as_f64().unwrap() - areas[1].as_f64().unwrap()).abs() < 1e-6, "{name}: {c}");
+        let process = json(&out.join(format!("heatpress/{name}-process.json")));
+        if fold {
+            assert!(c["fold_mismatch_mm"].as_f64().unwrap() < 1e-6, "{name}: {c}");
+            assert_eq!(process["assembly"], "fold");
+        } else {
+            assert!(c["fold_y_mm"].is_null(), "{name}: {c}");
+            assert_eq!(process["assembly"], "two-sheets");
+        }
+        // the stiff share of the zone as cut, as for the rectangles' textures
+        let pat = json(&out.join("laser/laser.json"));
+        for f in pat["faces"].as_array().unwrap() {
+            let frac = f["final_fraction"].as_f64().unwrap();
+            assert!(frac > 0.4 && frac < 0.55, "{name}: {f}");
+        }
+    }
+}
+
+/// Outline scenes refused before anything is computed or written, each naming the field or the
+/// file and the fix.
+#[test]
+fn bad_outline_scenes_are_refused_with_nothing_written() {
+    let tmp = TempDir::new("outline-bad");
+    py("write_outlines.py", &[tmp.path().to_str().unwrap()]);
+    let base = |sheet: &str, extra: &str| {
+        format!(
+            "version = 1\nname = \"f\"\n[sheet]\n{sheet}\n[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n\
+             [pattern]\npitch_mm = 6\n[fabrication]\ntargets = [\"laser\", \"heatpress\"]\n{extra}"
+        )
+    };
+    let finger = "outline = \"finger-mm.dxf\"\nseal_band_mm = 4";
+    for (sheet, extra, want) in [
+        (format!("{finger}\n[sheet.valve]\nat_mm = [3, 20]"), "", "does not pass through the valve point"),
+        (finger.to_string(), "", "`sheet.valve.at_mm`: is missing"),
+        (format!("{finger}\n[sheet.valve]\nat_mm = [0, 20]"), "[simulation]\n", "meshes only such sheets so far"),
+        ("outline = \"finger-big.dxf\"\n[sheet.valve]\nat_mm = [0, 80]".to_string(), "", "too long"),
+        (
+            "outline = \"finger-mm.dxf\"\nseal_band_mm = 12\n[sheet.valve]\nat_mm = [0, 20]".to_string(),
+            "",
+            "narrower than twice the seal band",
+        ),
+        (format!("{finger}\nfold_at_mm = [180, 20]\n[sheet.valve]\nat_mm = [0, 20]"), "", "no straight edge through"),
+        (format!("{finger}\nfold_at_mm = [0, 20]\n[sheet.valve]\nat_mm = [0, 20]"), "", "valve on the fold edge"),
+        (format!("{finger}\n[sheet.valve]\nat_mm = [nan, 20]"), "", "sheet.valve.at_mm"),
+    ] {
+        let sc = write_scene(tmp.path(), "bad.toml", &base(&sheet, extra));
+        let out = tmp.path().join("out-bad");
+        let o = fspa(&["run", sc.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{sheet}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{sheet}: {}", stderr(&o));
+        assert!(!out.exists(), "{sheet}: something was written");
+    }
 }

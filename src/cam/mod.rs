@@ -97,23 +97,17 @@ pub fn zone_polygon(zone: &RectMm, valve: Option<RectMm>) -> Vec<Polygon> {
 }
 
 /// Cleans one face's texture into manufacturable patches (see the module documentation).
-pub fn face_patches(
-    p: &FacePattern,
-    zone: &RectMm,
-    valve: Option<RectMm>,
-    min_feature: f64,
-    s: &CamSettings,
-) -> FacePatches {
+pub fn face_patches(p: &FacePattern, zone: &[Polygon], min_feature: f64, s: &CamSettings) -> FacePatches {
     let chord = s.chord_tolerance_mm;
     let min_area = s.min_patch_area_mm2.unwrap_or(2.0 * min_feature * min_feature);
-    let zp = zone_polygon(zone, valve);
-    let zone_area = offset::total_area(&zp);
+    let zp = zone;
+    let zone_area = offset::total_area(zp);
     let traced = crate::contour::trace(p);
     // The traced rings are simple, so they are simplified before the union (which is then
     // given far fewer vertices) rather than after.
     let thinned: Vec<Ring> = traced.rings.iter().map(|r| crate::geom::simplify_ring(r, chord)).collect();
     let simplified = offset::normalize_rings(&thinned);
-    let clipped = offset::intersect(&simplified, &zp);
+    let clipped = offset::intersect(&simplified, zp);
     let area_traced = offset::total_area(&clipped);
     let r = 0.5 * min_feature;
     let opened = offset::opening(&clipped, r, chord);
@@ -202,7 +196,7 @@ mod tests {
         let settings = PatternSettings::default();
         let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(deg.to_radians(), 1.0)));
         let valve = Some(RectMm { x0: 5.0, y0: 20.0, x1: 17.0, y1: 30.0 });
-        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve, settings: &settings };
+        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve, mask: None, settings: &settings };
         generate(&job, "k", &Silent).unwrap().0
     }
 
@@ -210,7 +204,7 @@ mod tests {
     fn polygon_area_matches_the_raster_fraction() {
         let p = turing(30.0);
         let valve = Some(RectMm { x0: 5.0, y0: 20.0, x1: 17.0, y1: 30.0 });
-        let fp = face_patches(&p, &zone(), valve, 1.5, &CamSettings::default());
+        let fp = face_patches(&p, &zone_polygon(&zone(), valve), 1.5, &CamSettings::default());
         let r = &fp.report;
         // the traced outline and the raster agree within the raster's own resolution
         assert!((r.traced_fraction - r.raster_fraction).abs() < 0.01, "{r:?}");
@@ -230,13 +224,13 @@ mod tests {
         let mut p = turing(0.0);
         p.u.iter_mut().for_each(|v| *v = 10.0);
         p.stiff.iter_mut().zip(&p.active).for_each(|(s, a)| *s = *a);
-        let fp = face_patches(&p, &zone(), None, 1.5, &CamSettings::default());
+        let fp = face_patches(&p, &zone_polygon(&zone(), None), 1.5, &CamSettings::default());
         assert_eq!(fp.patches.len(), 1);
         // only the four corners are rounded by the opening
         assert!(fp.report.final_fraction > 0.999, "{:?}", fp.report);
         p.u.iter_mut().for_each(|v| *v = -10.0);
         p.stiff.iter_mut().for_each(|s| *s = 0);
-        let fp = face_patches(&p, &zone(), None, 1.5, &CamSettings::default());
+        let fp = face_patches(&p, &zone_polygon(&zone(), None), 1.5, &CamSettings::default());
         assert!(fp.patches.is_empty());
     }
 

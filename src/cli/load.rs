@@ -107,12 +107,17 @@ fn normalize(p: &Path) -> PathBuf {
     if out.is_empty() { PathBuf::from(".") } else { out.iter().collect() }
 }
 
-/// Reads the sheet's outline file when the scene names one and gives the sheet its length and
-/// width (the stages take rectangles along the axes so far); returns the file's digest.
-fn resolve_outline(scene: &mut Scene, scene_path: &Path) -> Result<Option<pipeline::InputDigest>> {
-    use crate::outline::{self, OutlineError, OutlineOptions};
+/// The sheet's outline read from the file the scene names, if any: its digest and the sheet's
+/// shape. An axis rectangle without a valve point or fold point is the sheet of its length and
+/// width at the origin (shape None: the scene's rectangle); any other outline keeps its
+/// drawing's frame and gives the scene its bounding box's length and width, and the shape.
+fn resolve_outline(
+    scene: &mut Scene,
+    scene_path: &Path,
+) -> Result<(Option<pipeline::InputDigest>, Option<crate::outline::SheetShape>)> {
+    use crate::outline::{self, OutlineOptions};
     let Some(rel) = scene.sheet.outline.clone() else {
-        return Ok(None);
+        return Ok((None, None));
     };
     let mut problems = crate::problem::Problems::default();
     if scene.sheet.length_mm.is_finite() || scene.sheet.width_mm.is_finite() {
@@ -140,6 +145,11 @@ fn resolve_outline(scene: &mut Scene, scene_path: &Path) -> Result<Option<pipeli
             "give an SVG or DXF file",
         );
     }
+    for (field, p) in [("sheet.valve.at_mm", scene.sheet.valve.at_mm), ("sheet.fold_at_mm", scene.sheet.fold_at_mm)] {
+        if p.is_some_and(|p| p.iter().any(|v| !v.is_finite())) {
+            problems.push(field, "is not a finite point", "give [x, y] in mm, the drawing's coordinates");
+        }
+    }
     if !problems.is_empty() {
         return Err(Error::Scene(SceneError::Invalid { path: scene_path.into(), problems }));
     }
@@ -148,17 +158,43 @@ fn resolve_outline(scene: &mut Scene, scene_path: &Path) -> Result<Option<pipeli
     let opts =
         OutlineOptions { tolerance_mm: tol, assume_mm: scene.sheet.outline_units == Some(scene::OutlineUnits::Mm) };
     let o = outline::outline_from_file(&bytes, &path, &opts)?;
-    let [x0, y0, x1, y1] = outline::axis_rectangle(&o, tol).ok_or_else(|| OutlineError::Invalid {
-        path: path.clone(),
-        what: format!(
-            "is not a rectangle with edges along x and y ({} vertices); the stages take such sheets so far",
-            o.ring.len()
-        ),
-        fix: "give sheet.length_mm and sheet.width_mm, or draw the outline as an axis-aligned rectangle".into(),
-    })?;
-    scene.sheet.length_mm = x1 - x0;
-    scene.sheet.width_mm = y1 - y0;
-    Ok(Some(pipeline::InputDigest::of(&path, &bytes)))
+    let digest = pipeline::InputDigest::of(&path, &bytes);
+    let sheet = &scene.sheet;
+    if sheet.valve.at_mm.is_none()
+        && sheet.fold_at_mm.is_none()
+        && let Some([x0, y0, x1, y1]) = outline::axis_rectangle(&o, tol)
+    {
+        scene.sheet.length_mm = x1 - x0;
+        scene.sheet.width_mm = y1 - y0;
+        return Ok((Some(digest), None));
+    }
+    let valve = match (sheet.valve.at_mm, sheet.valve.end) {
+        (Some([x, y]), _) => Some(outline::ValveSpec {
+            at: kurbo::Point::new(x, y),
+            length_mm: sheet.valve.length_mm,
+            width_mm: sheet.valve.width_mm,
+        }),
+        (None, scene::ValveEnd::None) => None,
+        (None, _) => {
+            let mut problems = crate::problem::Problems::default();
+            problems.push(
+                "sheet.valve.at_mm",
+                format!("is missing: the outline {} is not a rectangle along x and y, so no end holds the valve", rel.display()),
+                "give the point on the outline where the valve enters (sheet.valve.at_mm = [x, y], the drawing's mm), or sheet.valve.end = \"none\"",
+            );
+            return Err(Error::Scene(SceneError::Invalid { path: scene_path.into(), problems }));
+        }
+    };
+    let spec = outline::ShapeSpec {
+        seal_band_mm: sheet.seal_band_mm,
+        valve,
+        assembly: sheet.assembly,
+        fold_at: sheet.fold_at_mm.map(|[x, y]| kurbo::Point::new(x, y)),
+    };
+    let shape = outline::sheet_shape(&o, &spec, &path)?;
+    scene.sheet.length_mm = shape.bounds().width();
+    scene.sheet.width_mm = shape.bounds().height();
+    Ok((Some(digest), Some(shape)))
 }
 
 /// Reads and checks the scene and everything it refers to; returns the plan and the output folder.
@@ -175,7 +211,7 @@ pub fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Re
             _ => {}
         }
     }
-    let outline_digest = resolve_outline(&mut scene, scene_path)?;
+    let (outline_digest, shape) = resolve_outline(&mut scene, scene_path)?;
     let dir = scene_path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut texts = BTreeMap::new();
     // Values are validated before referenced files are read, so a bad path in a bad scene is
@@ -198,8 +234,15 @@ pub fn load_plan(scene_path: &Path, out: Option<&Path>, targets: &Targets) -> Re
         (None, Some(o)) => dir.join(o),
         (None, None) => dir.join("out").join(scene.display_name(scene_path)),
     });
-    let mut plan =
-        pipeline::plan(scene, scene_path, &texts, machines, Limits { memory_bytes: files::available_memory() }, &list)?;
+    let mut plan = pipeline::plan(
+        scene,
+        shape,
+        scene_path,
+        &texts,
+        machines,
+        Limits { memory_bytes: files::available_memory() },
+        &list,
+    )?;
     plan.inputs.insert(0, pipeline::InputDigest::of(scene_path, text.as_bytes()));
     if let Some(d) = outline_digest {
         plan.inputs.insert(1, d);

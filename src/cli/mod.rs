@@ -238,6 +238,26 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
         verify,
         reuse: targets.patterns,
     };
+    if plan.shape.rect.is_none() {
+        let wants = [
+            (request.simulate.is_some(), "simulate"),
+            (request.verify, "verify"),
+            (plan.faces.iter().any(|f| f.optimised), "optimise"),
+        ];
+        if let Some((_, what)) = wants.iter().find(|w| w.0) {
+            return Err(Error::Scene(SceneError::Invalid {
+                path: args.scene.clone(),
+                problems: Problem::new(
+                    "sheet.outline",
+                    format!(
+                        "is not a rectangle along x and y, and the shell model ({what}) meshes only such sheets so far"
+                    ),
+                    "run `fspa cam` (texture, laser, heat press, embroidery) with a given field, or use sheet.length_mm and sheet.width_mm",
+                )
+                .into(),
+            }));
+        }
+    }
     let outcomes = run_pipeline(&mut plan, &request, &out, args.force, &bars)?;
     summary::warnings(say, &outcomes.warnings);
     summary::outcomes(say, &plan, &outcomes);

@@ -164,6 +164,7 @@ mod tests {
             source: &src,
             zone: RectMm { x0: 0.0, y0: 0.0, x1: 60.0, y1: 40.0 },
             valve: None,
+            mask: None,
             settings: &settings,
         };
         let (p, _) = generate(&job, "abc", &Silent).unwrap();

@@ -655,6 +655,7 @@ mod tests {
                 source: &src,
                 zone: sp.zone,
                 valve: None,
+                mask: None,
                 settings: &settings,
             };
             let pat = generate(&job, "k", &Silent).unwrap().0;

@@ -164,6 +164,7 @@ pub fn grow_cell(
         source: &source,
         zone: RectMm { x0: 0.0, y0: 0.0, x1: side, y1: side },
         valve: None,
+        mask: None,
         settings: pattern,
     };
     let (p, _) = generate(&job, "texture-law-cell", progress)

@@ -178,7 +178,7 @@ pub fn laser_drawing(name: &str, layout: &SheetLayout, job: &LaserJob) -> Drawin
     }
     d.push(refl, Shape::Polyline { points: rect_ring(layout.sheet), closed: true });
     for f in &layout.faces {
-        d.push(refl, Shape::Polyline { points: rect_ring(*f), closed: true });
+        d.push(refl, Shape::Polyline { points: f.clone(), closed: true });
     }
     d
 }
@@ -205,7 +205,7 @@ mod tests {
         };
         let annulus = Polygon { outer: circle(15.0, true), holes: vec![circle(8.0, false)] };
         let island = Polygon { outer: circle(4.0, true), holes: vec![] };
-        let sheet = Sheet::rectangle(150.0, 60.0, 5.0);
+        let sheet = Sheet::rectangle(150.0, 60.0, 5.0).rect_shape();
         let mut l = sheet_layout(&sheet, &[], &CamSettings::default());
         l.patches = vec![
             PlacedPatch { id: "T1".into(), face: Face::Top, shape: annulus },

@@ -24,9 +24,11 @@
 //! repeated vertex.
 
 mod dxf_file;
+pub mod shape;
 mod svg_file;
 
 pub use dxf_file::outline_from_dxf;
+pub use shape::{Assembly, RectSheet, ShapeSpec, SheetShape, ValveShape, ValveSpec, sheet_shape};
 pub use svg_file::outline_from_svg;
 
 use std::path::{Path, PathBuf};

@@ -32,9 +32,10 @@ pub use model::{KondoParams, LinearAnalysis};
 pub use settings::{PatternSettings, Settle};
 
 use crate::field::{Face, FaceField, Tensor2};
-use crate::geom::RectMm;
+use crate::geom::{Polygon, RectMm};
 use crate::numerics::median_split;
 use crate::numerics::rng::SplitMix64;
+use crate::outline::SheetShape;
 use crate::progress::Progress;
 use metrics::BinaryView;
 use stepper::Stepper;
@@ -130,10 +131,26 @@ pub struct FaceJob<'a> {
     pub zone: RectMm,
     /// Valve zone, kept free of texture.
     pub valve: Option<RectMm>,
+    /// An outline sheet's texture zone: only cells whose centre lies in it are active (the
+    /// valve rectangle is then not used).
+    pub mask: Option<&'a [Polygon]>,
     pub settings: &'a PatternSettings,
 }
 
-impl FaceJob<'_> {
+impl<'a> FaceJob<'a> {
+    /// The job of one face on a sheet: its zone's bounding box, and the zone as a mask unless it
+    /// is a rectangle.
+    pub fn on(shape: &'a SheetShape, face: Face, source: &'a TextureSource, settings: &'a PatternSettings) -> Self {
+        FaceJob {
+            face,
+            source,
+            zone: shape.zone_box,
+            valve: shape.rect.and_then(|r| r.valve),
+            mask: shape.rect.is_none().then_some(&shape.zone[..]),
+            settings,
+        }
+    }
+
     pub fn grid(&self) -> GridSpec {
         GridSpec::covering(&self.zone, self.settings.pitch_mm / self.settings.cells_per_pitch)
     }
@@ -202,9 +219,19 @@ impl FacePattern {
     }
 }
 
-fn active_mask(grid: &GridSpec, valve: Option<RectMm>) -> Vec<u8> {
+fn active_mask(grid: &GridSpec, valve: Option<RectMm>, mask: Option<&[Polygon]>) -> Vec<u8> {
     let mut m = vec![1u8; grid.cells()];
-    if let Some(v) = valve {
+    if let Some(zone) = mask {
+        let boxes: Vec<kurbo::Rect> = zone.iter().map(Polygon::bbox).collect();
+        for j in 0..grid.ny {
+            for i in 0..grid.nx {
+                let (x, y) = grid.centre(i, j);
+                let p = kurbo::Point::new(x, y);
+                let inside = zone.iter().zip(&boxes).any(|(z, b)| b.contains(p) && z.contains(p));
+                m[j * grid.nx + i] = u8::from(inside);
+            }
+        }
+    } else if let Some(v) = valve {
         for j in 0..grid.ny {
             for i in 0..grid.nx {
                 let (x, y) = grid.centre(i, j);
@@ -256,7 +283,7 @@ fn measure(
 pub fn generate(job: &FaceJob, key: &str, progress: &dyn Progress) -> Result<(FacePattern, f64), PatternError> {
     let t0 = Instant::now();
     let grid = job.grid();
-    let active = active_mask(&grid, job.valve);
+    let active = active_mask(&grid, job.valve, job.mask);
     let face = job.face.name();
     if !active.contains(&1) {
         return Err(PatternError::EmptyZone { face });
@@ -432,7 +459,8 @@ mod tests {
         let settings = PatternSettings::default();
         for deg in [0.0f64, 90.0, 45.0] {
             let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(deg.to_radians(), 1.0)));
-            let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, settings: &settings };
+            let job =
+                FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, mask: None, settings: &settings };
             let (p, _) = generate(&job, "k", &Silent).unwrap();
             let m = &p.metrics;
             assert!((m.stiff_fraction - 0.5).abs() < 0.005, "{m:?}");
@@ -450,7 +478,7 @@ mod tests {
     fn stripes_are_exact() {
         let settings = PatternSettings::default();
         let src = TextureSource::Stripes { angle: 90f64.to_radians(), pitch_mm: 10.0, duty: 0.5, phase_mm: 0.0 };
-        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, settings: &settings };
+        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve: None, mask: None, settings: &settings };
         let (p, _) = generate(&job, "k", &Silent).unwrap();
         assert!((p.metrics.stiff_fraction - 0.5).abs() < 0.01);
         assert!(p.metrics.period_error.unwrap().abs() < 0.03, "{:?}", p.metrics);
@@ -465,7 +493,7 @@ mod tests {
         };
         let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(0.3, 1.0)));
         let valve = Some(RectMm { x0: 6.0, y0: 30.0, x1: 20.0, y1: 42.0 });
-        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve, settings: &settings };
+        let job = FaceJob { face: Face::Top, source: &src, zone: zone(), valve, mask: None, settings: &settings };
         let (a, _) = generate(&job, "k", &Silent).unwrap();
         let (b, _) = generate(&job, "k", &Silent).unwrap();
         assert_eq!(a, b);

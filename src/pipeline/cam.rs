@@ -44,7 +44,7 @@ pub fn run_cam(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<CamOutcom
     let s = &plan.scene;
     let min_feature = plan.machines.laser.min_feature_mm;
     let faces: Vec<FacePatches> =
-        patterns.iter().map(|o| cam::face_patches(&o.pattern, &plan.zone, plan.valve, min_feature, &s.cam)).collect();
+        patterns.iter().map(|o| cam::face_patches(&o.pattern, &plan.shape.zone, min_feature, &s.cam)).collect();
     if faces.iter().all(|f| f.patches.is_empty()) {
         return Err(Error::Cam(cam::CamError::NothingToCut {
             scene: plan.scene_path.display().to_string(),
@@ -76,7 +76,7 @@ pub fn run_cam(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<CamOutcom
             });
         }
     }
-    let layout = layout::sheet_layout(&s.sheet, &faces, &s.cam);
+    let layout = layout::sheet_layout(&plan.shape, &faces, &s.cam);
     let laser = wants_laser.then(|| {
         let job = laser::laser_job(&layout, plan.machines.laser.kerf_mm, s.cam.chord_tolerance_mm);
         let drawing = laser::laser_drawing(&plan.name, &layout, &job);
@@ -87,7 +87,7 @@ pub fn run_cam(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<CamOutcom
         record: layout::process_record(&plan.name, &layout, &plan.machines, s.sheet.seal_band_mm),
     });
     if wants_press {
-        let longest = s.sheet.length_mm.max(s.sheet.width_mm);
+        let longest = layout.seams.iter().filter(|m| m.straight).map(|m| m.length_mm).fold(0.0, f64::max);
         if longest > plan.machines.sealer.bar_length_mm {
             warnings.push(Warning {
                 message: format!(

@@ -3,7 +3,7 @@
 
 use crate::cam::{self, FacePatches};
 use crate::error::{Error, Result};
-use crate::field::{Face, Tensor2};
+use crate::field::Tensor2;
 use crate::layout;
 use crate::pattern::FacePattern;
 use crate::scene::Target;
@@ -57,26 +57,21 @@ pub fn run_embroidery(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<Em
     use crate::stitch::{FillSettings, Region, WorksheetSettings, plan_design, worksheet};
     let s = &plan.scene;
     let (th, mc, e) = (&plan.machines.thread, &plan.machines.embroidery, &s.embroidery);
-    let faces: Vec<FacePatches> = patterns
-        .iter()
-        .map(|o| cam::face_patches(&o.pattern, &plan.zone, plan.valve, th.min_feature_mm, &s.cam))
-        .collect();
+    let faces: Vec<FacePatches> =
+        patterns.iter().map(|o| cam::face_patches(&o.pattern, &plan.shape.zone, th.min_feature_mm, &s.cam)).collect();
     if faces.iter().all(|f| f.patches.is_empty()) {
         return Err(Error::Cam(cam::CamError::NothingToEmbroider {
             scene: plan.scene_path.display().to_string(),
             min_feature_mm: th.min_feature_mm,
         }));
     }
-    let layout = layout::sheet_layout(&s.sheet, &faces, &s.cam);
-    let m = s.cam.sheet_margin_mm;
-    let w = s.sheet.width_mm;
+    let layout = layout::sheet_layout(&plan.shape, &faces, &s.cam);
     let regions: Vec<Region> = layout
         .patches
         .iter()
         .map(|pp| {
             // back to the sheet frame of its face
-            let local = pp.shape.map(|q| kurbo::Point::new(q.x - m, q.y - m));
-            let local = if pp.face == Face::Bottom { local.mirror_y(w) } else { local };
+            let local = layout.frame.unplace(pp.face, &pp.shape);
             let sheet_angle = match e.fill_angle_deg {
                 Some(a) => a.to_radians(),
                 None => {
@@ -86,8 +81,8 @@ pub fn run_embroidery(plan: &Plan, patterns: &[FaceOutcome]) -> Result<Option<Em
                     if t.anisotropy() > 0.05 { t.angle() } else { 0.0 }
                 }
             };
-            // the bottom face is mirrored on the layout, and so are its angles
-            let angle = if pp.face == Face::Bottom { -sheet_angle } else { sheet_angle };
+            // the layout turns both faces and mirrors the bottom one, and so their angles
+            let angle = layout.frame.angle_to_layout(pp.face, sheet_angle);
             Region { id: pp.id.clone(), face: pp.face, shape: pp.shape.clone(), angle }
         })
         .collect();

@@ -174,7 +174,7 @@ pub fn apply_optimised(plan: &mut Plan, o: &OptOutcome) {
         let Some(grid) = o.state.result.field(f.face) else { continue };
         let same_as_top = f.face == Face::Bottom && plan.scene.orientation.bottom == FaceSource::SameAsTop;
         let slot = if same_as_top { Face::Top } else { f.face };
-        let desc = turing_desc(&plan.scene, json!({"optimised": o.state.key, "face": slot}));
+        let desc = turing_desc(&plan.scene, &plan.shape, json!({"optimised": o.state.key, "face": slot}));
         f.source = TextureSource::Turing(FaceField::Grid(grid.clone()));
         f.key = key_of(&desc);
         f.field_key = field_key_of(&desc);
@@ -214,7 +214,7 @@ fn texture_angle(
         let Some(grid) = result.field(f.face) else { continue };
         let slot = if f.face == Face::Bottom && same_as_top { Face::Top } else { f.face };
         f.source = TextureSource::Turing(FaceField::Grid(grid.clone()));
-        f.key = key_of(&turing_desc(&plan.scene, json!({"space mapping round": round, "face": slot})));
+        f.key = key_of(&turing_desc(&plan.scene, &plan.shape, json!({"space mapping round": round, "face": slot})));
     }
     let patterns = super::run_patterns(&grown, &super::NoCache, progress)?;
     let edge = problem.settings.space_mapping_edge_mm.unwrap_or(plan.scene.pattern.pitch_mm / 8.0);

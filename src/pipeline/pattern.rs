@@ -34,13 +34,7 @@ pub fn run_patterns(plan: &Plan, cache: &dyn Cache<FacePattern>, progress: &dyn 
             out.push(FaceOutcome { pattern: p, provenance: Provenance::Cached, origin: fp.origin.clone() });
             continue;
         }
-        let job = FaceJob {
-            face: fp.face,
-            source: &fp.source,
-            zone: plan.zone,
-            valve: plan.valve,
-            settings: &plan.scene.pattern,
-        };
+        let job = FaceJob::on(&plan.shape, fp.face, &fp.source, &plan.scene.pattern);
         let (pattern, seconds) = pattern::generate(&job, &fp.key, progress)?;
         out.push(FaceOutcome { pattern, provenance: Provenance::Computed { seconds }, origin: fp.origin.clone() });
     }

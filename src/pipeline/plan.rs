@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::field::{self, Face, FaceField, Tensor2};
 use crate::geom::RectMm;
 use crate::machine::Machines;
+use crate::outline::SheetShape;
 use crate::pattern::{FaceJob, PATTERN_ALGORITHM, TextureSource};
 use crate::problem::Problems;
 use crate::scene::{FaceSource, Scene, SceneError, Target};
@@ -57,8 +58,12 @@ pub struct Plan {
     /// The machine-file targets this run produces.
     pub targets: Vec<Target>,
     pub name: String,
+    /// The texture zone's bounding box and a rectangle's valve zone (the shell model's
+    /// rectangles).
     pub zone: RectMm,
     pub valve: Option<RectMm>,
+    /// The sheet's shape: outline, chamber, texture zone, valve and fold.
+    pub shape: SheetShape,
     pub faces: Vec<FacePlan>,
     pub machines: Machines,
     pub warnings: Vec<Warning>,
@@ -123,10 +128,29 @@ fn invalid(path: &Path, problems: Problems) -> Error {
     Error::Scene(SceneError::Invalid { path: path.into(), problems })
 }
 
-/// The key description of a Turing texture grown along the field described by `field`.
-pub(super) fn turing_desc(scene: &Scene, field: serde_json::Value) -> serde_json::Value {
+/// The key description of the texture grid: a rectangle's zone and valve, an outline sheet's
+/// texture zone polygons too.
+fn grid_desc(scene: &Scene, shape: &SheetShape) -> serde_json::Value {
     let s = &scene.pattern;
-    let grid = json!({"zone": scene.sheet.texture_zone(), "valve": scene.sheet.valve_zone(), "h": s.pitch_mm / s.cells_per_pitch});
+    let h = s.pitch_mm / s.cells_per_pitch;
+    match &shape.rect {
+        Some(r) => json!({"zone": r.zone, "valve": r.valve, "h": h}),
+        None => {
+            let rings: Vec<Vec<[f64; 2]>> = shape
+                .zone
+                .iter()
+                .flat_map(|p| std::iter::once(&p.outer).chain(&p.holes))
+                .map(|r| r.iter().map(|q| [q.x, q.y]).collect())
+                .collect();
+            json!({"zone": shape.zone_box, "zone_rings": rings, "h": h})
+        }
+    }
+}
+
+/// The key description of a Turing texture grown along the field described by `field`.
+pub(super) fn turing_desc(scene: &Scene, shape: &SheetShape, field: serde_json::Value) -> serde_json::Value {
+    let s = &scene.pattern;
+    let grid = grid_desc(scene, shape);
     json!({
         "stage": "pattern", "algorithm": PATTERN_ALGORITHM, "method": "turing", "field": field, "grid": grid,
         "pitch_mm": s.pitch_mm, "cfl": s.cfl, "seed": s.seed, "noise": s.noise, "settle": s.settle, "model": s.model,
@@ -140,6 +164,7 @@ pub(super) fn field_key_of(desc: &serde_json::Value) -> String {
 /// Resolves one face's source into a texture source and its key description.
 fn resolve_face(
     scene: &Scene,
+    shape: &SheetShape,
     scene_path: &Path,
     face: Face,
     files: &BTreeMap<PathBuf, String>,
@@ -152,9 +177,9 @@ fn resolve_face(
         (Face::Bottom, b) => (b, Face::Bottom),
     };
     let s = &scene.pattern;
-    let zone = scene.sheet.texture_zone();
-    let grid = json!({"zone": zone, "valve": scene.sheet.valve_zone(), "h": s.pitch_mm / s.cells_per_pitch});
-    let turing = |desc: serde_json::Value| turing_desc(scene, desc);
+    let zone = shape.zone_box;
+    let grid = grid_desc(scene, shape);
+    let turing = |desc: serde_json::Value| turing_desc(scene, shape, desc);
     Ok(match src {
         FaceSource::Uniform { angle_deg, strength } => (
             TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(angle_deg.to_radians(), *strength))),
@@ -294,13 +319,17 @@ fn check_process(scene: &Scene, machines: &Machines, targets: &[Target], faces: 
 
 /// Checks that the layout of the targets to run fits the machines (known from the sheet size
 /// alone, so it is checked before anything is computed).
-fn check_machines(scene: &Scene, machines: &Machines, targets: &[Target]) -> Result<()> {
-    let (l, w, m, s) =
-        (scene.sheet.length_mm, scene.sheet.width_mm, scene.cam.sheet_margin_mm, scene.sheet.seal_band_mm);
+fn check_machines(scene: &Scene, shape: &SheetShape, machines: &Machines, targets: &[Target]) -> Result<()> {
+    // the layout without patches: the sheet, and where the chambers of both faces lie on it
+    let layout = crate::layout::sheet_layout(shape, &[], &scene.cam);
+    let sheet = layout.sheet;
+    let chambers = crate::geom::bounds(
+        Face::BOTH.iter().flat_map(|&f| layout.frame.place(f, &shape.chamber).outer).collect::<Vec<_>>().iter(),
+    )
+    .unwrap_or(kurbo::Rect::ZERO);
     for t in targets {
         match t {
             Target::Laser => {
-                let sheet = kurbo::Rect::new(0.0, 0.0, l + 2.0 * m, 2.0 * w + 2.0 * m);
                 let p = &machines.laser;
                 cam::check_fits(
                     "laser cut layout (both faces and the registration marks)",
@@ -312,20 +341,19 @@ fn check_machines(scene: &Scene, machines: &Machines, targets: &[Target]) -> Res
                 )?;
             }
             Target::Heatpress => {
-                let pressed = kurbo::Rect::new(0.0, 0.0, l - 2.0 * s, 2.0 * w - 2.0 * s);
                 let p = &machines.heat_press;
                 cam::check_fits(
                     "area to press (the patches of both faces)",
                     "heat press",
                     &p.name,
-                    pressed,
+                    chambers,
                     p.platen_length_mm,
                     p.platen_width_mm,
                 )?;
             }
             Target::Embroidery => {
                 let pc = scene.embroidery.pull_compensation_mm;
-                let design = kurbo::Rect::new(0.0, 0.0, l - 2.0 * s + 2.0 * pc, 2.0 * w - 2.0 * s + 2.0 * pc);
+                let design = chambers.inflate(pc, pc);
                 let p = &machines.embroidery;
                 cam::check_fits(
                     "embroidery design (the stiff regions of both faces)",
@@ -342,9 +370,11 @@ fn check_machines(scene: &Scene, machines: &Machines, targets: &[Target]) -> Res
 }
 
 /// Checks everything and builds the plan. `files` holds the text of [`referenced_files`];
-/// `targets` are the machine files this run produces.
+/// `targets` are the machine files this run produces; `shape` is an outline sheet's (None: the
+/// scene's rectangle).
 pub fn plan(
     scene: Scene,
+    shape: Option<SheetShape>,
     scene_path: &Path,
     files: &BTreeMap<PathBuf, String>,
     machines: Machines,
@@ -355,6 +385,7 @@ pub fn plan(
     if !problems.is_empty() {
         return Err(invalid(scene_path, problems));
     }
+    let shape = shape.unwrap_or_else(|| scene.sheet.rect_shape());
     let mut warnings = Vec::new();
     let simulates = scene.simulation.is_some() || scene.optimisation.is_some() || scene.verify.is_some();
     let fabric =
@@ -379,7 +410,7 @@ pub fn plan(
     }
     let mut faces = Vec::new();
     for face in Face::BOTH {
-        let (source, desc, origin) = resolve_face(&scene, scene_path, face, files, &mut warnings)?;
+        let (source, desc, origin) = resolve_face(&scene, &shape, scene_path, face, files, &mut warnings)?;
         let field_key = field_key_of(&desc);
         let optimised = desc.get("pending").is_some();
         faces.push(FacePlan { face, source, key: key_of(&desc), field_key, origin, optimised });
@@ -393,11 +424,11 @@ pub fn plan(
     if !problems.is_empty() {
         return Err(invalid(scene_path, problems));
     }
-    let zone = scene.sheet.texture_zone();
-    let valve = scene.sheet.valve_zone();
+    let zone = shape.zone_box;
+    let valve = shape.rect.and_then(|r| r.valve);
     if let Some(avail) = limits.memory_bytes {
         for fp in &faces {
-            let job = FaceJob { face: fp.face, source: &fp.source, zone, valve, settings: &scene.pattern };
+            let job = FaceJob::on(&shape, fp.face, &fp.source, &scene.pattern);
             let need = job.memory_estimate();
             if need > avail {
                 let g = job.grid();
@@ -435,7 +466,7 @@ pub fn plan(
             return Err(invalid(scene_path, problems));
         }
     }
-    check_machines(&scene, &machines, targets)?;
+    check_machines(&scene, &shape, &machines, targets)?;
     let name = scene.display_name(scene_path);
     let mut targets = targets.to_vec();
     targets.sort();
@@ -451,6 +482,7 @@ pub fn plan(
         name,
         zone,
         valve,
+        shape,
         faces,
         machines,
         warnings,

@@ -265,7 +265,7 @@ fn stripe_textures(plan: &Plan, baseline: Baseline, progress: &dyn Progress) -> 
             Some(a) => TextureSource::Stripes { angle: f64::to_radians(a), pitch_mm: pitch, duty: 0.5, phase_mm: 0.0 },
             None => TextureSource::Bare,
         };
-        let job = FaceJob { face, source: &source, zone: plan.zone, valve: plan.valve, settings: &plan.scene.pattern };
+        let job = FaceJob::on(&plan.shape, face, &source, &plan.scene.pattern);
         Ok(pattern::generate(&job, "verify-stripes", progress)?.0)
     };
     Ok(Some([stripes(Face::Top, angles[0])?, stripes(Face::Bottom, angles[1])?]))

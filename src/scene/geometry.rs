@@ -2,6 +2,7 @@
 //! cut out of it.
 
 use crate::geom::RectMm;
+use crate::outline::{RectSheet, SheetShape};
 
 use super::{Sheet, ValveEnd};
 
@@ -16,7 +17,21 @@ impl Sheet {
             outline_tolerance_mm: None,
             seal_band_mm,
             valve: Default::default(),
+            assembly: Default::default(),
+            fold_at_mm: None,
         }
+    }
+
+    /// The shape of a sheet of `length_mm` x `width_mm` (an outline sheet's comes from its
+    /// file, [`crate::outline::sheet_shape`]).
+    pub fn rect_shape(&self) -> SheetShape {
+        let r = RectSheet {
+            length_mm: self.length_mm,
+            width_mm: self.width_mm,
+            zone: self.texture_zone(),
+            valve: self.valve_zone(),
+        };
+        SheetShape::rectangle(r, self.valve.end != ValveEnd::End, self.assembly)
     }
 
     /// The texture zone: the sheet inside the seal band (the valve zone is cut out of it, see

@@ -471,9 +471,9 @@ pub struct Sheet {
     #[serde(default = "unset_mm")]
     pub width_mm: f64,
     /// An SVG or DXF file holding the sheet's outline, one closed path (docs/formats.md),
-    /// relative to the scene, instead of `length_mm` and `width_mm`. The stages take sheets
-    /// that are rectangles with edges along x and y so far: such an outline gives the sheet of
-    /// its length and width, moved to the origin.
+    /// relative to the scene, instead of `length_mm` and `width_mm`. Its bounding box is moved
+    /// to the origin; a rectangle with edges along x and y (and no `valve.at_mm` or
+    /// `fold_at_mm`) is the sheet of its length and width.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outline: Option<std::path::PathBuf>,
     /// `"mm"`: an outline file that states no unit is read as mm. Default: such a file is
@@ -489,6 +489,15 @@ pub struct Sheet {
     /// The valve (inlet) zone, kept free of texture.
     #[serde(default)]
     pub valve: Valve,
+    /// How the two faces are joined: `"fold"` (one sheet folded along a straight edge, the
+    /// paper's) or `"two-sheets"` (cut separately, sealed all round). Default `fold`.
+    #[serde(default)]
+    pub assembly: crate::outline::Assembly,
+    /// An outline sheet's fold edge, by a point on it in the drawing's coordinates, mm. Default:
+    /// the longest straight edge the outline lies on one side of, away from the valve. (A
+    /// rectangle folds along its far long edge, y = width.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fold_at_mm: Option<[f64; 2]>,
 }
 
 /// A length the scene left out (NaN until an outline gives it, refused by validation otherwise).
@@ -529,11 +538,16 @@ pub struct Valve {
     pub length_mm: f64,
     /// Extent across the width, centred, mm. Default 12.
     pub width_mm: f64,
+    /// An outline sheet's valve: the point on the outline where its axis crosses it, in the
+    /// drawing's coordinates, mm (instead of `end`). The zone reaches `length_mm` inwards from
+    /// the seal band along the edge's inward normal and is `width_mm` wide along the edge.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub at_mm: Option<[f64; 2]>,
 }
 
 impl Default for Valve {
     fn default() -> Self {
-        Self { end: ValveEnd::Start, length_mm: 15.0, width_mm: 12.0 }
+        Self { end: ValveEnd::Start, length_mm: 15.0, width_mm: 12.0, at_mm: None }
     }
 }
 

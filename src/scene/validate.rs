@@ -406,6 +406,20 @@ impl Scene {
     fn validate_sheet(&self, p: &mut Problems) {
         let s = &self.sheet;
         if s.outline.is_none() {
+            if s.valve.at_mm.is_some() {
+                p.push(
+                    "sheet.valve.at_mm",
+                    "is given for a sheet of length_mm x width_mm",
+                    "place a rectangle's valve by sheet.valve.end (\"start\", \"end\" or \"none\"), or give sheet.outline",
+                );
+            }
+            if s.fold_at_mm.is_some() {
+                p.push(
+                    "sheet.fold_at_mm",
+                    "is given for a sheet of length_mm x width_mm, which folds along its far long edge (y = width)",
+                    "leave it out, or give sheet.outline",
+                );
+            }
             for (field, v, what) in
                 [("sheet.length_mm", s.length_mm, "length"), ("sheet.width_mm", s.width_mm, "width")]
             {

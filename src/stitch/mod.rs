@@ -619,9 +619,9 @@ mod tests {
         let settings = PatternSettings::default();
         let src = TextureSource::Turing(FaceField::Uniform(Tensor2::from_angle(0.5, 0.8)));
         let zone = RectMm { x0: 5.0, y0: 5.0, x1: 125.0, y1: 65.0 };
-        let job = FaceJob { face: Face::Top, source: &src, zone, valve: None, settings: &settings };
+        let job = FaceJob { face: Face::Top, source: &src, zone, valve: None, mask: None, settings: &settings };
         let p = generate(&job, "k", &Silent).unwrap().0;
-        let fp = crate::cam::face_patches(&p, &zone, None, 1.5, &CamSettings::default());
+        let fp = crate::cam::face_patches(&p, &crate::cam::zone_polygon(&zone, None), 1.5, &CamSettings::default());
         assert!(fp.patches.len() >= 5);
         let s = FillSettings { pull_compensation: 0.1, underlay: true, ..settings_fn() };
         for (k, shape) in fp.patches.iter().enumerate() {

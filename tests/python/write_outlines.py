@@ -4,8 +4,8 @@ prints the exact geometry they describe.
 Usage: write_outlines.py DIR
 The finger: a taper from 40 mm wide at x = 0 to 20 mm at x = 180, closed by a half-circle tip of
 radius 10 (to x = 190): area 180 * (40 + 20) / 2 + pi * 10^2 / 2. Written as an LWPOLYLINE with
-a bulge in mm, the same in inches, without units, as a 2D POLYLINE, as an SVG path with an
-elliptical arc, and as broken files: open, self-crossing, two outlines, lines only.
+a bulge in mm, the same in inches, without units, four times larger, as a 2D POLYLINE, as an SVG
+path with an elliptical arc, and as broken files: open, self-crossing, two outlines, lines only.
 """
 import json
 import math
@@ -38,6 +38,7 @@ lw("finger-mm.dxf", finger)
 lw("finger-in.dxf", finger, units=1, scale=1 / 25.4)
 lw("finger-unitless.dxf", finger, units=0)
 lw("finger-open.dxf", finger, closed=False)
+lw("finger-big.dxf", finger, scale=4.0)
 lw("crossing.dxf", [(0, 0, 0), (10, 10, 0), (10, 0, 0), (0, 10, 0)])
 lw("two.dxf", finger, extra=lambda m: m.add_lwpolyline([(300, 0), (310, 0), (310, 10)], close=True))
 
