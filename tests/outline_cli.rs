@@ -135,6 +135,40 @@ fn a_rectangular_outline_file_gives_the_same_outputs_as_its_length_and_width() {
     ok(fspa(&["check", sc.to_str().unwrap()]));
 }
 
+/// A rectangle drawn as an outline and meshed as one (constrained Delaunay, the fold given so
+/// the outline path is taken) against the same sheet from `length_mm`/`width_mm` (the structured
+/// union jack), both at 2 mm: the same pillow within the mesh error (BENCHMARKS.md, "Outline
+/// meshes": at 1 mm the two are 1 % apart on twist and height, 0.2 % on volume).
+#[test]
+fn a_rectangle_meshed_as_an_outline_inflates_as_the_structured_mesh_does() {
+    let tmp = TempDir::new("outline-mesh");
+    py("write_outlines.py", &[tmp.path().to_str().unwrap()]);
+    let scene = |sheet: &str| {
+        format!(
+            "version = 1\nname = \"eq\"\n[sheet]\n{sheet}\nseal_band_mm = 4\n[sheet.valve]\nend = \"none\"\n\
+             [orientation.top]\nkind = \"uniform\"\nangle_deg = 45\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = -45\n\
+             [simulation]\nmesh_size_mm = 2\nboundary = \"clamped-start\"\npressures_kpa = [30]\n"
+        )
+    };
+    let mut rows = Vec::new();
+    for (name, sheet) in
+        [("dims", "length_mm = 120\nwidth_mm = 24"), ("file", "outline = \"rect.dxf\"\nfold_at_mm = [110, 54]")]
+    {
+        let sc = write_scene(tmp.path(), &format!("{name}.toml"), &scene(sheet));
+        let out = tmp.path().join(format!("out-{name}"));
+        ok(fspa(&["-q", "simulate", sc.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let m = std::fs::read_to_string(out.join("simulate/measures.csv")).unwrap();
+        let v: Vec<f64> = m.lines().nth(1).unwrap().split(',').map(|c| c.parse().unwrap_or(f64::NAN)).collect();
+        rows.push(v);
+    }
+    // columns: 2 shortening, 3 height, 4 twist, 8 volume
+    // (measured: 4.7 %, 1.9 %, 1.0 %, 0.8 %; shortening, 3 mm of 120, is the most sensitive)
+    for (col, tol) in [(2, 0.06), (3, 0.03), (4, 0.03), (8, 0.015)] {
+        let (a, b) = (rows[0][col], rows[1][col]);
+        assert!((a - b).abs() <= tol * a.abs(), "column {col}: structured {a}, outline mesh {b}");
+    }
+}
+
 fn check_layout(layout: &std::path::Path, stitches: Option<&std::path::Path>) -> serde_json::Value {
     let mut args = vec![layout.to_str().unwrap()];
     if let Some(s) = stitches {
@@ -161,10 +195,10 @@ fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
         assert!(laser["cuts"].as_u64().unwrap() > 10, "{name}: {laser}");
         let layout_dxf = out.join(format!("heatpress/{name}-layout.dxf"));
         py("check_dxf.py", &[layout_dxf.to_str().unwrap(), "--kind", "layout"]);
-        // the embroidery of the same design shares the layout's frame
-        let emb = tmp.path().join(format!("{name}-e"));
-        ok(fspa(&["cam", scene.to_str().unwrap(), "--target", "embroidery", "--out", emb.to_str().unwrap()]));
-        let e = emb.join("embroidery");
+        // the embroidery of the same design (its optimum and textures reused) shares the
+        // layout's frame
+        ok(fspa(&["cam", scene.to_str().unwrap(), "--target", "embroidery", "--out", out.to_str().unwrap()]));
+        let e = out.join("embroidery");
         let csv = e.join(format!("{name}-stitches.csv"));
         let st: serde_json::Value = serde_json::from_str(&py(
             "check_stitches.py",
@@ -190,6 +224,20 @@ fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
         if fold {
             assert!(c["fold_mismatch_mm"].as_f64().unwrap() < 1e-6, "{name}: {c}");
             assert_eq!(process["assembly"], "fold");
+            // the finger is designed (both faces optimised on the outline's mesh) to curl toward
+            // its top face: its optimum bends far more than the best simple start (axial top,
+            // transverse bottom, 12.6 degrees at 41 kPa), and the simulation of it agrees
+            let o = json(&out.join("optimise/optimisation.json"));
+            assert_eq!(o["report"]["starts"].as_array().unwrap().len(), 3, "{o}");
+            let (b0, b1) = (
+                o["initial_measures"]["bend_angle_deg"].as_f64().unwrap(),
+                o["measures"][0]["bend_angle_deg"].as_f64().unwrap(),
+            );
+            assert!(b0 > 5.0 && b1 > 2.5 * b0, "bend {b0} -> {b1} deg");
+            let m = std::fs::read_to_string(out.join("simulate/measures.csv")).unwrap();
+            let bend: Vec<f64> = m.lines().skip(1).map(|l| l.split(',').nth(7).unwrap().parse().unwrap()).collect();
+            assert!(bend.len() == 3 && bend[1] > 30.0 && bend[0] < bend[1] && bend[1] < bend[2], "bend {bend:?}");
+            assert!(m.lines().skip(1).all(|l| !l.contains("NaN")));
         } else {
             assert!(c["fold_y_mm"].is_null(), "{name}: {c}");
             assert_eq!(process["assembly"], "two-sheets");
@@ -209,6 +257,7 @@ fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
 fn bad_outline_scenes_are_refused_with_nothing_written() {
     let tmp = TempDir::new("outline-bad");
     py("write_outlines.py", &[tmp.path().to_str().unwrap()]);
+    std::fs::copy(root().join("samples/trefoil.svg"), tmp.path().join("trefoil.svg")).unwrap();
     let base = |sheet: &str, extra: &str| {
         format!(
             "version = 1\nname = \"f\"\n[sheet]\n{sheet}\n[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n\
@@ -219,7 +268,17 @@ fn bad_outline_scenes_are_refused_with_nothing_written() {
     for (sheet, extra, want) in [
         (format!("{finger}\n[sheet.valve]\nat_mm = [3, 20]"), "", "does not pass through the valve point"),
         (finger.to_string(), "", "`sheet.valve.at_mm`: is missing"),
-        (format!("{finger}\n[sheet.valve]\nat_mm = [0, 20]"), "[simulation]\n", "meshes only such sheets so far"),
+        (format!("{finger}\n[sheet.valve]\nat_mm = [90, 5]"), "[simulation]\n", "not at the outline's smallest x"),
+        (
+            "outline = \"trefoil.svg\"\nassembly = \"two-sheets\"\n[sheet.valve]\nat_mm = [145, 75]".to_string(),
+            "[simulation]\n",
+            "crosses the outline 4 times",
+        ),
+        (
+            "outline = \"trefoil.svg\"\n[sheet.valve]\nat_mm = [145, 75]".to_string(),
+            "",
+            "no straight edge to fold along",
+        ),
         ("outline = \"finger-big.dxf\"\n[sheet.valve]\nat_mm = [0, 80]".to_string(), "", "too long"),
         (
             "outline = \"finger-mm.dxf\"\nseal_band_mm = 12\n[sheet.valve]\nat_mm = [0, 20]".to_string(),

@@ -244,15 +244,15 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
             (request.verify, "verify"),
             (plan.faces.iter().any(|f| f.optimised), "optimise"),
         ];
-        if let Some((_, what)) = wants.iter().find(|w| w.0) {
+        if let Some((_, what)) = wants.iter().find(|w| w.0)
+            && let Err(why) = pipeline::outline_model_check(&plan.shape)
+        {
             return Err(Error::Scene(SceneError::Invalid {
                 path: args.scene.clone(),
                 problems: Problem::new(
                     "sheet.outline",
-                    format!(
-                        "is not a rectangle along x and y, and the shell model ({what}) meshes only such sheets so far"
-                    ),
-                    "run `fspa cam` (texture, laser, heat press, embroidery) with a given field, or use sheet.length_mm and sheet.width_mm",
+                    format!("cannot be modelled by the shell model ({what}): {why}"),
+                    "run `fspa cam` (texture, laser, heat press, embroidery) with a given field, or draw the outline along x with the valve at its smallest x",
                 )
                 .into(),
             }));
@@ -324,7 +324,7 @@ fn export_inp(
     let spec = pipeline::pillow_spec(&plan, &sim);
     let designs = pipeline::face_designs(&plan, textured.then_some(outcomes.patterns.as_slice()), &sim);
     let designs: Vec<FaceDesign> = designs.iter().map(|d| d.as_design()).collect();
-    let mesh = pillow_mesh(&spec, &designs[0], &designs[1]);
+    let mesh = pillow_mesh(&spec, &designs[0], &designs[1])?;
     let mats = element_materials(&mesh, &spec, &designs[0], &designs[1]);
     let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
     if half && plan.faces[0].field_key != plan.faces[1].field_key {

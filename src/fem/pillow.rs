@@ -20,6 +20,7 @@ use crate::field::{Face, FaceField, Tensor2};
 use crate::geom::RectMm;
 use crate::material::{CompositeLaw, MaterialPair, Q3, isotropic_bending, isotropic_q, laminate_q, laminate_rigidity};
 use crate::mesh::{Mesh, Zone};
+use crate::outline::SheetShape;
 use crate::pattern::FacePattern;
 
 use super::{Model, Section, SolveError};
@@ -92,6 +93,37 @@ pub struct PillowSpec {
     /// a patch meets the seal band) down to triangles of this size, mm ([`pillow_mesh`]). None:
     /// the uniform mesh of `mesh_size_mm`.
     pub texture_edge_mm: Option<f64>,
+    /// A sheet of any outline (None: the rectangle of `length_mm` x `width_mm` and `zone`),
+    /// meshed by [`crate::mesh::pillow_outline`].
+    pub outline: Option<std::sync::Arc<SheetShape>>,
+}
+
+impl PillowSpec {
+    /// The zone of a chamber point.
+    pub fn zone_at(&self, x: f64, y: f64) -> Zone {
+        match &self.outline {
+            Some(s) => {
+                if s.in_zone(x, y) {
+                    Zone::Texture
+                } else {
+                    Zone::Bare
+                }
+            }
+            None => crate::mesh::zone_at(&self.zone, self.valve, x, y),
+        }
+    }
+
+    /// The unrefined mesh of the sheet.
+    pub fn base_mesh(&self) -> Result<Mesh, SolveError> {
+        match &self.outline {
+            None => Ok(Mesh::pillow(self.length_mm, self.width_mm, self.mesh_size_mm, &self.zone, self.valve)),
+            Some(s) => {
+                let chamber = (s.seal_band_mm >= 0.25 * self.mesh_size_mm).then_some(&s.chamber.outer[..]);
+                crate::mesh::pillow_outline(&s.outline, chamber, self.mesh_size_mm, &|x, y| self.zone_at(x, y))
+                    .map_err(|e| SolveError::Model(format!("the sheet's outline cannot be meshed: {}", e.0)))
+            }
+        }
+    }
 }
 
 /// The stiff phase's effective modulus in a shell of the base's thickness.
@@ -346,11 +378,11 @@ pub fn phase_shares(mesh: &Mesh, top: &FaceDesign, bottom: &FaceDesign) -> Vec<f
 /// `sqrt(D / T)` wide (D the base's bending stiffness, T the membrane tension): a fraction of a
 /// millimetre at the paper's pressures, much finer than a mesh that resolves the texture's
 /// patches needs to be elsewhere.
-pub fn pillow_mesh(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Mesh {
-    let mut mesh = Mesh::pillow(spec.length_mm, spec.width_mm, spec.mesh_size_mm, &spec.zone, spec.valve);
-    let Some(target) = spec.texture_edge_mm else { return mesh };
+pub fn pillow_mesh(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result<Mesh, SolveError> {
+    let mut mesh = spec.base_mesh()?;
+    let Some(target) = spec.texture_edge_mm else { return Ok(mesh) };
     if ![top, bottom].iter().any(|d| matches!(d, FaceDesign::Texture(_))) {
-        return mesh;
+        return Ok(mesh);
     }
     for _ in 0..MAX_REFINEMENT_ROUNDS {
         let share = phase_shares(&mesh, top, bottom);
@@ -382,9 +414,9 @@ pub fn pillow_mesh(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> 
             break;
         }
         mesh = mesh.bisect(&marked);
-        mesh.assign_zones(&spec.zone, spec.valve);
+        mesh.assign_zones_by(&|x, y| spec.zone_at(x, y));
     }
-    mesh
+    Ok(mesh)
 }
 
 /// The supported nodes (all components) and single supported components of a boundary.
@@ -396,7 +428,8 @@ pub fn supports(mesh: &Mesh, boundary: Boundary) -> (Vec<usize>, Vec<(usize, usi
             (vec![a], vec![(b, 1), (b, 2), (c, 2)])
         }
         Boundary::ClampedStart { length_mm } => {
-            ((0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] <= length_mm + 1e-9).collect(), vec![])
+            let x0 = mesh.nodes.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+            ((0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] <= x0 + length_mm + 1e-9).collect(), vec![])
         }
     }
 }
@@ -441,7 +474,7 @@ pub fn build(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result
             "`materials.micromechanics = \"texture\"` needs the texture law, which was not measured".into(),
         ));
     }
-    let mesh = pillow_mesh(spec, top, bottom);
+    let mesh = pillow_mesh(spec, top, bottom)?;
     let sections = sections(&mesh, spec, top, bottom);
     let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
     // which face each node bumps toward: +1 top interior, -1 bottom interior, 0 seam

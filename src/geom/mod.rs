@@ -46,6 +46,19 @@ pub fn rect_ring(r: Rect) -> Ring {
     vec![Point::new(r.x0, r.y0), Point::new(r.x1, r.y0), Point::new(r.x1, r.y1), Point::new(r.x0, r.y1)]
 }
 
+/// Distance from `p` to the nearest edge of a ring.
+pub fn distance_to_ring(p: Point, ring: &[Point]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.hypot2().max(1e-300)).clamp(0.0, 1.0);
+            p.distance(a + ab * t)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Signed area (positive for counter-clockwise), shoelace formula.
 pub fn signed_area(r: &[Point]) -> f64 {
     let n = r.len();

@@ -25,8 +25,12 @@
 //! appended: the named node sets keep the base grid's nodes, and [`Mesh::cells`] the base grid.
 //! Children inherit their parent's zone; [`Mesh::assign_zones`] gives them their own.
 
+pub mod outline;
+
 use crate::field::Face;
 use crate::geom::RectMm;
+
+pub use outline::{OutlineMeshError, pillow_outline};
 
 /// Where a triangle lies on the sheet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -250,13 +254,18 @@ impl Mesh {
     /// children inherit their parent's zone, so that refinement resolves the texture zone's edge
     /// too.
     pub fn assign_zones(&mut self, texture: &RectMm, valve: Option<RectMm>) {
+        self.assign_zones_by(&|x, y| zone_at(texture, valve, x, y));
+    }
+
+    /// [`Mesh::assign_zones`] by any rule for the zone of a chamber point.
+    pub fn assign_zones_by(&mut self, zone_of: &dyn Fn(f64, f64) -> Zone) {
         for i in 0..self.tris.len() {
             if self.tris[i].zone == Zone::Seal {
                 continue;
             }
             let c = self.tris[i].n.map(|k| self.nodes[k]);
             let (x, y) = ((c[0][0] + c[1][0] + c[2][0]) / 3.0, (c[0][1] + c[1][1] + c[2][1]) / 3.0);
-            self.tris[i].zone = zone_at(texture, valve, x, y);
+            self.tris[i].zone = zone_of(x, y);
         }
     }
 

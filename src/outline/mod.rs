@@ -35,6 +35,7 @@ use std::path::{Path, PathBuf};
 
 use kurbo::Point;
 
+pub use crate::geom::distance_to_ring;
 use crate::geom::{Polygon, Ring, perimeter, signed_area};
 
 /// How to read an outline file.
@@ -242,19 +243,6 @@ pub fn axis_rectangle(outline: &Outline, tol: f64) -> Option<[f64; 4]> {
         (a.x - b.x).abs() <= tol || (a.y - b.y).abs() <= tol
     });
     along_axes.then(|| outline.bounds())
-}
-
-/// Distance from `p` to the nearest edge of a ring.
-pub fn distance_to_ring(p: Point, ring: &[Point]) -> f64 {
-    let n = ring.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
-            let ab = b - a;
-            let t = ((p - a).dot(ab) / ab.hypot2().max(1e-300)).clamp(0.0, 1.0);
-            p.distance(a + ab * t)
-        })
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Removes repeated vertices (closer than `tol` / 100), checks the ring is simple and has an

@@ -42,5 +42,5 @@ pub use plan::{FacePlan, InputDigest, Limits, Plan, Provenance, Warning, key_of,
 pub use run::{Outcomes, Request, StageCache, run};
 pub use simulate::{
     OwnedDesign, SIMULATION_ALGORITHM, SimOutcome, SimState, TEXTURE_MODEL, cached_simulation, face_designs,
-    pillow_spec, run_simulation, simulation_warnings, solver_settings,
+    outline_model_check, pillow_spec, run_simulation, simulation_warnings, solver_settings,
 };

@@ -57,6 +57,25 @@ pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::So
     }
 }
 
+/// Whether the shell model can take an outline sheet: its mesh's stations need an outline that
+/// every line across the x axis crosses twice, and its support clamps the end at the smallest x,
+/// where the valve must then be. Tried on a coarse mesh (milliseconds).
+pub fn outline_model_check(shape: &crate::outline::SheetShape) -> std::result::Result<(), String> {
+    let b = shape.bounds();
+    let h = (b.width() / 20.0).max(shape.seal_band_mm);
+    crate::mesh::pillow_outline(&shape.outline, Some(&shape.chamber.outer), h, &|_, _| crate::mesh::Zone::Texture)
+        .map_err(|e| e.0)?;
+    if let Some(v) = &shape.valve
+        && v.at.x > b.x0 + 1e-6
+    {
+        return Err(format!(
+            "its valve is at x = {:.2} mm, not at the outline's smallest x ({:.2} mm), where the model clamps the sheet",
+            v.at.x, b.x0
+        ));
+    }
+    Ok(())
+}
+
 /// The pillow specification of a scene.
 pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate::fem::pillow::PillowSpec {
     use crate::fem::pillow::{Boundary, PillowSpec};
@@ -77,6 +96,7 @@ pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate
         bending: sim.bending,
         model: sim.model,
         texture_edge_mm: sim.texture_edge_mm,
+        outline: plan.shape.rect.is_none().then(|| std::sync::Arc::new(plan.shape.clone())),
     }
 }
 
