@@ -148,12 +148,22 @@ fn header(plan: &Plan, scene_file: &str, warnings: &[Warning], sections: &[Secti
         ("Scene", html::file(scene_file)),
         (
             "Pillow",
-            format!(
-                "{} \u{00d7} {} mm, seal band {} mm",
-                num(sheet.length_mm, 1),
-                num(sheet.width_mm, 1),
-                num(plan.scene.sheet.seal_band_mm, 1)
-            ),
+            match (&sheet.outline, plan.shape.rect.is_none()) {
+                (Some(file), true) => format!(
+                    "outline {} ({} \u{00d7} {} mm across), seal band {} mm, {}",
+                    html::file(&file.display().to_string()),
+                    num(sheet.length_mm, 1),
+                    num(sheet.width_mm, 1),
+                    num(sheet.seal_band_mm, 1),
+                    plan.shape.assembly.name()
+                ),
+                _ => format!(
+                    "{} \u{00d7} {} mm, seal band {} mm",
+                    num(sheet.length_mm, 1),
+                    num(sheet.width_mm, 1),
+                    num(sheet.seal_band_mm, 1)
+                ),
+            },
         ),
         (
             "Materials",
