@@ -167,6 +167,15 @@ fn a_rectangle_meshed_as_an_outline_inflates_as_the_structured_mesh_does() {
         let (a, b) = (rows[0][col], rows[1][col]);
         assert!((a - b).abs() <= tol * a.abs(), "column {col}: structured {a}, outline mesh {b}");
     }
+    // the outline's content is an input of the model: a changed file under the same name is
+    // solved again, not reused
+    std::fs::copy(tmp.path().join("rect-short.dxf"), tmp.path().join("rect.dxf")).unwrap();
+    let out = tmp.path().join("out-file");
+    ok(fspa(&["-q", "simulate", tmp.path().join("file.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let report = json(&out.join("report.json"));
+    assert!(report["stages"]["simulate"]["provenance"]["computed"].is_object(), "{}", report["stages"]["simulate"]);
+    let end = report["stages"]["simulate"]["measures"][0]["end_distance_mm"].as_f64().unwrap();
+    assert!((rows[1][1] - end - 10.0).abs() < 0.5, "end distance {end} against {}", rows[1][1]);
 }
 
 fn check_layout(layout: &std::path::Path, stitches: Option<&std::path::Path>) -> serde_json::Value {

@@ -110,7 +110,7 @@ pub fn run_optimisation(
     let fixed: Vec<Option<&str>> = plan.faces.iter().map(|f| (!f.optimised).then_some(f.field_key.as_str())).collect();
     let key = key_of(&json!({
         "stage": "optimise", "algorithm": OPTIMISATION_ALGORITHM, "simulation": SIMULATION_ALGORITHM,
-        "sheet": s.sheet, "materials": plan.materials(), "settings": settings, "model": sim,
+        "sheet": plan.sheet_key(), "materials": plan.materials(), "settings": settings, "model": sim,
         "clamped": matches!(pillow.boundary, Boundary::ClampedStart { .. }), "tied": tied, "fixed": fixed,
         "filter_radius_mm": filter_radius_mm, "spacing_mm": spacing_mm, "zone": plan.zone, "valve": plan.valve,
         // space mapping solves the grown texture: the pattern settings are its inputs too

@@ -76,6 +76,20 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The sheet as the cache keys of the models see it: the scene's `[sheet]`, and an outline
+    /// sheet's rings (the file's content, which its name in `[sheet]` does not capture).
+    pub fn sheet_key(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(&self.scene.sheet).unwrap_or_default();
+        if self.shape.rect.is_none()
+            && let Some(o) = v.as_object_mut()
+        {
+            let ring = |r: &[kurbo::Point]| r.iter().map(|q| [q.x, q.y]).collect::<Vec<_>>();
+            o.insert("outline_ring".into(), json!(ring(&self.shape.outline)));
+            o.insert("chamber_ring".into(), json!(ring(&self.shape.chamber.outer)));
+        }
+        v
+    }
+
     /// The scene's resolved materials with the texture law where there is one: what every model
     /// and cache key of the later stages is made of.
     pub fn materials(&self) -> crate::material::MaterialPair {

@@ -161,14 +161,13 @@ impl Prepared {
     fn new(plan: &Plan, patterns: Option<&[FaceOutcome]>, sim: &crate::scene::SimulationSettings) -> Result<Self> {
         use crate::fem::pillow::{FaceDesign, build};
         use crate::scene::SimDesign;
-        let s = &plan.scene;
         let spec = pillow_spec(plan, sim);
         let design_keys: Vec<&str> = match sim.design {
             SimDesign::Continuous => plan.faces.iter().map(|f| f.field_key.as_str()).collect(),
             SimDesign::Texture => plan.faces.iter().map(|f| f.key.as_str()).collect(),
         };
         let key = key_of(&json!({
-            "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "texture_model": TEXTURE_MODEL, "sheet": s.sheet, "materials": plan.materials(),
+            "stage": "simulate", "algorithm": SIMULATION_ALGORITHM, "texture_model": TEXTURE_MODEL, "sheet": plan.sheet_key(), "materials": plan.materials(),
             "settings": sim, "faces": design_keys, "zone": plan.zone, "valve": plan.valve,
         }));
         let owned = face_designs(plan, patterns, sim);

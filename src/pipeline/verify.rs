@@ -418,7 +418,7 @@ pub fn verify_key(plan: &Plan) -> String {
     let faces: Vec<(&str, &str)> = plan.faces.iter().map(|f| (f.field_key.as_str(), f.key.as_str())).collect();
     super::key_of(&serde_json::json!({
         "stage": "verify", "algorithm": VERIFY_ALGORITHM, "simulation": super::SIMULATION_ALGORITHM, "texture_model": super::TEXTURE_MODEL,
-        "sheet": s.sheet, "materials": plan.materials(), "model": sim, "verify": s.verify_settings(),
+        "sheet": plan.sheet_key(), "materials": plan.materials(), "model": sim, "verify": s.verify_settings(),
         "pattern": s.pattern, "faces": faces, "optimisation": s.optimisation,
         "clamped": matches!(spec.boundary, Boundary::ClampedStart { .. }),
     }))

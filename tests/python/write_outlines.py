@@ -50,6 +50,8 @@ dw.saveas(os.path.join(d, "finger-polyline.dxf"))
 
 # a 120 x 24 mm rectangle away from the origin, with an extra vertex on its bottom edge
 lw("rect.dxf", [(50, 30, 0), (110, 30, 0), (170, 30, 0), (170, 54, 0), (50, 54, 0)])
+# the same, 10 mm shorter (a changed file under the same name)
+lw("rect-short.dxf", [(50, 30, 0), (110, 30, 0), (160, 30, 0), (160, 54, 0), (50, 54, 0)])
 
 dw = doc(4)
 msp = dw.modelspace()
