@@ -108,20 +108,19 @@ impl LayoutFrame {
 
     /// A polygon of `face` in the layout, orientation kept.
     pub fn place(&self, face: Face, poly: &Polygon) -> Polygon {
-        let ring = |r: &Ring| -> Ring {
-            let mut out: Ring = r.iter().map(|p| self.to_layout(face, *p)).collect();
-            if face == Face::Bottom {
-                out.reverse();
-            }
-            out
-        };
-        Polygon { outer: ring(&poly.outer), holes: poly.holes.iter().map(ring).collect() }
+        Self::map_face(face, poly, |p| self.to_layout(face, p))
     }
 
     /// A layout polygon of `face` back in its sheet coordinates, orientation kept.
     pub fn unplace(&self, face: Face, poly: &Polygon) -> Polygon {
+        Self::map_face(face, poly, |p| self.to_sheet(face, p))
+    }
+
+    /// A point map of `face` applied to a polygon; the bottom face's maps mirror, so its rings
+    /// are reversed to keep their orientation.
+    fn map_face(face: Face, poly: &Polygon, f: impl Fn(Point) -> Point) -> Polygon {
         let ring = |r: &Ring| -> Ring {
-            let mut out: Ring = r.iter().map(|p| self.to_sheet(face, *p)).collect();
+            let mut out: Ring = r.iter().map(|p| f(*p)).collect();
             if face == Face::Bottom {
                 out.reverse();
             }

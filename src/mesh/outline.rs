@@ -41,13 +41,13 @@ struct Station {
     centre: Point,
 }
 
+/// A sampled outline: its points, each station's node below and above, and the nodes at the
+/// middle of vertical end edges.
+type SampledOutline = (Vec<Point>, Vec<[usize; 2]>, [Option<usize>; 2]);
+
 /// The outline sampled every `h` or less, with a node at each station's crossing (index into
 /// the result per station and side) and at the middle of vertical end edges.
-fn sample_outline(
-    r: &[Point],
-    xs: &[f64],
-    h: f64,
-) -> Result<(Vec<Point>, Vec<[usize; 2]>, [Option<usize>; 2]), OutlineMeshError> {
+fn sample_outline(r: &[Point], xs: &[f64], h: f64) -> Result<SampledOutline, OutlineMeshError> {
     let n = r.len();
     let (x0, x1) = (xs[0], xs[xs.len() - 1]);
     // split points per edge: (parameter, tag) with tag = station index * 2 + side, or an end's

@@ -338,7 +338,9 @@ pub fn sheet_shape(outline: &Outline, spec: &ShapeSpec, path: &Path) -> Result<S
             // clamped: the straight stretch of outline the valve sits on, or on a curve the
             // inlet's width of it
             let edge = match run {
-                Some((s, e)) if (e + n - s) % n > 0 && ring[s].distance(ring[e]) >= v.width_mm => [ring[s], ring[e]],
+                Some((s, e)) if !(e + n - s).is_multiple_of(n) && ring[s].distance(ring[e]) >= v.width_mm => {
+                    [ring[s], ring[e]]
+                }
                 _ => [foot - t * half, foot + t * half],
             };
             // the inlet through the seal band, inside the outline (a curved one recedes from
