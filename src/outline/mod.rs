@@ -206,7 +206,7 @@ pub fn texture_zone(outline: &Outline, band_mm: f64, path: &Path) -> Result<Poly
         .map(|&p| (p, distance_to_ring(p, &zone.outer)))
         .filter(|&(p, _)| !crate::geom::point_in_ring(p, &zone.outer))
         .max_by(|a, b| a.1.total_cmp(&b.1))
-        && d > 2.0 * band_mm * (1.0 + 1e-6)
+        && d > (2.0 * band_mm * (1.0 + 1e-6)).max(0.01)
     {
         return Err(invalid(
             path,
@@ -428,6 +428,9 @@ mod tests {
         let rect = Outline { ring: pts(&[(0.0, 0.0), (300.0, 0.0), (300.0, 40.0), (0.0, 40.0)]), units: "mm".into() };
         let z = texture_zone(&rect, 6.0, p).unwrap();
         assert!((signed_area(&z.outer) - 288.0 * 28.0).abs() < 1e-3, "{}", signed_area(&z.outer));
+        // no band: the zone is the outline itself
+        let z = texture_zone(&rect, 0.0, p).unwrap();
+        assert!((signed_area(&z.outer) - 300.0 * 40.0).abs() < 1e-3);
         // a dumbbell whose 10 mm neck is narrower than twice a 6 mm band splits
         let bell = Outline {
             ring: pts(&[

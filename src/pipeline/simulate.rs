@@ -63,8 +63,8 @@ pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::So
 pub fn outline_model_check(shape: &crate::outline::SheetShape) -> std::result::Result<(), String> {
     let b = shape.bounds();
     let h = (b.width() / 20.0).max(shape.seal_band_mm);
-    crate::mesh::pillow_outline(&shape.outline, Some(&shape.chamber.outer), h, &|_, _| crate::mesh::Zone::Texture)
-        .map_err(|e| e.0)?;
+    let chamber = (shape.seal_band_mm > 0.0).then_some(&shape.chamber.outer[..]);
+    crate::mesh::pillow_outline(&shape.outline, chamber, h, &|_, _| crate::mesh::Zone::Texture).map_err(|e| e.0)?;
     if let Some(v) = &shape.valve
         && v.at.x > b.x0 + 1e-6
     {
