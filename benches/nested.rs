@@ -66,6 +66,7 @@ fn main() {
             bending: true,
             model: ShellModel::Fabric,
             texture_edge_mm: Some(edge),
+            outline: None,
         };
         let mut runs: Vec<(&str, SolverSettings, bool)> = Vec::new();
         let finest = h < 3.0;

@@ -62,6 +62,7 @@ fn main() {
                 bending: true,
                 model: fspa::fem::pillow::ShellModel::Fabric,
                 texture_edge_mm: None,
+                outline: None,
             };
             let ft = case.top.map(|a| FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0)));
             let fb = case.bottom.map(|a| FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0)));
@@ -139,6 +140,7 @@ fn load_steps(materials: &MaterialPair) {
         bending: true,
         model: fspa::fem::pillow::ShellModel::Fabric,
         texture_edge_mm: None,
+        outline: None,
     };
     let (ft, fb) = (
         FaceField::Uniform(Tensor2::from_angle(45f64.to_radians(), 1.0)),

@@ -162,6 +162,7 @@ fn main() {
             bending: true,
             model: ShellModel::Fabric,
             texture_edge_mm: case.edge,
+            outline: None,
         };
         let fields: Vec<Option<FaceField>> = [&case.top, &case.bottom]
             .iter()

@@ -742,6 +742,7 @@ mod tangent_tests {
                 bending: true,
                 model,
                 texture_edge_mm: None,
+                outline: None,
             };
             let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
             let (m, start) =
@@ -809,6 +810,7 @@ impl PillowSpec {
             bending: true,
             model: ShellModel::Fabric,
             texture_edge_mm: None,
+            outline: None,
         }
     }
 }

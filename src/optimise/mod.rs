@@ -719,6 +719,7 @@ mod tests {
                 bending: true,
                 model,
                 texture_edge_mm: None,
+                outline: None,
             },
             solver: SolverSettings { tol: 1e-13, ..Default::default() },
             settings,
