@@ -224,12 +224,8 @@ pub fn measure(mesh: &Mesh, x: &[[f64; 3]], p_kpa: f64, volume: f64) -> Measures
     let s = &mesh.sets;
     let (a, b) = (centroid(x, &s.start_edge), centroid(x, &s.end_edge));
     let end_distance = dist(a, b);
-    // the flat length: a rectangle's, or an outline's between its ends' centroids
-    let length = if mesh.cells == (0, 0) {
-        dist(centroid(&mesh.nodes, &s.start_edge), centroid(&mesh.nodes, &s.end_edge))
-    } else {
-        mesh.nodes[s.end_edge[0]][0] - mesh.nodes[s.start_edge[0]][0]
-    };
+    // the flat length: the same distance between the ends' centroids on the flat sheet
+    let length = dist(centroid(&mesh.nodes, &s.start_edge), centroid(&mesh.nodes, &s.end_edge));
     let mid = s.centre_top.len() / 2;
     let height = if s.centre_bottom.is_empty() { 0.0 } else { dist(x[s.centre_top[mid]], x[s.centre_bottom[mid]]) };
     // twist: the free end's seam about the axis (start -> end centroid)

@@ -218,24 +218,18 @@ pub fn pillow_outline(
         Some(c) => sample_ring(&simple(c), hr),
         None => ring.clone(),
     };
-    // the ends: outline nodes at the smallest / largest x, or those beyond the first / last station
-    let by_y = |mut v: Vec<usize>| {
+    // the ends: outline nodes at the smallest / largest x (by increasing y), or for a rounded end
+    // those beyond the first / last station
+    let by_y = |keep: &dyn Fn(f64) -> bool| -> Vec<usize> {
+        let mut v: Vec<usize> = (0..ring.len()).filter(|&k| keep(ring[k].x)).collect();
         v.sort_by(|&a, &b| ring[a].y.total_cmp(&ring[b].y));
         v
     };
-    let end_nodes = |x: f64, beyond: f64, low: bool| -> Vec<usize> {
-        let exact: Vec<usize> = (0..ring.len()).filter(|&k| (ring[k].x - x).abs() < 1e-9).collect();
-        if exact.len() >= 2 {
-            return by_y(exact);
-        }
-        by_y(
-            (0..ring.len())
-                .filter(|&k| if low { ring[k].x <= beyond + 1e-9 } else { ring[k].x >= beyond - 1e-9 })
-                .collect(),
-        )
-    };
-    let start_edge = end_nodes(x0, xs[1], true);
-    let end_edge = end_nodes(x1, xs[nst - 1], false);
+    let (at_start, at_end) = (by_y(&|x| (x - x0).abs() < 1e-9), by_y(&|x| (x - x1).abs() < 1e-9));
+    let start_edge = if at_start.len() >= 2 { at_start.clone() } else { by_y(&|x| x <= xs[1] + 1e-9) };
+    let end_edge = if at_end.len() >= 2 { at_end.clone() } else { by_y(&|x| x >= xs[nst - 1] - 1e-9) };
+    // an end station: the lowest and highest node at that x (one node for a pointed or rounded
+    // end), the centre the middle of a straight end edge
     let end_station = |e: &[usize], mid: Option<usize>| -> Station {
         let (near, far) = (e[0], e[e.len() - 1]);
         let centre = match mid {
@@ -244,18 +238,12 @@ pub fn pillow_outline(
         };
         Station { near, far, centre }
     };
-    let mut stations = vec![end_station(
-        &end_nodes(x0, x0, true).into_iter().filter(|&k| (ring[k].x - x0).abs() < 1e-9).collect::<Vec<_>>(),
-        mids[0],
-    )];
+    let mut stations = vec![end_station(&at_start, mids[0])];
     for a in at.iter().skip(1).take(nst - 1) {
         let (p, q) = (ring[a[0]], ring[a[1]]);
         stations.push(Station { near: a[0], far: a[1], centre: Point::new(0.5 * (p.x + q.x), 0.5 * (p.y + q.y)) });
     }
-    stations.push(end_station(
-        &end_nodes(x1, x1, false).into_iter().filter(|&k| (ring[k].x - x1).abs() < 1e-9).collect::<Vec<_>>(),
-        mids[1],
-    ));
+    stations.push(end_station(&at_end, mids[1]));
     // centre points inside the chamber (or the band), clear of the rings
     let clear = |p: Point| distance_to_ring(p, &ring) > 0.4 * h && distance_to_ring(p, &chamber_ring) > 0.4 * h;
     let interior: Vec<Point> = stations[1..nst].iter().map(|s| s.centre).filter(|&c| clear(c)).collect();
@@ -314,7 +302,8 @@ pub fn pillow_outline(
         }
     }
     // centre nodes per station: a chamber point's two copies, a band or ring point's one node
-    let find_top = |p: Point| cv.iter().position(|&q| key(q) == key(p)).map(|k| (top[k], bottom[k]));
+    let chamber_vertex: HashMap<(u64, u64), usize> = cv.iter().enumerate().map(|(k, &p)| (key(p), k)).collect();
+    let find_top = |p: Point| chamber_vertex.get(&key(p)).map(|&k| (top[k], bottom[k]));
     let mut centre_top = Vec::new();
     let mut centre_bottom = Vec::new();
     for (k, s) in stations.iter().enumerate() {
