@@ -233,23 +233,32 @@ fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
         if fold {
             assert!(c["fold_mismatch_mm"].as_f64().unwrap() < 1e-6, "{name}: {c}");
             assert_eq!(process["assembly"], "fold");
-            // the finger is designed (both faces optimised on the outline's mesh) to curl toward
-            // its top face: its optimum bends far more than the best simple start (axial top,
-            // transverse bottom, 12.6 degrees at 41 kPa), and the simulation of it agrees
-            let o = json(&out.join("optimise/optimisation.json"));
-            assert_eq!(o["report"]["starts"].as_array().unwrap().len(), 3, "{o}");
-            let (b0, b1) = (
-                o["initial_measures"]["bend_angle_deg"].as_f64().unwrap(),
-                o["measures"][0]["bend_angle_deg"].as_f64().unwrap(),
-            );
-            assert!(b0 > 5.0 && b1 > 2.5 * b0, "bend {b0} -> {b1} deg");
-            let m = std::fs::read_to_string(out.join("simulate/measures.csv")).unwrap();
-            let bend: Vec<f64> = m.lines().skip(1).map(|l| l.split(',').nth(7).unwrap().parse().unwrap()).collect();
-            assert!(bend.len() == 3 && bend[1] > 30.0 && bend[0] < bend[1] && bend[1] < bend[2], "bend {bend:?}");
-            assert!(m.lines().skip(1).all(|l| !l.contains("NaN")));
         } else {
             assert!(c["fold_y_mm"].is_null(), "{name}: {c}");
             assert_eq!(process["assembly"], "two-sheets");
+        }
+        // each sample is designed (both faces optimised on the outline's mesh) to curl toward
+        // its top face about the direction across its axis, and its simulation, inflated from
+        // the flat sheet, reaches the optimum's equilibrium
+        let o = json(&out.join("optimise/optimisation.json"));
+        assert_eq!(o["report"]["starts"].as_array().unwrap().len(), 3, "{o}");
+        assert_eq!(o["report"]["from_flat"], true, "{name}: {}", o["report"]);
+        let (b0, b1) = (
+            o["initial_measures"]["bend_angle_deg"].as_f64().unwrap(),
+            o["measures"][0]["bend_angle_deg"].as_f64().unwrap(),
+        );
+        let m = std::fs::read_to_string(out.join("simulate/measures.csv")).unwrap();
+        let bend: Vec<f64> = m.lines().skip(1).map(|l| l.split(',').nth(7).unwrap().parse().unwrap()).collect();
+        assert!(m.lines().skip(1).all(|l| !l.contains("NaN")));
+        assert!(bend.len() == 3 && (bend[1] - b1).abs() < 0.05, "{name}: simulated {bend:?}, optimum {b1}");
+        if fold {
+            // the finger: far more than the best simple start (axial top, transverse bottom,
+            // 12.6 degrees at 41 kPa), growing with pressure
+            assert!(b0 > 5.0 && b1 > 2.5 * b0, "bend {b0} -> {b1} deg");
+            assert!(bend[1] > 30.0 && bend[0] < bend[1] && bend[1] < bend[2], "bend {bend:?}");
+        } else {
+            // the trefoil's lobe reaches the 90 degrees asked for
+            assert!((b1 - 90.0).abs() < 2.0 && b1 > b0, "bend {b0} -> {b1} deg");
         }
         // the stiff share of the zone as cut, as for the rectangles' textures
         let pat = json(&out.join("laser/laser.json"));
@@ -277,11 +286,23 @@ fn bad_outline_scenes_are_refused_with_nothing_written() {
     for (sheet, extra, want) in [
         (format!("{finger}\n[sheet.valve]\nat_mm = [3, 20]"), "", "does not pass through the valve point"),
         (finger.to_string(), "", "`sheet.valve.at_mm`: is missing"),
-        (format!("{finger}\n[sheet.valve]\nat_mm = [90, 5]"), "[simulation]\n", "not at the outline's smallest x"),
+        (format!("{finger}\n[sheet.valve]\nat_mm = [90, 5]"), "[simulation]\n", "leaves the chamber"),
         (
             "outline = \"trefoil.svg\"\nassembly = \"two-sheets\"\n[sheet.valve]\nat_mm = [145, 75]".to_string(),
             "[simulation]\n",
-            "crosses the outline 4 times",
+            "no principal axis",
+        ),
+        (format!("{finger}\ntip_mm = [100, 30]\n[sheet.valve]\nat_mm = [0, 20]"), "", "does not pass through the tip"),
+        (
+            format!("{finger}\ntip_mm = [200, 20]\naxis = [1, 0]\n[sheet.valve]\nat_mm = [0, 20]"),
+            "",
+            "is given with sheet.tip_mm",
+        ),
+        (format!("{finger}\naxis = [0, 0]\n[sheet.valve]\nat_mm = [0, 20]"), "", "`sheet.axis`: is not a direction"),
+        (
+            "length_mm = 100\nwidth_mm = 30\ntip_mm = [100, 15]".to_string(),
+            "",
+            "`sheet.tip_mm`: is given for a sheet of length_mm",
         ),
         (
             "outline = \"trefoil.svg\"\n[sheet.valve]\nat_mm = [145, 75]".to_string(),

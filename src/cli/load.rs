@@ -145,10 +145,26 @@ fn resolve_outline(
             "give an SVG or DXF file",
         );
     }
-    for (field, p) in [("sheet.valve.at_mm", scene.sheet.valve.at_mm), ("sheet.fold_at_mm", scene.sheet.fold_at_mm)] {
+    for (field, p) in [
+        ("sheet.valve.at_mm", scene.sheet.valve.at_mm),
+        ("sheet.fold_at_mm", scene.sheet.fold_at_mm),
+        ("sheet.tip_mm", scene.sheet.tip_mm),
+    ] {
         if p.is_some_and(|p| p.iter().any(|v| !v.is_finite())) {
             problems.push(field, "is not a finite point", "give [x, y] in mm, the drawing's coordinates");
         }
+    }
+    if let Some(a) = scene.sheet.axis
+        && !(a.iter().all(|v| v.is_finite()) && a[0].hypot(a[1]) > 1e-9)
+    {
+        problems.push("sheet.axis", "is not a direction", "give [dx, dy], not both zero, e.g. [1, 0] for +x");
+    }
+    if scene.sheet.axis.is_some() && scene.sheet.tip_mm.is_some() {
+        problems.push(
+            "sheet.axis",
+            "is given with sheet.tip_mm, which sets the axis (from the valve to the tip)",
+            "give one of them",
+        );
     }
     if !problems.is_empty() {
         return Err(Error::Scene(SceneError::Invalid { path: scene_path.into(), problems }));
@@ -162,6 +178,8 @@ fn resolve_outline(
     let sheet = &scene.sheet;
     if sheet.valve.at_mm.is_none()
         && sheet.fold_at_mm.is_none()
+        && sheet.tip_mm.is_none()
+        && sheet.axis.is_none()
         && let Some([x0, y0, x1, y1]) = outline::axis_rectangle(&o, tol)
     {
         scene.sheet.length_mm = x1 - x0;
@@ -190,6 +208,10 @@ fn resolve_outline(
         valve,
         assembly: sheet.assembly,
         fold_at: sheet.fold_at_mm.map(|[x, y]| kurbo::Point::new(x, y)),
+        axis: outline::AxisSpec {
+            tip: sheet.tip_mm.map(|[x, y]| kurbo::Point::new(x, y)),
+            dir: sheet.axis.map(|[x, y]| kurbo::Vec2::new(x, y)),
+        },
     };
     let shape = outline::sheet_shape(&o, &spec, &path)?;
     scene.sheet.length_mm = shape.bounds().width();

@@ -252,7 +252,7 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
                 problems: Problem::new(
                     "sheet.outline",
                     format!("cannot be modelled by the shell model ({what}): {why}"),
-                    "run `fspa cam` (texture, laser, heat press, embroidery) with a given field, or draw the outline along x with the valve at its smallest x",
+                    "name the actuator's tip (sheet.tip_mm) or axis (sheet.axis) so that the straight line from the valve to the tip runs inside the chamber, or run `fspa cam` (texture, laser, heat press, embroidery) with a given field",
                 )
                 .into(),
             }));

@@ -109,6 +109,13 @@ fn optimisation(say: &Say, o: &OptOutcome) {
             list.join("; ")
         ));
     }
+    if rep.flat_restarts > 0 || !rep.from_flat {
+        say.info(format!(
+            "         inflated again from the flat sheet: another equilibrium, optimised on from it {} time(s); the optimum {} the one inflation reaches",
+            rep.flat_restarts,
+            if rep.from_flat { "is" } else { "is still not" }
+        ));
+    }
     for sm in &o.state.space_mapping {
         say.info(format!(
             "         space mapping round {}: target {:+.1} deg, continuous {:+.2}, texture {:+.2} deg ({} dofs, {} Newton iterations)",

@@ -1,17 +1,20 @@
-//! The paper's measures of an inflated actuator, from the pillow mesh's node sets:
+//! The paper's measures of an inflated actuator, from the pillow mesh's node sets, in the
+//! actuator's frame ([`crate::mesh::Frame`]: its axis is +x on a sheet of length and width, the
+//! straight line from the valve to the tip on an outline, [`crate::outline::axis`]; "across" is
+//! the axis turned a quarter turn counter-clockwise in the sheet's plane, y for +x):
 //!
 //! * **end distance** (C-bend, Fig. 4): the distance between the centroids of the two end seams;
 //! * **bending angle at the first inflection** (S-bend, Fig. 5): along the centreline (midpoints
 //!   of the two long seams) the tangent angle in the best-fit plane of the centreline, at the
 //!   first sign change of the curvature, measured from the tangent at the start;
 //! * **twist angle** (twisting, Fig. 6): the rotation about the actuator's axis of the free end's
-//!   seam (the vector from its y = 0 corner to its y = W corner), in degrees, counter-clockwise
-//!   about +x;
-//! * **bend angle** (the `bend` objective, and verify's C-bend): the turn, about the sheet's y
-//!   axis (positive toward the top face), between the centreline's chords over the second and the
-//!   ninth tenth of the length, divided by 0.6: exact for a circular arc, which turns by that
-//!   angle between its end tangents; the end caps and the valve, whose local kinks dominate the
-//!   end tangents, stay out of it ([`BendChords`]);
+//!   seam (the vector from its first to its last node across the axis), in degrees,
+//!   counter-clockwise about the axis;
+//! * **bend angle** (the `bend` objective, and verify's C-bend): the turn, about the direction
+//!   across the axis (positive toward the top face), between the centreline's chords over the
+//!   second and the ninth tenth of the length, divided by 0.6: exact for a circular arc, which
+//!   turns by that angle between its end tangents; the end caps and the valve, whose local kinks
+//!   dominate the end tangents, stay out of it ([`BendChords`]);
 //! * inflation height (top-bottom distance at mid length) and axial shortening (L minus the end
 //!   distance), which drive all three.
 
@@ -31,7 +34,8 @@ pub struct Measures {
     pub inflection_angle_deg: Option<f64>,
     /// Total turning of the centreline between its ends, degrees.
     pub end_tangent_turn_deg: f64,
-    /// The bend about the sheet's y axis ([`BendChords`]), degrees, positive toward the top face.
+    /// The bend about the direction across the actuator's axis ([`BendChords`]), degrees,
+    /// positive toward the top face.
     #[serde(default)]
     pub bend_angle_deg: f64,
     pub volume_mm3: f64,
@@ -113,34 +117,41 @@ const ARC_SHARE: f64 = 0.6;
 
 /// The bend angle's two chords of the centreline, each the difference of two centreline points
 /// (the midpoints of the long seams' nodes nearest to 0.1 L and 0.3 L, and to 0.7 L and 0.9 L), and
-/// the plane it is measured in: the one normal to `axis` (1: y, the bend out of the sheet's
-/// plane, positive toward +z, the top face; 2: z, in the plane, positive toward +y).
+/// the plane it is measured in: the one normal to `axis` (1: across the actuator's axis, y for
+/// +x, the bend out of the sheet's plane, positive toward +z, the top face; 2: z, in the plane,
+/// positive toward the direction across).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BendChords {
     /// Seam node pairs of the four centreline points, in chord order.
     pub points: [(usize, usize); 4],
     pub axis: usize,
+    /// The directions of a chord's two components: the actuator's axis, and the bend plane's
+    /// other direction (the sheet's normal for a bend about the axis across, the direction
+    /// across for one about the normal).
+    pub plane: [[f64; 3]; 2],
 }
 
 impl BendChords {
     pub fn of(mesh: &Mesh, axis: usize) -> Self {
         let (near, far) = (&mesh.sets.near_edge, &mesh.sets.far_edge);
-        let x = |i: usize| mesh.nodes[near[i]][0];
+        let frame = mesh.sets.frame;
+        let x = |i: usize| frame.along(mesh.nodes[near[i]]);
         let (x0, x1) = (x(0), x(near.len() - 1));
         let at = |share: f64| {
             let want = x0 + share * (x1 - x0);
             let i = (0..near.len()).min_by(|&a, &b| (x(a) - want).abs().total_cmp(&(x(b) - want).abs())).unwrap_or(0);
             (near[i], far[i])
         };
-        BendChords { points: [at(0.1), at(0.3), at(0.7), at(0.9)], axis }
+        let other = if axis == 1 { [0.0, 0.0, 1.0] } else { frame.across3() };
+        BendChords { points: [at(0.1), at(0.3), at(0.7), at(0.9)], axis, plane: [frame.along3(), other] }
     }
 
-    /// The in-plane components (x and the one normal to the axis) of a chord.
+    /// The chord's components in the bend plane (along the actuator's axis, and the other).
     fn chord(&self, x: &[[f64; 3]], k: usize) -> [f64; 2] {
-        let q = 3 - self.axis;
         let ((a0, b0), (a1, b1)) = (self.points[2 * k], self.points[2 * k + 1]);
-        let d = |c: usize| 0.5 * (x[a1][c] + x[b1][c] - x[a0][c] - x[b0][c]);
-        [d(0), d(q)]
+        let d: [f64; 3] = std::array::from_fn(|c| 0.5 * (x[a1][c] + x[b1][c] - x[a0][c] - x[b0][c]));
+        let on = |e: [f64; 3]| d[0] * e[0] + d[1] * e[1] + d[2] * e[2];
+        [on(self.plane[0]), on(self.plane[1])]
     }
 
     /// The bend angle, radians.
@@ -153,8 +164,8 @@ impl BendChords {
 
     /// d angle / dx, as (node, component, coefficient).
     pub fn gradient(&self, x: &[[f64; 3]]) -> Vec<(usize, usize, f64)> {
-        let q = 3 - self.axis;
-        let mut out = Vec::with_capacity(16);
+        let [e, q] = self.plane;
+        let mut out = Vec::with_capacity(24);
         for (k, sign) in [(0usize, -1.0), (1, 1.0)] {
             // d atan2(c_q, c_x) = (-c_q, c_x) / |c|^2 . dc
             let c = self.chord(x, k);
@@ -162,16 +173,18 @@ impl BendChords {
             let (gx, gq) = (sign * -c[1] / n2 / ARC_SHARE, sign * c[0] / n2 / ARC_SHARE);
             let ((a0, b0), (a1, b1)) = (self.points[2 * k], self.points[2 * k + 1]);
             for (node, s) in [(a0, -0.5), (b0, -0.5), (a1, 0.5), (b1, 0.5)] {
-                out.push((node, 0, s * gx));
-                out.push((node, q, s * gq));
+                for c in (0..3).filter(|&c| e[c] != 0.0 || q[c] != 0.0) {
+                    out.push((node, c, s * (gx * e[c] + gq * q[c])));
+                }
             }
         }
         out
     }
 }
 
-/// Tangent angles (radians, unwrapped) of a polyline in its best-fit plane.
-fn plane_angles(pts: &[[f64; 3]]) -> Vec<f64> {
+/// Tangent angles (radians, unwrapped) of a polyline in its best-fit plane, measured from the
+/// frame's axis.
+fn plane_angles(pts: &[[f64; 3]], frame: &crate::mesh::Frame) -> Vec<f64> {
     let n = pts.len();
     let c = centroid(pts, &(0..n).collect::<Vec<_>>());
     // the best-fit plane: the two principal directions of the covariance
@@ -188,15 +201,17 @@ fn plane_angles(pts: &[[f64; 3]]) -> Vec<f64> {
         return vec![0.0; n.saturating_sub(1)];
     }
     let col = |k: usize| [eig.eigenvectors[(0, k)], eig.eigenvectors[(1, k)], eig.eigenvectors[(2, k)]];
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
     let mut e1 = col(idx[0]);
-    // orient e1 along +x so angles are measured consistently
-    if e1[0] < 0.0 {
+    // orient e1 along the axis so angles are measured consistently
+    if dot(e1, frame.along3()) < 0.0 {
         e1 = e1.map(|v| -v);
     }
     let mut e2 = col(idx[1]);
-    // a fixed sign: the bending plane's second axis points up (+z), or across (+y) for an
+    // a fixed sign: the bending plane's second axis points up (+z), or across the axis for an
     // in-plane bend
-    let key = if e2[2].abs() > e2[1].abs() { e2[2] } else { e2[1] };
+    let across = dot(e2, frame.across3());
+    let key = if e2[2].abs() > across.abs() { e2[2] } else { across };
     if key < 0.0 {
         e2 = e2.map(|v| -v);
     }
@@ -241,13 +256,13 @@ pub fn measure(mesh: &Mesh, x: &[[f64; 3]], p_kpa: f64, volume: f64) -> Measures
         let d = u[0] * axis[0] + u[1] * axis[1] + u[2] * axis[2];
         [u[0] - d * axis[0], u[1] - d * axis[1], u[2] - d * axis[2]]
     };
-    let (vp, yp) = (proj(v), proj([0.0, 1.0, 0.0]));
+    let (vp, yp) = (proj(v), proj(s.frame.across3()));
     let cr = [yp[1] * vp[2] - yp[2] * vp[1], yp[2] * vp[0] - yp[0] * vp[2], yp[0] * vp[1] - yp[1] * vp[0]];
     let sin = cr[0] * axis[0] + cr[1] * axis[1] + cr[2] * axis[2];
     let cos = vp[0] * yp[0] + vp[1] * yp[1] + vp[2] * yp[2];
     let twist = sin.atan2(cos).to_degrees();
     let cl = centreline(mesh, x);
-    let ang = plane_angles(&cl);
+    let ang = plane_angles(&cl, &s.frame);
     // curvature sign along the centreline (smoothed over 3 segments), ignoring the noise floor
     let curv: Vec<f64> = ang.windows(2).map(|w| w[1] - w[0]).collect();
     let smooth: Vec<f64> =

@@ -119,7 +119,15 @@ impl PillowSpec {
             None => Ok(Mesh::pillow(self.length_mm, self.width_mm, self.mesh_size_mm, &self.zone, self.valve)),
             Some(s) => {
                 let chamber = (s.seal_band_mm >= 0.25 * self.mesh_size_mm).then_some(&s.chamber.outer[..]);
-                crate::mesh::pillow_outline(&s.outline, chamber, self.mesh_size_mm, &|x, y| self.zone_at(x, y))
+                let a =
+                    s.axis.as_ref().map_err(|e| SolveError::Model(format!("the sheet's outline has no axis: {e}")))?;
+                let axis = crate::mesh::outline::OutlineAxis {
+                    start: a.start,
+                    tip: a.tip,
+                    dir: a.dir,
+                    clamp: s.valve.as_ref().map(|v| v.edge),
+                };
+                crate::mesh::pillow_outline(&s.outline, chamber, self.mesh_size_mm, &|x, y| self.zone_at(x, y), &axis)
                     .map_err(|e| SolveError::Model(format!("the sheet's outline cannot be meshed: {}", e.0)))
             }
         }
@@ -427,10 +435,23 @@ pub fn supports(mesh: &Mesh, boundary: Boundary) -> (Vec<usize>, Vec<(usize, usi
             let (a, b, c) = (s.start_edge[0], s.end_edge[0], *s.start_edge.last().expect("non-empty edge"));
             (vec![a], vec![(b, 1), (b, 2), (c, 2)])
         }
-        Boundary::ClampedStart { length_mm } => {
-            let x0 = mesh.nodes.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
-            ((0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] <= x0 + length_mm + 1e-9).collect(), vec![])
-        }
+        Boundary::ClampedStart { length_mm } => match mesh.sets.frame.clamp_edge {
+            // an outline's valve edge: what lies within the length of it
+            Some([a, b]) => {
+                let (a, b) = (kurbo::Point::new(a[0], a[1]), kurbo::Point::new(b[0], b[1]));
+                let near = |p: &[f64; 3]| {
+                    let p = kurbo::Point::new(p[0], p[1]);
+                    let t = ((p - a).dot(b - a) / (b - a).hypot2().max(1e-300)).clamp(0.0, 1.0);
+                    p.distance(a + (b - a) * t) <= length_mm + 1e-9
+                };
+                ((0..mesh.nodes.len()).filter(|&k| near(&mesh.nodes[k])).collect(), vec![])
+            }
+            // a sheet of length and width: the strip across its start
+            None => {
+                let x0 = mesh.nodes.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+                ((0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] <= x0 + length_mm + 1e-9).collect(), vec![])
+            }
+        },
     }
 }
 

@@ -636,6 +636,7 @@ mod tests {
             valve: None,
             assembly: Assembly::Fold,
             fold_at: Some(Point::new(75.0, 10.0)),
+            axis: Default::default(),
         };
         let shape = sheet_shape(&o, &spec, std::path::Path::new("t.dxf")).unwrap();
         let tri = Polygon {

@@ -70,6 +70,49 @@ pub struct NodeSets {
     /// Top and bottom nodes on the centre line y = W / 2, by increasing x (seam nodes at the ends).
     pub centre_top: Vec<usize>,
     pub centre_bottom: Vec<usize>,
+    /// The frame the sets and the measures are taken in.
+    pub frame: Frame,
+}
+
+/// The actuator's frame on the sheet: its axis (a unit vector in the sheet's plane, from the
+/// start toward the tip; +x for a sheet of length and width) and, on an outline sheet, the
+/// stretch of outline a clamped start holds (the valve's edge).
+///
+/// "Along" is the component on the axis, "across" the one on the axis turned a quarter turn
+/// counter-clockwise (+y for the +x axis). Both are written so that the +x axis gives x and y
+/// bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    pub axis: [f64; 2],
+    pub clamp_edge: Option<[[f64; 2]; 2]>,
+}
+
+impl Default for Frame {
+    fn default() -> Self {
+        Frame { axis: [1.0, 0.0], clamp_edge: None }
+    }
+}
+
+impl Frame {
+    /// The axis as a 3-vector.
+    pub fn along3(&self) -> [f64; 3] {
+        [self.axis[0], self.axis[1], 0.0]
+    }
+
+    /// The in-plane direction across the axis as a 3-vector.
+    pub fn across3(&self) -> [f64; 3] {
+        [-self.axis[1], self.axis[0], 0.0]
+    }
+
+    /// The component of a sheet point along the axis.
+    pub fn along(&self, p: [f64; 3]) -> f64 {
+        p[0] * self.axis[0] + p[1] * self.axis[1]
+    }
+
+    /// The component of a sheet point across the axis.
+    pub fn across(&self, p: [f64; 3]) -> f64 {
+        -p[0] * self.axis[1] + p[1] * self.axis[0]
+    }
 }
 
 /// A triangle mesh with its reference (flat) configuration.
@@ -174,6 +217,7 @@ impl Mesh {
             far_edge: (0..=nx).map(|i| top(i, ny)).collect(),
             centre_top: (0..=nx).map(|i| top(i, ny / 2)).collect(),
             centre_bottom: (0..=nx).map(|i| bottom(i, ny / 2)).collect(),
+            frame: Frame::default(),
         };
         Mesh { nodes, tris, sets, cells: (nx, ny) }
     }
@@ -205,6 +249,7 @@ impl Mesh {
             far_edge: (0..=nx).map(|i| id(i, ny)).collect(),
             centre_top: (0..=nx).map(|i| id(i, ny / 2)).collect(),
             centre_bottom: Vec::new(),
+            frame: Frame::default(),
         };
         Mesh { nodes, tris, sets, cells: (nx, ny) }
     }

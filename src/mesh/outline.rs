@@ -11,19 +11,24 @@
 //! (the union jack's triangles at cell size `h`), with their constraint edges kept as given: the rings are
 //! sampled every `h` or less beforehand, so the two parts meet node to node.
 //!
-//! **Stations.** The measures of [`crate::fem::measures`] read node sets made for a sheet along
-//! x: pairs of outline nodes across the sheet (the long seams), the centre line, the two ends.
-//! An outline that every line x = const between its ends crosses exactly twice has them: stations
-//! every `h` along x put an outline node on both sides of each (`near_edge`, `far_edge`), a centre
-//! node half way between (`centre_top`, `centre_bottom`); the ends are the outline's nodes at its
-//! smallest and largest x (or, for a rounded end, the nodes beyond the first or last station).
+//! **Stations.** The measures of [`crate::fem::measures`] read node sets made along the
+//! actuator's axis ([`OutlineAxis`], from the start to the tip): pairs of outline nodes across it
+//! (the long seams), the centre line, the two ends. Stations every `h` along the axis put an
+//! outline node where the line across the axis there first meets the outline on either side of
+//! it (`near_edge`, `far_edge`; an outline a line across crosses more often, such as a
+//! three-lobed one, keeps the section around the axis), a centre node half way between
+//! (`centre_top`, `centre_bottom`). The ends are the outline's nodes on a straight end across the
+//! axis, or else those beyond the first station within the valve's edge and those beyond the
+//! last station within its section. The mesh is built in the axis frame and turned back, which
+//! for the +x axis is the identity bit for bit; [`NodeSets::frame`] keeps the axis and the
+//! clamped valve edge.
 
 use std::collections::HashMap;
 
 use kurbo::Point;
 use spade::{AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation};
 
-use super::{Mesh, NodeSets, Tri, Zone};
+use super::{Frame, Mesh, NodeSets, Tri, Zone};
 use crate::field::Face;
 use crate::geom::{distance_to_ring, point_in_ring, signed_area, simplify_ring};
 
@@ -47,7 +52,12 @@ type SampledOutline = (Vec<Point>, Vec<[usize; 2]>, [Option<usize>; 2]);
 
 /// The outline sampled every `h` or less, with a node at each station's crossing (index into
 /// the result per station and side) and at the middle of vertical end edges.
-fn sample_outline(r: &[Point], xs: &[f64], h: f64) -> Result<SampledOutline, OutlineMeshError> {
+fn sample_outline(
+    r: &[Point],
+    xs: &[f64],
+    h: f64,
+    axis_y: &dyn Fn(f64) -> f64,
+) -> Result<SampledOutline, OutlineMeshError> {
     let n = r.len();
     let (x0, x1) = (xs[0], xs[xs.len() - 1]);
     // split points per edge: (parameter, tag) with tag = station index * 2 + side, or an end's
@@ -78,18 +88,19 @@ fn sample_outline(r: &[Point], xs: &[f64], h: f64) -> Result<SampledOutline, Out
             }
         }
     }
-    for (k, c) in crossings.iter_mut().enumerate().skip(1).take(xs.len() - 2) {
-        if c.len() != 2 {
+    for (k, c) in crossings.iter().enumerate().skip(1).take(xs.len() - 2) {
+        // the station's section: the outline's nearest crossings below and above the axis
+        let y = axis_y(xs[k]);
+        let below = c.iter().filter(|q| q.0 < y).max_by(|p, q| p.0.total_cmp(&q.0));
+        let above = c.iter().filter(|q| q.0 > y).min_by(|p, q| p.0.total_cmp(&q.0));
+        let (Some(&(_, i0, t0)), Some(&(_, i1, t1))) = (below, above) else {
             return Err(OutlineMeshError(format!(
-                "the line x = {:.2} mm crosses the outline {} times (the shell model meshes outlines that every line across the x axis crosses twice)",
-                xs[k],
-                c.len()
+                "the actuator's axis at {:.2} mm along it has the outline on one side only",
+                xs[k]
             )));
-        }
-        c.sort_by(|p, q| p.0.total_cmp(&q.0));
-        for (side, &(_, i, t)) in c.iter().enumerate() {
-            splits[i].push((t, 2 * k + side));
-        }
+        };
+        splits[i0].push((t0, 2 * k));
+        splits[i1].push((t1, 2 * k + 1));
     }
     let mut out: Vec<Point> = Vec::new();
     let mut at = vec![[usize::MAX; 2]; xs.len()];
@@ -195,39 +206,100 @@ fn triangulate(
     Ok((verts, tris))
 }
 
+/// The actuator's axis on an outline and the clamped stretch of it, the drawing's coordinates
+/// ([`crate::outline::axis`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutlineAxis {
+    /// The start (the valve's point on the outline) and the tip.
+    pub start: Point,
+    pub tip: Point,
+    /// Unit direction from the start toward the tip.
+    pub dir: kurbo::Vec2,
+    /// The valve's edge, which a clamped start holds.
+    pub clamp: Option<[Point; 2]>,
+}
+
+impl OutlineAxis {
+    /// The +x axis from `start` to `tip` (on a line along x), no clamp.
+    pub fn along(start: Point, tip: Point) -> Self {
+        OutlineAxis { start, tip, dir: kurbo::Vec2::new(1.0, 0.0), clamp: None }
+    }
+}
+
 /// The pillow of an outline (counter-clockwise) with its chamber ring, cells of about `h`;
 /// `zone_of` gives a chamber triangle's zone from its centroid. `chamber` None: no seal band,
-/// the faces meet at the outline.
+/// the faces meet at the outline. The stations run along `axis`.
 pub fn pillow_outline(
     outline: &[Point],
     chamber: Option<&[Point]>,
     h: f64,
     zone_of: &dyn Fn(f64, f64) -> Zone,
+    axis: &OutlineAxis,
 ) -> Result<Mesh, OutlineMeshError> {
-    let simple = |r: &[Point]| simplify_ring(r, (0.02 * h).min(0.1));
+    // everything below is in the axis frame (x' along the axis, y' across it), turned back at
+    // the end; the +x axis is the identity bit for bit
+    let d = axis.dir;
+    let to = |p: Point| Point::new(p.x * d.x + p.y * d.y, -p.x * d.y + p.y * d.x);
+    let back = |q: Point| Point::new(q.x * d.x - q.y * d.y, q.x * d.y + q.y * d.x);
+    let simple = |r: &[Point]| -> Vec<Point> {
+        let turned: Vec<Point> = r.iter().map(|&p| to(p)).collect();
+        simplify_ring(&turned, (0.02 * h).min(0.1))
+    };
     let outline = simple(outline);
-    let (x0, x1) = outline.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.x), b.max(p.x)));
+    // the stations run from the start to the tip as given (the simplified outline may recede
+    // from them by its tolerance)
+    let (start, tip) = (to(axis.start), to(axis.tip));
+    let (x0, x1) = (start.x, tip.x);
     let nst = ((x1 - x0) / h).round().max(4.0) as usize;
     let xs: Vec<f64> = (0..=nst).map(|k| x0 + (x1 - x0) * k as f64 / nst as f64).collect();
+    let axis_y = |x: f64| start.y + (tip.y - start.y) * (x - x0) / (x1 - x0);
     // the rings are sampled no coarser than the band is wide, so its triangles keep their shape
+    let chamber: Option<Vec<Point>> = chamber.map(simple);
     let band_width =
-        chamber.map_or(h, |c| outline.iter().map(|&p| distance_to_ring(p, c)).fold(f64::INFINITY, f64::min));
+        chamber.as_ref().map_or(h, |c| outline.iter().map(|&p| distance_to_ring(p, c)).fold(f64::INFINITY, f64::min));
     let hr = h.min(band_width.max(0.25 * h));
-    let (ring, at, mids) = sample_outline(&outline, &xs, hr)?;
-    let chamber_ring: Vec<Point> = match chamber {
-        Some(c) => sample_ring(&simple(c), hr),
+    let (ring, at, mids) = sample_outline(&outline, &xs, hr, &axis_y)?;
+    let chamber_ring: Vec<Point> = match &chamber {
+        Some(c) => sample_ring(c, hr),
         None => ring.clone(),
     };
-    // the ends: outline nodes at the smallest / largest x (by increasing y), or for a rounded end
-    // those beyond the first / last station
-    let by_y = |keep: &dyn Fn(f64) -> bool| -> Vec<usize> {
-        let mut v: Vec<usize> = (0..ring.len()).filter(|&k| keep(ring[k].x)).collect();
+    let clamp = axis.clamp.map(|e| e.map(to));
+    // the ends: the outline's nodes on a straight end across the axis, or those beyond the
+    // first / last station next to the start / tip (at the start within the valve's edge, at
+    // the tip within the last station's section), by increasing y'
+    let m = ring.len();
+    let nearest_node =
+        |p: Point| (0..m).min_by(|&a, &b| ring[a].distance(p).total_cmp(&ring[b].distance(p))).unwrap_or(0);
+    let walk = |from: usize, keep: &dyn Fn(Point) -> bool| -> Vec<usize> {
+        let mut v = vec![from];
+        for step in [1, m - 1] {
+            let mut k = (from + step) % m;
+            while k != from && !v.contains(&k) && keep(ring[k]) {
+                v.push(k);
+                k = (k + step) % m;
+            }
+        }
         v.sort_by(|&a, &b| ring[a].y.total_cmp(&ring[b].y));
         v
     };
-    let (at_start, at_end) = (by_y(&|x| (x - x0).abs() < 1e-9), by_y(&|x| (x - x1).abs() < 1e-9));
-    let start_edge = if at_start.len() >= 2 { at_start.clone() } else { by_y(&|x| x <= xs[1] + 1e-9) };
-    let end_edge = if at_end.len() >= 2 { at_end.clone() } else { by_y(&|x| x >= xs[nst - 1] - 1e-9) };
+    let (first, last) = (nearest_node(start), nearest_node(tip));
+    let at_start = walk(first, &|p| (p.x - x0).abs() < 1e-9);
+    let at_end = walk(last, &|p| (p.x - x1).abs() < 1e-9);
+    let within_clamp = |p: Point| {
+        clamp.is_none_or(|[a, b]| {
+            let t = (p - a).dot(b - a) / (b - a).hypot2().max(1e-300);
+            (-1e-9..=1.0 + 1e-9).contains(&t)
+        })
+    };
+    let start_edge =
+        if at_start.len() >= 2 { at_start.clone() } else { walk(first, &|p| p.x <= xs[1] + 1e-9 && within_clamp(p)) };
+    let end_edge = if at_end.len() >= 2 {
+        at_end.clone()
+    } else {
+        let [a, b] = at[nst - 1];
+        let (ya, yb) = (ring[a].y, ring[b].y);
+        walk(last, &|p| p.x >= xs[nst - 1] - 1e-9 && p.y >= ya - 1e-9 && p.y <= yb + 1e-9)
+    };
     // an end station: the lowest and highest node at that x (one node for a pointed or rounded
     // end), the centre the middle of a straight end edge
     let end_station = |e: &[usize], mid: Option<usize>| -> Station {
@@ -251,7 +323,7 @@ pub fn pillow_outline(
         interior.iter().partition(|&&c| chamber.is_none() || point_in_ring(c, &chamber_ring));
     // the two triangulations
     let (cv, ct) = triangulate(&[&chamber_ring], &in_chamber, h)?;
-    let band = match chamber {
+    let band = match &chamber {
         Some(_) => Some(triangulate(&[&ring, &chamber_ring], &in_band, h)?),
         None => None,
     };
@@ -293,7 +365,8 @@ pub fn pillow_outline(
     for face in Face::BOTH {
         for t in &ct {
             let c = t.map(|k| cv[k]);
-            let zone = zone_of((c[0].x + c[1].x + c[2].x) / 3.0, (c[0].y + c[1].y + c[2].y) / 3.0);
+            let g = back(Point::new((c[0].x + c[1].x + c[2].x) / 3.0, (c[0].y + c[1].y + c[2].y) / 3.0));
+            let zone = zone_of(g.x, g.y);
             let n = match face {
                 Face::Top => t.map(|k| top[k]),
                 Face::Bottom => [bottom[t[0]], bottom[t[2]], bottom[t[1]]],
@@ -325,6 +398,7 @@ pub fn pillow_outline(
         far_edge: stations.iter().map(|s| s.far).collect(),
         centre_top,
         centre_bottom,
+        frame: Frame::default(),
     };
     // counter-clockwise top triangles, and no node that no triangle uses (a refinement may
     // leave vertices in the excluded faces)
@@ -366,11 +440,20 @@ pub fn pillow_outline(
         far_edge: remap(&sets.far_edge)?,
         centre_top: remap(&sets.centre_top)?,
         centre_bottom: remap(&sets.centre_bottom)?,
+        frame: sets.frame,
     };
     for t in tris.iter_mut() {
         t.n = t.n.map(|k| used[k]);
     }
-    Ok(Mesh { nodes: kept, tris, sets, cells: (0, 0) })
+    let nodes: Vec<[f64; 3]> = kept
+        .into_iter()
+        .map(|p| {
+            let q = back(Point::new(p[0], p[1]));
+            [q.x, q.y, 0.0]
+        })
+        .collect();
+    let frame = Frame { axis: [d.x, d.y], clamp_edge: axis.clamp.map(|e| e.map(|p| [p.x, p.y])) };
+    Ok(Mesh { nodes, tris, sets: NodeSets { frame, ..sets }, cells: (0, 0) })
 }
 
 impl Mesh {
@@ -423,7 +506,8 @@ mod tests {
         let chamber =
             crate::offset::offset(&[crate::geom::Polygon { outer: outline.clone(), holes: vec![] }], -4.0, 0.04);
         let h = 5.0;
-        let m = pillow_outline(&outline, Some(&chamber[0].outer), h, &|_, _| Zone::Texture).unwrap();
+        let axis = OutlineAxis::along(Point::new(0.0, 20.0), Point::new(200.0, 20.0));
+        let m = pillow_outline(&outline, Some(&chamber[0].outer), h, &|_, _| Zone::Texture, &axis).unwrap();
         let (angle, aspect) = m.quality();
         assert!(angle > 20.0 && aspect < 4.0, "smallest angle {angle}, aspect {aspect}");
         // areas: each face covers the chamber, the band the rest
@@ -467,8 +551,8 @@ mod tests {
     }
 
     #[test]
-    fn an_outline_crossed_four_times_is_refused() {
-        // a U: two prongs along x
+    fn a_u_is_meshed_along_one_prong_with_the_section_around_the_axis_and_a_turned_finger_turns() {
+        // a U: two prongs along x; the axis runs along the lower one
         let u = vec![
             Point::new(0.0, 0.0),
             Point::new(100.0, 0.0),
@@ -479,7 +563,44 @@ mod tests {
             Point::new(100.0, 60.0),
             Point::new(0.0, 60.0),
         ];
-        let e = pillow_outline(&u, None, 5.0, &|_, _| Zone::Texture).unwrap_err();
-        assert!(e.0.contains("crosses the outline 4 times"), "{e:?}");
+        let axis = OutlineAxis::along(Point::new(0.0, 10.0), Point::new(100.0, 10.0));
+        let m = pillow_outline(&u, None, 5.0, &|_, _| Zone::Texture, &axis).unwrap();
+        let s = &m.sets;
+        for (k, (&a, &b)) in s.near_edge.iter().zip(&s.far_edge).enumerate().skip(1).take(s.near_edge.len() - 2) {
+            let (p, q) = (m.nodes[a], m.nodes[b]);
+            assert!(p[1].abs() < 1e-9, "station {k} starts at the prong's lower edge: {p:?}");
+            let top = if p[0] <= 30.0 + 1e-9 { 60.0 } else { 20.0 };
+            assert!((q[1] - top).abs() < 1e-9, "station {k} ends at the first edge above the axis: {q:?}");
+        }
+        assert!(s.end_edge.iter().all(|&k| m.nodes[k][0] > 100.0 - 1e-9 && m.nodes[k][1] <= 20.0 + 1e-9));
+        // the finger turned by 30 degrees about the origin, its axis with it: the same mesh turned
+        let (sn, cs) = 30f64.to_radians().sin_cos();
+        let turn = |p: Point| Point::new(cs * p.x - sn * p.y, sn * p.x + cs * p.y);
+        let f = finger();
+        let straight = pillow_outline(
+            &f,
+            None,
+            5.0,
+            &|_, _| Zone::Texture,
+            &OutlineAxis::along(Point::new(0.0, 20.0), Point::new(200.0, 20.0)),
+        )
+        .unwrap();
+        let ft: Vec<Point> = f.iter().map(|&p| turn(p)).collect();
+        let axis = OutlineAxis {
+            start: turn(Point::new(0.0, 20.0)),
+            tip: turn(Point::new(200.0, 20.0)),
+            dir: kurbo::Vec2::new(cs, sn),
+            clamp: None,
+        };
+        let turned = pillow_outline(&ft, None, 5.0, &|_, _| Zone::Texture, &axis).unwrap();
+        assert_eq!(turned.sets.near_edge.len(), straight.sets.near_edge.len());
+        assert_eq!(turned.sets.frame.axis, [cs, sn]);
+        // (the rounded tip's arc is simplified to within 0.1 mm, and which of its near-equidistant
+        // vertices the simplification keeps can differ at round-off: the last stations are left out)
+        let n = straight.sets.near_edge.len();
+        for (&a, &b) in turned.sets.near_edge.iter().zip(&straight.sets.near_edge).take(n - 4) {
+            let (p, q) = (turned.nodes[a], turn(Point::new(straight.nodes[b][0], straight.nodes[b][1])));
+            assert!((p[0] - q.x).abs() < 1e-6 && (p[1] - q.y).abs() < 1e-6, "{p:?} vs {q:?}");
+        }
     }
 }

@@ -52,6 +52,18 @@ use objective::Objective;
 
 /// Iterations over which the stopping rule compares the objective.
 pub const WINDOW: usize = 5;
+/// Rounds of optimisation after the first that start from the optimum's equilibrium inflated from
+/// the flat sheet, when that differs from the warm-started one.
+pub const FLAT_ROUNDS: usize = 2;
+
+/// How far (relative) the optimum's objective from the flat sheet may differ from the
+/// warm-started one's and still be the same equilibrium.
+pub const FLAT_MATCH: f64 = 1e-6;
+
+fn yes() -> bool {
+    true
+}
+
 /// Halvings of a step that fails (inflation not converged, or objective raised) before giving up.
 pub const MAX_BACKTRACKS: usize = 5;
 
@@ -148,6 +160,15 @@ pub struct OptimisationReport {
     /// Which of `starts` the run started from.
     #[serde(default)]
     pub start: usize,
+    /// Times the optimum, inflated again from the flat sheet, reached another equilibrium than
+    /// the one the warm-started solves had followed, and the optimisation went on from that one
+    /// (at most [`FLAT_ROUNDS`]).
+    #[serde(default)]
+    pub flat_restarts: usize,
+    /// Whether the reported optimum is the equilibrium that inflation from the flat sheet reaches
+    /// (the one `simulate` finds). False only when it still was not after the last round.
+    #[serde(default = "yes")]
+    pub from_flat: bool,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub forward_seconds: f64,
@@ -299,8 +320,7 @@ impl Evaluator {
         if tris.is_empty() {
             return Err(OptimiseError::NothingToDesign);
         }
-        let objective =
-            Objective::of(&problem.settings, &model.mesh, problem.pillow.length_mm, problem.pillow.width_mm);
+        let objective = Objective::of(&problem.settings, &model.mesh, problem.pillow.length_mm);
         let mut pressures = problem.settings.pressures_kpa.clone();
         pressures.sort_by(f64::total_cmp);
         pressures.dedup();
@@ -501,6 +521,8 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         adjoint_solves: 0,
         starts: Vec::new(),
         start: 0,
+        flat_restarts: 0,
+        from_flat: true,
         forward_seconds: 0.0,
         adjoint_seconds: 0.0,
         total_seconds: 0.0,
@@ -561,92 +583,128 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         measures: ev.measures(e.positions.last().expect("one pressure"), pmax),
     };
     let mut history = vec![record(0, &cur, 0.0, 0, &ev)];
-    let (lo, hi) = (vec![-1.0; nvar], vec![1.0; nvar]);
-    let mut mma = Mma::new(lo, hi, &x, MmaSettings { move_limit: s.move_limit, ..Default::default() });
-    // MMA sees J scaled to 10 at the start and one inactive constraint
-    let scale = 10.0 / j0;
-    for it in 1..=s.max_iterations {
-        let evaluation = Evaluation {
-            f0: scale * cur.objective,
-            df0: cur.gradient.iter().map(|g| scale * g).collect(),
-            f: vec![-1.0],
-            df: vec![vec![0.0; nvar]],
-        };
-        let mut xn = mma.step(&x, &evaluation);
-        if xn.iter().any(|v| !v.is_finite()) {
-            progress.finish();
-            return Err(OptimiseError::NonFinite(it));
-        }
-        let mut backtracks = 0;
-        let next = loop {
-            let last = backtracks >= MAX_BACKTRACKS;
-            match ev.evaluate(&xn) {
-                Ok(e)
-                    if e.objective.is_finite() && e.gradient.iter().all(|g| g.is_finite())
-                    // a step that raises the objective overshot (or jumped to another equilibrium
-                    // branch): halve it, from the last good state
-                    && (e.objective <= cur.objective * (1.0 + 1e-9) || last) =>
-                {
-                    break e;
-                }
-                Ok(_) if last => {
-                    progress.finish();
-                    return Err(OptimiseError::NonFinite(it));
-                }
-                Err(e) if last => {
-                    progress.finish();
-                    return Err(OptimiseError::Stalled {
-                        iteration: it,
-                        backtracks,
-                        objective: cur.objective,
-                        source: e,
-                    });
-                }
-                _ => {}
+    let mut it = 0;
+    for round in 0..=FLAT_ROUNDS {
+        let round_start = history.len() - 1;
+        report.converged = false;
+        let (lo, hi) = (vec![-1.0; nvar], vec![1.0; nvar]);
+        let mut mma = Mma::new(lo, hi, &x, MmaSettings { move_limit: s.move_limit, ..Default::default() });
+        // MMA sees J scaled to 10 at the start and one inactive constraint
+        let scale = 10.0 / j0;
+        for _ in 0..s.max_iterations {
+            it += 1;
+            let evaluation = Evaluation {
+                f0: scale * cur.objective,
+                df0: cur.gradient.iter().map(|g| scale * g).collect(),
+                f: vec![-1.0],
+                df: vec![vec![0.0; nvar]],
+            };
+            let mut xn = mma.step(&x, &evaluation);
+            if xn.iter().any(|v| !v.is_finite()) {
+                progress.finish();
+                return Err(OptimiseError::NonFinite(it));
             }
-            backtracks += 1;
-            ev.set_warm(cur.positions.clone());
-            xn.iter_mut().zip(&x).for_each(|(a, b)| *a = 0.5 * (*a + b));
-        };
-        if backtracks > 0 {
-            // the move limit was too long for this stretch of the design space
-            mma.settings.move_limit = (0.5 * mma.settings.move_limit).max(0.01 * s.move_limit);
-        }
-        if next.objective > cur.objective * (1.0 + 1e-9) {
-            tally(&mut report, &next);
-            // no step along MMA's direction lowers the objective: stay at the last good design
-            ev.set_warm(cur.positions.clone());
-            report.iterations = it;
-            report.converged = true;
-            report.stop_reason = format!(
-                "no descent: {MAX_BACKTRACKS} halvings of MMA's step did not lower the objective (a local optimum to within the solver's accuracy)"
-            );
-            break;
-        }
-        tally(&mut report, &next);
-        let change = xn.iter().zip(&x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        x = xn;
-        cur = next;
-        history.push(record(it, &cur, change, backtracks, &ev));
-        report.iterations = it;
-        progress
-            .set(it as u64, &format!("J = {:.4e} ({:.1} % of the start)", cur.objective, 100.0 * cur.objective / j0));
-        if it >= WINDOW {
-            let back = history[it - WINDOW].objective;
-            if (back - cur.objective).abs() <= s.tolerance * cur.objective.abs().max(1e-12 * j0) {
+            let mut backtracks = 0;
+            let next = loop {
+                let last = backtracks >= MAX_BACKTRACKS;
+                match ev.evaluate(&xn) {
+                    Ok(e)
+                        if e.objective.is_finite() && e.gradient.iter().all(|g| g.is_finite())
+                        // a step that raises the objective overshot (or jumped to another
+                        // equilibrium branch): halve it, from the last good state
+                        && (e.objective <= cur.objective * (1.0 + 1e-9) || last) =>
+                    {
+                        break e;
+                    }
+                    Ok(_) if last => {
+                        progress.finish();
+                        return Err(OptimiseError::NonFinite(it));
+                    }
+                    Err(e) if last => {
+                        progress.finish();
+                        return Err(OptimiseError::Stalled {
+                            iteration: it,
+                            backtracks,
+                            objective: cur.objective,
+                            source: e,
+                        });
+                    }
+                    _ => {}
+                }
+                backtracks += 1;
+                ev.set_warm(cur.positions.clone());
+                xn.iter_mut().zip(&x).for_each(|(a, b)| *a = 0.5 * (*a + b));
+            };
+            if backtracks > 0 {
+                // the move limit was too long for this stretch of the design space
+                mma.settings.move_limit = (0.5 * mma.settings.move_limit).max(0.01 * s.move_limit);
+            }
+            if next.objective > cur.objective * (1.0 + 1e-9) {
+                tally(&mut report, &next);
+                // no step along MMA's direction lowers the objective: stay at the last good design
+                ev.set_warm(cur.positions.clone());
+                report.iterations = it;
                 report.converged = true;
                 report.stop_reason = format!(
-                    "converged: the objective changed by less than {} (relative) over {WINDOW} iterations",
-                    s.tolerance
+                    "no descent: {MAX_BACKTRACKS} halvings of MMA's step did not lower the objective (a local optimum to within the solver's accuracy)"
                 );
                 break;
             }
+            tally(&mut report, &next);
+            let change = xn.iter().zip(&x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            x = xn;
+            cur = next;
+            history.push(record(it, &cur, change, backtracks, &ev));
+            report.iterations = it;
+            progress.set(
+                it as u64,
+                &format!("J = {:.4e} ({:.1} % of the start)", cur.objective, 100.0 * cur.objective / j0),
+            );
+            let n = history.len() - 1;
+            if n >= round_start + WINDOW {
+                let back = history[n - WINDOW].objective;
+                if (back - cur.objective).abs() <= s.tolerance * cur.objective.abs().max(1e-12 * j0) {
+                    report.converged = true;
+                    report.stop_reason = format!(
+                        "converged: the objective changed by less than {} (relative) over {WINDOW} iterations",
+                        s.tolerance
+                    );
+                    break;
+                }
+            }
         }
+        if !report.converged {
+            report.stop_reason = format!("iteration limit ({} iterations)", s.max_iterations);
+        }
+        // the optimum as the actuator is inflated: from the flat sheet. The warm-started solves
+        // follow the design's path, and a design with more than one equilibrium can leave the
+        // one inflation reaches; then the optimisation goes on from that one.
+        ev.clear_warm();
+        let Ok(flat) = ev.evaluate(&x) else {
+            // not reached from the flat sheet at all: the warm-started optimum stays, flagged
+            report.from_flat = false;
+            ev.set_warm(cur.positions.clone());
+            break;
+        };
+        tally(&mut report, &flat);
+        let same = (flat.objective - cur.objective).abs() <= FLAT_MATCH * cur.objective.abs().max(1e-12 * j0);
+        if same {
+            report.from_flat = true;
+            ev.set_warm(cur.positions.clone());
+            break;
+        }
+        report.from_flat = false;
+        if round == FLAT_ROUNDS {
+            // the last round's optimum stays (the warm-started equilibrium), flagged
+            ev.set_warm(cur.positions.clone());
+            break;
+        }
+        report.flat_restarts += 1;
+        ev.set_warm(flat.positions.clone());
+        cur = flat;
+        history.push(record(it, &cur, 0.0, 0, &ev));
     }
     progress.finish();
-    if !report.converged {
-        report.stop_reason = format!("iteration limit ({} iterations)", s.max_iterations);
-    }
     report.final_objective = cur.objective;
     report.total_seconds = t_all.elapsed().as_secs_f64();
     let fields = ev.fields(&x);

@@ -14,7 +14,8 @@
 //!   the paper's plain norm, which is not differentiable at zero.
 //! * **S-bend**: along the deflection axis n, the centreline points at L/3 and 2L/3 deflected by
 //!   `+delta` and `-delta` from the start centroid, the end centroid by 0; scale `delta`.
-//! * **Twist**: the two corners of the free end's seam moved, in the y-z plane, to their
+//! * **Twist**: the two corners of the free end's seam moved, in the plane across the actuator's
+//!   axis (y-z on a sheet along x, [`crate::mesh::Frame`]), to their
 //!   positions turned by the wanted angle about the axis through the end's centre
 //!   (x is left free: the end shortens as it likes); scale W / 2.
 //! * **Targets**: each chosen node's displacement components, weighted; scale 1 mm.
@@ -67,6 +68,12 @@ fn mean_of(nodes: &[usize], comp: usize, sign: f64) -> Vec<(usize, usize, f64)> 
     nodes.iter().map(|&n| (n, comp, w)).collect()
 }
 
+/// The mean of `nodes` along the direction `e` (its zero components left out).
+fn mean_along(nodes: &[usize], e: [f64; 3], sign: f64) -> Vec<(usize, usize, f64)> {
+    let w = sign / nodes.len() as f64;
+    nodes.iter().flat_map(|&n| (0..3).filter(move |&c| e[c] != 0.0).map(move |c| (n, c, w * e[c]))).collect()
+}
+
 /// The node nearest to the sheet point (x, y) among `candidates`.
 fn nearest(mesh: &Mesh, candidates: impl Iterator<Item = usize>, x: f64, y: f64) -> Option<usize> {
     candidates.min_by(|&a, &b| {
@@ -75,10 +82,20 @@ fn nearest(mesh: &Mesh, candidates: impl Iterator<Item = usize>, x: f64, y: f64)
     })
 }
 
-/// The centreline point nearest to `x_mm`: the mean of the top and bottom centre nodes.
-fn centre_point(mesh: &Mesh, x_mm: f64) -> Vec<usize> {
+/// The centreline point at `share` of the way along the centre line: the mean of the top and
+/// bottom centre nodes nearest to it.
+fn centre_point(mesh: &Mesh, share: f64) -> Vec<usize> {
     let s = &mesh.sets;
-    let pick = |set: &[usize]| nearest(mesh, set.iter().copied(), x_mm, mesh.nodes[set[0]][1]);
+    let f = s.frame;
+    let (a0, a1) = (f.along(mesh.nodes[s.centre_top[0]]), f.along(mesh.nodes[*s.centre_top.last().unwrap_or(&0)]));
+    let want = a0 + share * (a1 - a0);
+    let pick = |set: &[usize]| {
+        let across = f.across(mesh.nodes[set[0]]);
+        set.iter().copied().min_by(|&a, &b| {
+            let d = |k: usize| (f.along(mesh.nodes[k]) - want).powi(2) + (f.across(mesh.nodes[k]) - across).powi(2);
+            d(a).total_cmp(&d(b))
+        })
+    };
     let mut out: Vec<usize> = [pick(&s.centre_top), pick(&s.centre_bottom)].into_iter().flatten().collect();
     out.dedup();
     out
@@ -87,7 +104,7 @@ fn centre_point(mesh: &Mesh, x_mm: f64) -> Vec<usize> {
 impl Objective {
     /// The scene's objective on the pillow mesh (a target point picks the nearest node of its
     /// face; seam nodes belong to both faces).
-    pub fn of(settings: &OptimisationSettings, mesh: &Mesh, length: f64, width: f64) -> Self {
+    pub fn of(settings: &OptimisationSettings, mesh: &Mesh, length: f64) -> Self {
         let s = &mesh.sets;
         let term = |coefficients, target, label: String| Term { coefficients, target, weight: 1.0, label };
         match settings.objective {
@@ -118,16 +135,20 @@ impl Objective {
             }
             ObjectiveKind::SBend => {
                 let delta = settings.deflection_mm.unwrap_or(0.1 * length);
-                let c = settings.deflection_axis.index();
+                let e = match settings.deflection_axis.index() {
+                    0 => s.frame.along3(),
+                    1 => s.frame.across3(),
+                    _ => [0.0, 0.0, 1.0],
+                };
                 let defl = |nodes: &[usize], target: f64, label: &str| {
-                    let mut l = mean_of(nodes, c, 1.0);
-                    l.extend(mean_of(&s.start_edge, c, -1.0));
+                    let mut l = mean_along(nodes, e, 1.0);
+                    l.extend(mean_along(&s.start_edge, e, -1.0));
                     term(l, target, label.to_string())
                 };
                 Objective {
                     terms: vec![
-                        defl(&centre_point(mesh, length / 3.0), delta, "deflection at L/3"),
-                        defl(&centre_point(mesh, 2.0 * length / 3.0), -delta, "deflection at 2L/3"),
+                        defl(&centre_point(mesh, 1.0 / 3.0), delta, "deflection at L/3"),
+                        defl(&centre_point(mesh, 2.0 / 3.0), -delta, "deflection at 2L/3"),
                         defl(&s.end_edge, 0.0, "deflection of the end"),
                     ],
                     scale: delta,
@@ -137,11 +158,15 @@ impl Objective {
             ObjectiveKind::Twist => {
                 let phi = settings.twist_deg.to_radians();
                 let (a, b) = (s.end_edge[0], *s.end_edge.last().expect("non-empty edge"));
-                let half = 0.5 * width;
-                // corner a at y = 0 turns to (W/2 - W/2 cos phi, -W/2 sin phi), b symmetrically
+                // across the axis (y on a sheet of length and width): corner a at y = 0 turns
+                // to (W/2 - W/2 cos phi, -W/2 sin phi), b symmetrically
+                let (f, across) = (s.frame, s.frame.across3());
+                let (ya, yb) = (f.across(mesh.nodes[a]), f.across(mesh.nodes[b]));
+                let (centre, half) = (0.5 * (ya + yb), 0.5 * (yb - ya));
                 let mut terms = Vec::new();
                 for (node, sign, name) in [(a, -1.0, "near"), (b, 1.0, "far")] {
-                    terms.push(term(vec![(node, 1, 1.0)], half + sign * half * phi.cos(), format!("{name} corner y")));
+                    let l = mean_along(&[node], across, 1.0);
+                    terms.push(term(l, centre + sign * half * phi.cos(), format!("{name} corner across")));
                     terms.push(term(vec![(node, 2, 1.0)], sign * half * phi.sin(), format!("{name} corner z")));
                 }
                 Objective { terms, scale: half, angles: Vec::new() }
@@ -232,7 +257,7 @@ mod tests {
                 displacement_mm: [0.0, 0.0, -5.0],
                 weights: [0.0, 1.0, 1.0],
             });
-            let o = Objective::of(&s, &mesh, 100.0, 20.0);
+            let o = Objective::of(&s, &mesh, 100.0);
             assert!(!o.terms.is_empty() || !o.angles.is_empty(), "{kind:?}");
             let x: Vec<[f64; 3]> =
                 mesh.nodes.iter().map(|p| [p[0] * 0.9, p[1] + 0.01 * p[0], 3.0 * (p[0] / 30.0).sin()]).collect();
@@ -250,12 +275,12 @@ mod tests {
                 }
             }
         }
-        let o = Objective::of(&OptimisationSettings::default(), &mesh, 100.0, 20.0);
+        let o = Objective::of(&OptimisationSettings::default(), &mesh, 100.0);
         // the flat sheet: the gap is the length, J = 1/2
         assert!((o.value(&mesh.nodes) - 0.5).abs() < 1e-12);
         // the bend: J = 1/2 flat, 0 at the wanted bend
         let s = OptimisationSettings { objective: ObjectiveKind::Bend, bend_deg: 60.0, ..Default::default() };
-        let o = Objective::of(&s, &mesh, 100.0, 20.0);
+        let o = Objective::of(&s, &mesh, 100.0);
         assert!((o.value(&mesh.nodes) - 0.5).abs() < 1e-12);
         let r = 100.0 / 60f64.to_radians();
         let bent: Vec<[f64; 3]> =

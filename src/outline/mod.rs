@@ -23,10 +23,12 @@
 //! vertex. The ring is returned counter-clockwise (the geometry module's convention) with no
 //! repeated vertex.
 
+pub mod axis;
 mod dxf_file;
 pub mod shape;
 mod svg_file;
 
+pub use axis::{ActuatorAxis, AxisSpec, actuator_axis};
 pub use dxf_file::outline_from_dxf;
 pub use shape::{Assembly, RectSheet, ShapeSpec, SheetShape, ValveShape, ValveSpec, sheet_shape};
 pub use svg_file::outline_from_svg;

@@ -12,10 +12,15 @@
 //! points the scene gives on the outline (`valve.at_mm`, `fold_at_mm`) and orientation files are
 //! in the drawing's coordinates. (The layout places the faces wherever they lie.)
 //!
-//! **Valve.** The valve sits at a point on the outline: the zone is a rectangle `length_mm` deep
-//! from the seal band's inner edge along the inward normal of the outline's edge there, and
-//! `width_mm` wide along the edge, clipped to the chamber; the inlet is the same width through the
-//! seal band. The straight stretch of outline it sits on is the clamped support of the shell model.
+//! **Valve.** The valve sits at a point on the outline: the zone is the chamber's part of a
+//! rectangle reaching `length_mm` past the seal band along the inward normal of the outline's
+//! edge there, and `width_mm` wide along the edge (beside a concave stretch the chamber comes
+//! nearer than the band to the tangent, and the zone then takes the inlet's overlap with it too);
+//! the inlet is the same width through the seal band. The straight stretch of outline it sits on
+//! (on a curve, the inlet's width of the tangent) is the clamped support of the shell model.
+//!
+//! **Axis.** An outline sheet's measures run along the actuator's axis, from the valve to the
+//! tip ([`super::axis`]); a sheet of length and width has +x.
 //!
 //! **Assembly.** `Fold` (the paper's): one TPU sheet carries both faces, mirror images across a
 //! straight edge of the outline that the whole outline lies on one side of; that edge is folded,
@@ -91,6 +96,9 @@ pub struct SheetShape {
     pub fold: Option<[Point; 2]>,
     /// Present for rectangles of `length_mm` x `width_mm` (at the origin).
     pub rect: Option<RectSheet>,
+    /// The actuator's axis, which the shell model's measures run along, or why the outline has
+    /// none ([`super::axis`]; only the shell model needs it).
+    pub axis: Result<super::ActuatorAxis, String>,
 }
 
 /// Where the scene puts the valve on an outline.
@@ -111,6 +119,8 @@ pub struct ShapeSpec {
     /// A point on the fold edge, the drawing's coordinates (None: the longest straight edge
     /// the outline lies on one side of, away from the valve).
     pub fold_at: Option<Point>,
+    /// The actuator's tip (`sheet.tip_mm`, a point on the outline) and axis (`sheet.axis`).
+    pub axis: super::AxisSpec,
 }
 
 /// How far a point given on the outline may lie from it, mm.
@@ -151,7 +161,23 @@ impl SheetShape {
             }
         });
         let fold = (assembly == Assembly::Fold).then_some([Point::new(l, w), Point::new(0.0, w)]);
-        SheetShape { outline, seal_band_mm: z.x0, chamber, zone, zone_box: z, valve, assembly, fold, rect: Some(r) }
+        let axis = Ok(super::ActuatorAxis {
+            start: Point::new(0.0, 0.5 * w),
+            tip: Point::new(l, 0.5 * w),
+            dir: Vec2::new(1.0, 0.0),
+        });
+        SheetShape {
+            outline,
+            seal_band_mm: z.x0,
+            chamber,
+            zone,
+            zone_box: z,
+            valve,
+            assembly,
+            fold,
+            rect: Some(r),
+            axis,
+        }
     }
 
     /// Whether the sheet point (x, y) is in the texture zone (inside the chamber, outside the
@@ -324,9 +350,12 @@ pub fn sheet_shape(outline: &Outline, spec: &ShapeSpec, path: &Path) -> Result<S
                     foot + nrm * d1 - t * half,
                 ]
             };
+            // from the tangent line, not the band's depth: beside a concave stretch (a valley)
+            // the chamber comes nearer than the band's width to it, and the zone then covers
+            // the inlet's overlap with the chamber too
             let cut = crate::offset::intersect(
                 std::slice::from_ref(&chamber),
-                &[Polygon { outer: rect(sb, sb + v.length_mm), holes: Vec::new() }],
+                &[Polygon { outer: rect(0.0, sb + v.length_mm), holes: Vec::new() }],
             );
             let Some(zone) = cut.into_iter().max_by(|p, q| p.area().total_cmp(&q.area())) else {
                 return Err(invalid(
@@ -427,6 +456,19 @@ pub fn sheet_shape(outline: &Outline, spec: &ShapeSpec, path: &Path) -> Result<S
         None => vec![chamber.clone()],
     };
     let b = chamber.bbox();
+    let mut axis_spec = spec.axis;
+    if let Some(t) = axis_spec.tip {
+        let (_, _, foot, d) = locate(t);
+        if d > ON_OUTLINE_MM {
+            return Err(invalid(
+                path,
+                format!("does not pass through the tip sheet.tip_mm = {} (it is {d:.2} mm away)", fmt(t)),
+                format!("put sheet.tip_mm on the outline (within {ON_OUTLINE_MM} mm), e.g. {}", fmt(foot)),
+            ));
+        }
+        axis_spec.tip = Some(foot);
+    }
+    let axis = super::actuator_axis(ring, &chamber, sb, valve.as_ref().map(|v| v.at), &axis_spec);
     Ok(SheetShape {
         outline: ring.clone(),
         seal_band_mm: sb,
@@ -437,6 +479,7 @@ pub fn sheet_shape(outline: &Outline, spec: &ShapeSpec, path: &Path) -> Result<S
         assembly: spec.assembly,
         fold,
         rect: None,
+        axis,
     })
 }
 
@@ -470,6 +513,7 @@ mod tests {
             valve: Some(ValveSpec { at: Point::new(10.0, 25.0), length_mm: 12.0, width_mm: 10.0 }),
             assembly: Assembly::Fold,
             fold_at: None,
+            axis: Default::default(),
         }
     }
 
@@ -528,6 +572,7 @@ mod tests {
             valve: None,
             assembly: Assembly::Fold,
             fold_at: Some(Point::new(60.0, 20.0)),
+            axis: Default::default(),
         };
         let e = sheet_shape(&o, &sp, Path::new("l.svg")).unwrap_err().to_string();
         assert!(e.contains("both sides of the fold edge"), "{e}");
@@ -554,6 +599,7 @@ mod tests {
             valve: Some(ValveSpec { at: Point::new(30.0, 0.0), length_mm: 8.0, width_mm: 6.0 }),
             assembly: Assembly::TwoSheets,
             fold_at: None,
+            axis: Default::default(),
         };
         let s = sheet_shape(&o, &sp, Path::new("c.svg")).unwrap();
         let v = s.valve.unwrap();

@@ -35,7 +35,7 @@ pub use embroidery::{EmbroideryOutcome, run_embroidery};
 pub use homogenise::{LawOutcome, LawState, law_key, run_homogenisation};
 pub use optimise::{
     OPTIMISATION_ALGORITHM, OptOutcome, OptState, apply_optimised, optimisation_model, optimisation_pillow,
-    run_optimisation,
+    optimisation_warnings, run_optimisation,
 };
 pub use pattern::{FaceOutcome, pattern_warnings, run_patterns};
 pub use plan::{FacePlan, InputDigest, Limits, Plan, Provenance, Warning, key_of, plan, referenced_files};

@@ -12,12 +12,12 @@ use crate::pattern::TextureSource;
 use crate::progress::Progress;
 use crate::scene::{FaceSource, Scene};
 
-use super::plan::{field_key_of, turing_desc};
+use super::plan::{Warning, field_key_of, turing_desc};
 use super::simulate::sim_error;
 use super::{Cache, Plan, Provenance, SIMULATION_ALGORITHM, face_designs, key_of, pillow_spec, solver_settings};
 
 /// Version of the optimiser; part of its cache key.
-pub const OPTIMISATION_ALGORITHM: u32 = 3;
+pub const OPTIMISATION_ALGORITHM: u32 = 4;
 
 /// A stored optimisation result.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
@@ -53,6 +53,22 @@ pub struct OptOutcome {
     pub stiffness_x: Vec<f64>,
     pub settings: crate::scene::OptimisationSettings,
     pub provenance: Provenance,
+}
+
+/// Warnings about an optimisation: an optimum that inflation from the flat sheet does not reach.
+pub fn optimisation_warnings(o: &OptOutcome) -> Vec<Warning> {
+    let r = &o.state.result.report;
+    if r.from_flat {
+        return Vec::new();
+    }
+    vec![Warning {
+        message: format!(
+            "the optimum's equilibrium is not the one inflation from the flat sheet reaches (after {} more round(s) of optimisation from that one): `fspa simulate` inflates the design to another shape",
+            r.flat_restarts
+        ),
+        remedy: "simulate the design and compare; try another start (optimisation.initial_angle_deg) or a larger clamp"
+            .into(),
+    }]
 }
 
 /// The shell model settings the optimiser uses: the scene's `[simulation]` (defaults when absent).

@@ -91,6 +91,9 @@ pub fn run(plan: &mut Plan, request: &Request, cache: &impl StageCache, progress
     }
     let patterns = if request.patterns { run_patterns(plan, cache, progress)? } else { Vec::new() };
     let mut warnings = pattern_warnings(&patterns);
+    if let Some(o) = &optimisation {
+        warnings.extend(super::optimisation_warnings(o));
+    }
     let cam = run_cam(plan, &patterns)?;
     if let Some(c) = &cam {
         warnings.extend(c.warnings.iter().cloned());

@@ -14,7 +14,7 @@ use crate::progress::Progress;
 use super::{Cache, FaceOutcome, Plan, Provenance, Warning, key_of};
 
 /// Version of the simulation; part of its cache key (and the optimiser's).
-pub const SIMULATION_ALGORITHM: u32 = 5;
+pub const SIMULATION_ALGORITHM: u32 = 6;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;
@@ -57,22 +57,22 @@ pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::So
     }
 }
 
-/// Whether the shell model can take an outline sheet: its mesh's stations need an outline that
-/// every line across the x axis crosses twice, and its support clamps the end at the smallest x,
-/// where the valve must then be. Tried on a coarse mesh (milliseconds).
+/// Whether the shell model can take an outline sheet: it needs the actuator's axis (a straight
+/// line from the valve to the tip inside the chamber, [`crate::outline::axis`]) and a mesh whose
+/// stations along it find the outline on both sides. Tried on a coarse mesh (milliseconds).
 pub fn outline_model_check(shape: &crate::outline::SheetShape) -> std::result::Result<(), String> {
     let b = shape.bounds();
-    let h = (b.width() / 20.0).max(shape.seal_band_mm);
+    let h = (b.width().min(b.height()) / 10.0).max(shape.seal_band_mm);
     let chamber = (shape.seal_band_mm > 0.0).then_some(&shape.chamber.outer[..]);
-    crate::mesh::pillow_outline(&shape.outline, chamber, h, &|_, _| crate::mesh::Zone::Texture).map_err(|e| e.0)?;
-    if let Some(v) = &shape.valve
-        && v.at.x > b.x0 + 1e-6
-    {
-        return Err(format!(
-            "its valve is at x = {:.2} mm, not at the outline's smallest x ({:.2} mm), where the model clamps the sheet",
-            v.at.x, b.x0
-        ));
-    }
+    let a = shape.axis.as_ref().map_err(Clone::clone)?;
+    let axis = crate::mesh::outline::OutlineAxis {
+        start: a.start,
+        tip: a.tip,
+        dir: a.dir,
+        clamp: shape.valve.as_ref().map(|v| v.edge),
+    };
+    crate::mesh::pillow_outline(&shape.outline, chamber, h, &|_, _| crate::mesh::Zone::Texture, &axis)
+        .map_err(|e| e.0)?;
     Ok(())
 }
 

@@ -349,7 +349,7 @@ fn run_case(
         }
     };
     let s = &plan.scene;
-    let objective = s.optimisation.as_ref().map(|o| Objective::of(o, &model.mesh, s.sheet.length_mm, s.sheet.width_mm));
+    let objective = s.optimisation.as_ref().map(|o| Objective::of(o, &model.mesh, s.sheet.length_mm));
     let flat = objective.as_ref().map(|o| o.value(&model.mesh.nodes));
     let measures: Vec<Measures> = eqs.iter().map(|e| measure(&model.mesh, &e.x, e.p_kpa, e.volume)).collect();
     let values: Option<Vec<f64>> = objective.as_ref().map(|o| eqs.iter().map(|e| o.value(&e.x)).collect());

@@ -19,6 +19,8 @@ impl Sheet {
             valve: Default::default(),
             assembly: Default::default(),
             fold_at_mm: None,
+            tip_mm: None,
+            axis: None,
         }
     }
 

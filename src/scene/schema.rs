@@ -498,6 +498,15 @@ pub struct Sheet {
     /// rectangle folds along its far long edge, y = width.)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fold_at_mm: Option<[f64; 2]>,
+    /// An outline sheet's tip, a point on the outline in the drawing's mm: the shell model's
+    /// measures (bend, twist, shortening) run along the straight axis from the valve to it.
+    /// Default: the outline's vertex farthest along `axis`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_mm: Option<[f64; 2]>,
+    /// An outline sheet's axis direction [dx, dy], from the valve toward the tip. Default: toward
+    /// `tip_mm`, or the outline's principal axis of inertia.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 2]>,
 }
 
 /// A length the scene left out (NaN until an outline gives it, refused by validation otherwise).

@@ -420,6 +420,15 @@ impl Scene {
                     "leave it out, or give sheet.outline",
                 );
             }
+            for (field, given) in [("sheet.tip_mm", s.tip_mm.is_some()), ("sheet.axis", s.axis.is_some())] {
+                if given {
+                    p.push(
+                        field,
+                        "is given for a sheet of length_mm x width_mm, whose axis is x from the valve's end",
+                        "leave it out, or give sheet.outline",
+                    );
+                }
+            }
             for (field, v, what) in
                 [("sheet.length_mm", s.length_mm, "length"), ("sheet.width_mm", s.width_mm, "width")]
             {
