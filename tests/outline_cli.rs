@@ -327,3 +327,40 @@ fn bad_outline_scenes_are_refused_with_nothing_written() {
         assert!(!out.exists(), "{sheet}: something was written");
     }
 }
+
+/// `fspa verify` on an outline that lines across its axis cross four times (the trefoil): the
+/// continuous design, its texture as cut on three meshes and the classical stripes all inflate
+/// on the outline's mesh, and the continuous case is the simulation's equilibrium.
+#[test]
+fn the_trefoil_is_verified_and_simulated_along_its_axis() {
+    let tmp = TempDir::new("outline-verify");
+    std::fs::copy(root().join("samples/trefoil.svg"), tmp.path().join("trefoil.svg")).unwrap();
+    let text = "version = 1\nname = \"t\"\noutput = \"out\"\n[sheet]\noutline = \"trefoil.svg\"\nseal_band_mm = 4\n\
+                assembly = \"two-sheets\"\ntip_mm = [145, 75]\n[sheet.valve]\nat_mm = [55, 75]\nlength_mm = 10\nwidth_mm = 8\n\
+                [orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = 90\n\
+                [pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 5\nboundary = \"clamped-start\"\npressures_kpa = [20]\n\
+                [verify]\npressures_kpa = [20]\ntexture_mesh_mm = 4\ntexture_edge_mm = 4\n";
+    let scene = write_scene(tmp.path(), "t.toml", text);
+    let out = tmp.path().join("out");
+    ok(fspa(&["verify", scene.to_str().unwrap()]));
+    let v = json(&out.join("verify/verification.json"));
+    let cases = v["cases"].as_array().unwrap();
+    let kinds: Vec<&str> = cases.iter().map(|c| c["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["continuous", "texture", "texture-coarse", "texture-coarser", "stripes"]);
+    for c in cases {
+        assert!(c["failure"].is_null(), "{c}");
+        let m = &c["measures"][0];
+        for k in ["bend_angle_deg", "twist_deg", "end_distance_mm", "inflation_height_mm"] {
+            assert!(m[k].as_f64().is_some_and(f64::is_finite), "{k}: {c}");
+        }
+        // the chamber inflates (about 40 mm across the palm)
+        assert!(m["inflation_height_mm"].as_f64().unwrap() > 5.0, "{c}");
+    }
+    // the continuous case is `fspa simulate`'s equilibrium of the same scene
+    ok(fspa(&["simulate", scene.to_str().unwrap()]));
+    let sim = std::fs::read_to_string(out.join("simulate/measures.csv")).unwrap();
+    let row: Vec<f64> = sim.lines().nth(1).unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let cont = &cases[0]["measures"][0];
+    assert!((row[7] - cont["bend_angle_deg"].as_f64().unwrap()).abs() < 1e-6, "{row:?} vs {cont}");
+    assert!((row[1] - cont["end_distance_mm"].as_f64().unwrap()).abs() < 1e-6, "{row:?} vs {cont}");
+}

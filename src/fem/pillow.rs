@@ -42,7 +42,9 @@ pub enum Boundary {
     /// Free, with the rigid motions removed by a statically determinate 3-2-1 support at three
     /// seam corners.
     Free,
-    /// The end x = 0 clamped over `length_mm` (both faces).
+    /// The start clamped over `length_mm` (both faces): the end x = 0 of a sheet of length and
+    /// width, or what lies within `length_mm` of an outline's valve edge
+    /// ([`crate::mesh::Frame::clamp_edge`]).
     ClampedStart { length_mm: f64 },
 }
 
