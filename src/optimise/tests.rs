@@ -1,0 +1,167 @@
+//! Tests of the optimiser: gradients against finite differences, the objectives' descent and
+//! the starts.
+
+use super::*;
+use crate::fem::pillow::Boundary;
+use crate::geom::RectMm;
+use crate::material::MaterialPair;
+use crate::scene::{MaterialPreset, ObjectiveKind, TargetPoint};
+
+fn problem(kind: ObjectiveKind, boundary: Boundary, tied: bool) -> OptimisationProblem<'static> {
+    problem_in(kind, boundary, tied, ShellModel::Fabric)
+}
+
+fn problem_in(kind: ObjectiveKind, boundary: Boundary, tied: bool, model: ShellModel) -> OptimisationProblem<'static> {
+    let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+    let (l, w) = (60.0, 20.0);
+    let mut settings = OptimisationSettings { objective: kind, pressures_kpa: vec![8.0, 12.0], ..Default::default() };
+    settings.twist_deg = 30.0;
+    settings.deflection_mm = Some(3.0);
+    settings.targets.push(TargetPoint {
+        at_mm: [40.0, 10.0],
+        face: Face::Top,
+        displacement_mm: [0.0, 1.0, 4.0],
+        weights: [1.0, 1.0, 1.0],
+    });
+    OptimisationProblem {
+        pillow: PillowSpec {
+            length_mm: l,
+            width_mm: w,
+            mesh_size_mm: 5.0,
+            zone: RectMm { x0: 5.0, y0: 5.0, x1: l - 5.0, y1: w - 5.0 },
+            valve: None,
+            materials: MaterialPair {
+                stiff,
+                soft,
+                stiff_fraction: 0.5,
+                micromechanics: Default::default(),
+                texture_law: None,
+            },
+            boundary,
+            bending: true,
+            model,
+            texture_edge_mm: None,
+            outline: None,
+        },
+        solver: SolverSettings { tol: 1e-13, ..Default::default() },
+        settings,
+        roles: [Role::Designed, if tied { Role::Tied } else { Role::Designed }],
+        filter_radius_mm: 8.0,
+        spacing_mm: 5.0,
+        initial: None,
+    }
+}
+
+/// A design with variation everywhere (no symmetry to hide an error).
+fn varied(ev: &Evaluator) -> Vec<f64> {
+    (0..ev.variables()).map(|i| 0.6 * ((i as f64 * 0.77).sin()) + 0.1).collect()
+}
+
+/// The adjoint gradient against central differences of the objective, for a few variables.
+fn check_gradient(p: &OptimisationProblem) -> f64 {
+    let mut ev = Evaluator::new(p).unwrap();
+    let x = varied(&ev);
+    let base = ev.evaluate(&x).unwrap();
+    let n = ev.variables();
+    let gmax = base.gradient.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+    // the largest components and a few others
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_by(|&a, &b| base.gradient[b].abs().total_cmp(&base.gradient[a].abs()));
+    let mut pick: Vec<usize> = idx[..4].to_vec();
+    pick.extend([n / 3, n / 2 + 1]);
+    // equilibria converged to 1e-13 (relative residual): the step 1e-4 balances truncation
+    // (h^2) against the solve's noise (1/h)
+    let h = 1e-4;
+    let mut worst: f64 = 0.0;
+    for &i in &pick {
+        let mut xp = x.clone();
+        xp[i] += h;
+        let jp = ev.evaluate(&xp).unwrap().objective;
+        let mut xm = x.clone();
+        xm[i] -= h;
+        let jm = ev.evaluate(&xm).unwrap().objective;
+        ev.evaluate(&x).unwrap();
+        let fd = (jp - jm) / (2.0 * h);
+        let err = (fd - base.gradient[i]).abs() / gmax;
+        worst = worst.max(err);
+        assert!(err < 1e-5, "variable {i}: adjoint {} vs central difference {fd} (max |g| {gmax})", base.gradient[i]);
+    }
+    worst
+}
+
+#[test]
+fn adjoint_gradients_match_central_differences_for_every_objective() {
+    for (kind, boundary, tied) in [
+        (ObjectiveKind::CBend, Boundary::Free, false),
+        (ObjectiveKind::SBend, Boundary::Free, false),
+        (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 }, false),
+        (ObjectiveKind::Targets, Boundary::Free, true),
+        (ObjectiveKind::Bend, Boundary::Free, false),
+    ] {
+        let worst = check_gradient(&problem(kind, boundary, tied));
+        eprintln!("{kind:?}: largest relative gradient error {worst:.2e}");
+    }
+}
+
+#[test]
+fn adjoint_gradients_match_central_differences_with_the_texture_law() {
+    // a law of the shape the homogenisation measures: the design's stiffness depends on
+    // the tensor through the interpolated table, not eq 7
+    let law = crate::material::law::example();
+    for (kind, boundary) in
+        [(ObjectiveKind::Bend, Boundary::Free), (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 })]
+    {
+        let mut p = problem(kind, boundary, false);
+        p.pillow.materials.micromechanics = crate::material::Micromechanics::Texture;
+        p.pillow.materials.texture_law = Some(std::sync::Arc::new(law.clone()));
+        let worst = check_gradient(&p);
+        eprintln!("texture law {kind:?}: largest relative gradient error {worst:.2e}");
+    }
+}
+
+#[test]
+fn adjoint_gradients_match_central_differences_in_the_shell_model() {
+    // the shell model's bending follows the design (D = t^3/12 Q): its sensitivity is in
+    // the gradient too
+    for (kind, boundary, tied) in [
+        (ObjectiveKind::CBend, Boundary::Free, false),
+        (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 }, false),
+    ] {
+        let worst = check_gradient(&problem_in(kind, boundary, tied, ShellModel::Shell));
+        eprintln!("shell {kind:?}: largest relative gradient error {worst:.2e}");
+    }
+}
+
+#[test]
+fn a_short_c_bend_run_lowers_the_objective() {
+    let mut p = problem(ObjectiveKind::CBend, Boundary::Free, false);
+    p.settings.max_iterations = 6;
+    p.settings.pressures_kpa = vec![12.0];
+    p.solver.tol = 1e-8;
+    let o = optimise(&p, &Silent).unwrap();
+    // the homogenised C-bend of this short pillow, with its welded seal band, is weak: 1.0 %
+    // in six iterations
+    assert!(o.report.final_objective < 0.995 * o.report.initial_objective, "{:?}", o.report);
+    assert!(o.fields[0].is_some() && o.fields[1].is_some());
+    for f in o.fields.iter().flatten() {
+        assert!(f.values.iter().all(|t| t.check(1e-9).is_ok()));
+    }
+    assert_eq!(o.history.len(), o.report.iterations + 1);
+}
+
+#[test]
+fn a_short_bend_run_bends_the_pillow_toward_its_target() {
+    let mut p = problem(ObjectiveKind::Bend, Boundary::Free, false);
+    p.settings.bend_deg = 60.0;
+    p.settings.max_iterations = 6;
+    p.settings.pressures_kpa = vec![12.0];
+    p.solver.tol = 1e-8;
+    let o = optimise(&p, &Silent).unwrap();
+    let (first, last) = (&o.history[0].measures, &o.history[o.history.len() - 1].measures);
+    // it starts from the best of the three starts, the axial/transverse design here
+    let js: Vec<f64> = o.report.starts.iter().filter_map(|s| s.objective).collect();
+    assert_eq!(js.len(), 3, "{:?}", o.report);
+    assert_eq!(o.report.initial_objective, js.iter().copied().fold(f64::INFINITY, f64::min));
+    assert!(o.report.final_objective < 0.95 * o.report.initial_objective, "{:?}", o.report);
+    assert!(last.bend_angle_deg > first.bend_angle_deg + 1.0, "{} -> {}", first.bend_angle_deg, last.bend_angle_deg);
+}
