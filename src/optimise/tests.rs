@@ -3,8 +3,6 @@
 
 use super::*;
 use crate::fem::pillow::Boundary;
-use crate::geom::RectMm;
-use crate::material::MaterialPair;
 use crate::scene::{MaterialPreset, ObjectiveKind, TargetPoint};
 
 fn problem(kind: ObjectiveKind, boundary: Boundary, tied: bool) -> OptimisationProblem<'static> {
@@ -24,25 +22,7 @@ fn problem_in(kind: ObjectiveKind, boundary: Boundary, tied: bool, model: ShellM
         weights: [1.0, 1.0, 1.0],
     });
     OptimisationProblem {
-        pillow: PillowSpec {
-            length_mm: l,
-            width_mm: w,
-            mesh_size_mm: 5.0,
-            zone: RectMm { x0: 5.0, y0: 5.0, x1: l - 5.0, y1: w - 5.0 },
-            valve: None,
-            materials: MaterialPair {
-                stiff,
-                soft,
-                stiff_fraction: 0.5,
-                micromechanics: Default::default(),
-                texture_law: None,
-            },
-            boundary,
-            bending: true,
-            model,
-            texture_edge_mm: None,
-            outline: None,
-        },
+        pillow: PillowSpec { model, ..PillowSpec::preset(l, w, 5.0, 5.0, boundary, (stiff, soft)) },
         solver: SolverSettings { tol: 1e-13, ..Default::default() },
         settings,
         roles: [Role::Designed, if tied { Role::Tied } else { Role::Designed }],
