@@ -27,6 +27,9 @@ fn outlines_written_by_ezdxf_and_as_svg_read_back_as_the_exact_finger() {
     let mut rings = Vec::new();
     for name in ["finger-mm.dxf", "finger-in.dxf", "finger-polyline.dxf", "finger.svg"] {
         let s = summary(inspect(&tmp.path().join(name), &["--seal-band-mm", "5"]));
+        // symmetric about y = 20: the principal axis along x, the centroid on the line
+        assert!(s["principal_axis_deg"].as_f64().unwrap().abs() < 1e-6, "{name}: {}", s["principal_axis_deg"]);
+        assert!((s["centroid_mm"][1].as_f64().unwrap() - 20.0).abs() < 1e-6, "{name}: {}", s["centroid_mm"]);
         let a = s["area_mm2"].as_f64().unwrap();
         // the tip's polygon is inscribed in its arc, within the tolerance
         assert!(a < area + 1e-6 && area - a < tol * arc, "{name}: area {a} against {area}");
@@ -53,6 +56,11 @@ fn outlines_written_by_ezdxf_and_as_svg_read_back_as_the_exact_finger() {
         assert!((a - rings[0].1).abs() < same, "{name}: {a} against {}", rings[0].1);
     }
     // a finer tolerance gets closer
+    // three lobes: equal principal moments, no principal axis
+    let t = summary(inspect(&root().join("samples/trefoil.svg"), &[]));
+    assert!(t["principal_axis_deg"].is_null(), "{t}");
+    let m = t["principal_moments_mm4"].as_array().unwrap();
+    assert!((m[0].as_f64().unwrap() / m[1].as_f64().unwrap() - 1.0).abs() < 1e-3, "{t}");
     let fine = summary(inspect(&tmp.path().join("finger-mm.dxf"), &["--tolerance-mm", "0.001"]));
     assert!(area - fine["area_mm2"].as_f64().unwrap() < 0.001 * arc);
 

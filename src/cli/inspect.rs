@@ -100,6 +100,19 @@ pub fn inspect_outline(
         o.area(),
         o.perimeter()
     ));
+    // the principal axis: the default direction of the actuator's axis (docs/scene.md)
+    let (c, moments, axis) = outline::axis::principal_axis(&o.ring);
+    let axis_deg = axis.map(|d| d.y.atan2(d.x).to_degrees());
+    say.info(match axis_deg {
+        Some(a) => format!(
+            "  centroid ({:.3}, {:.3}) mm; principal axis at {a:.2} deg from x (moments {:.4e} / {:.4e} mm^4)",
+            c.x, c.y, moments[0], moments[1]
+        ),
+        None => format!(
+            "  centroid ({:.3}, {:.3}) mm; no principal axis (moments {:.4e} / {:.4e} mm^4, within 2 %): a sheet of it names sheet.tip_mm or sheet.axis",
+            c.x, c.y, moments[0], moments[1]
+        ),
+    });
     let zone = match seal_band_mm {
         Some(band) if band > 0.0 && band.is_finite() => {
             let z = outline::texture_zone(&o, band, file)?;
@@ -128,6 +141,9 @@ pub fn inspect_outline(
             "area_mm2": o.area(),
             "perimeter_mm": o.perimeter(),
             "texture_zone_mm2": zone,
+            "centroid_mm": [c.x, c.y],
+            "principal_moments_mm4": moments,
+            "principal_axis_deg": axis_deg,
             "ring_mm": o.ring.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
         });
         println!("{v:#}");

@@ -72,6 +72,32 @@ pub fn area_moments(ring: &[Point]) -> (Point, [f64; 3]) {
     (centroid, [s * sxx, s * syy, s * sxy])
 }
 
+/// An outline's principal axes: its centroid, its principal moments (largest first, mm^4) and
+/// the direction of the larger one (snapped to x or y within 1e-9 rad, x >= 0), or None when the
+/// moments are within [`ISOTROPIC_SHARE`] of each other.
+pub fn principal_axis(ring: &[Point]) -> (Point, [f64; 2], Option<Vec2>) {
+    let (centroid, [sxx, syy, sxy]) = area_moments(ring);
+    let spread = ((sxx - syy).powi(2) + 4.0 * sxy * sxy).sqrt();
+    let moments = [0.5 * (sxx + syy + spread), 0.5 * (sxx + syy - spread)];
+    if spread <= ISOTROPIC_SHARE * (sxx + syy) {
+        return (centroid, moments, None);
+    }
+    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    (centroid, moments, Some(snap(Vec2::new(theta.cos(), theta.sin()))))
+}
+
+/// A unit direction, snapped to x or y within 1e-9 rad.
+fn snap(d: Vec2) -> Vec2 {
+    let d = d.normalize();
+    if d.y.abs() < 1e-9 {
+        Vec2::new(d.x.signum(), 0.0)
+    } else if d.x.abs() < 1e-9 {
+        Vec2::new(0.0, d.y.signum())
+    } else {
+        d
+    }
+}
+
 fn fmt(p: Point) -> String {
     format!("({:.2}, {:.2})", p.x, p.y)
 }
@@ -106,27 +132,14 @@ pub fn actuator_axis(
     valve_at: Option<Point>,
     spec: &AxisSpec,
 ) -> Result<ActuatorAxis, String> {
-    let (centroid, [sxx, syy, sxy]) = area_moments(ring);
+    let (centroid, moments, axis) = principal_axis(ring);
     let principal = || -> Result<Vec2, String> {
-        let spread = ((sxx - syy).powi(2) + 4.0 * sxy * sxy).sqrt();
-        if spread <= ISOTROPIC_SHARE * (sxx + syy) {
-            return Err(format!(
+        axis.ok_or_else(|| {
+            format!(
                 "the outline has no principal axis (its principal moments differ by {:.1} %): name the actuator's tip with sheet.tip_mm = [x, y] (a point on the outline) or its axis with sheet.axis = [dx, dy]",
-                100.0 * spread / (sxx + syy).max(1e-300)
-            ));
-        }
-        let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-        Ok(Vec2::new(theta.cos(), theta.sin()))
-    };
-    let snap = |d: Vec2| -> Vec2 {
-        let d = d.normalize();
-        if d.y.abs() < 1e-9 {
-            Vec2::new(d.x.signum(), 0.0)
-        } else if d.x.abs() < 1e-9 {
-            Vec2::new(0.0, d.y.signum())
-        } else {
-            d
-        }
+                100.0 * (moments[0] - moments[1]) / (moments[0] + moments[1]).max(1e-300)
+            )
+        })
     };
     let start_dir = |start: Point, d: Vec2| if d.dot(centroid - start) < 0.0 { -d } else { d };
     let (start, dir) = match (valve_at, spec.tip, spec.dir) {
