@@ -250,6 +250,12 @@ pub fn pillow_outline(
     // from them by its tolerance)
     let (start, tip) = (to(axis.start), to(axis.tip));
     let (x0, x1) = (start.x, tip.x);
+    if !(x1 - x0 > h) {
+        return Err(OutlineMeshError(format!(
+            "the tip lies {:.2} mm from the start along the axis, not beyond one cell ({h} mm)",
+            x1 - x0
+        )));
+    }
     let nst = ((x1 - x0) / h).round().max(4.0) as usize;
     let xs: Vec<f64> = (0..=nst).map(|k| x0 + (x1 - x0) * k as f64 / nst as f64).collect();
     let axis_y = |x: f64| start.y + (tip.y - start.y) * (x - x0) / (x1 - x0);
@@ -573,6 +579,9 @@ mod tests {
             assert!((q[1] - top).abs() < 1e-9, "station {k} ends at the first edge above the axis: {q:?}");
         }
         assert!(s.end_edge.iter().all(|&k| m.nodes[k][0] > 100.0 - 1e-9 && m.nodes[k][1] <= 20.0 + 1e-9));
+        // a tip at the start is refused, not divided by
+        let same = OutlineAxis::along(Point::new(0.0, 10.0), Point::new(2.0, 10.0));
+        assert!(pillow_outline(&u, None, 5.0, &|_, _| Zone::Texture, &same).is_err());
         // the finger turned by 30 degrees about the origin, its axis with it: the same mesh turned
         let (sn, cs) = 30f64.to_radians().sin_cos();
         let turn = |p: Point| Point::new(cs * p.x - sn * p.y, sn * p.x + cs * p.y);
