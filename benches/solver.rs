@@ -9,8 +9,9 @@
 //! `line search` (backtracking along a step that raised the energy before raising the damping),
 //! `hold` (the damping that made an indefinite tangent positive definite kept for two more
 //! steps), both, and on top of both a loosely converged load path between the target pressures
-//! (with a bolder increment growth) or a compression-stiffened one; `default` is the solver's
-//! default settings. `only=word,word` keeps the variants whose names hold one of the words.
+//! (with a bolder increment growth) or a compression-stiffened one; `stepped` is the default
+//! Newton on the load path of small increments (the default until direct steps), `default` the
+//! solver's default settings (each target pressure in one increment, halved where it fails). `only=word,word` keeps the variants whose names hold one of the words.
 
 use std::time::Instant;
 
@@ -136,6 +137,7 @@ fn main() {
         ("+ stiffened path (0.01)", SolverSettings { path_residual: 0.01, ..both }),
         ("+ loose path (1e-3)", SolverSettings { path_tol: 1e-3, ..both }),
         ("+ loose (1e-4) and stiffened (0.01) path", SolverSettings { path_tol: 1e-4, path_residual: 0.01, ..both }),
+        ("stepped", SolverSettings::default().stepped()),
         ("default", SolverSettings::default()),
     ];
     // `only=a,b`: the variants whose names contain one of the words (the previous one always)

@@ -222,22 +222,33 @@ fn a_textured_pillow_snaps_through_its_limit_point_instead_of_failing() {
     // +-45 degree Turing textures on an 80 x 30 mm pillow, start clamped: near 7.8 kPa the
     // wrinkle pattern gives way and no equilibrium is left near the load path's (each pressure
     // step down to 0.004 kPa fails). The solver takes it as a snap-through, lets Newton's descent
-    // find the state the pillow jumps to, and goes on (issue 12; BENCHMARKS.md "Snap-through")
+    // find the state the pillow jumps to, and goes on (issue 12; BENCHMARKS.md "Snap-through").
+    // The load path of small increments meets the limit point; the default solver's direct
+    // step to 10 kPa passes by it and must reach the same state with fewer Newton iterations.
     let tmp = TempDir::new("sim-snap");
-    let scene = write_scene(
-        tmp.path(),
-        "snap.toml",
-        "version = 1\n[sheet]\nlength_mm = 80\nwidth_mm = 30\nseal_band_mm = 3\n[sheet.valve]\nend = \"none\"\n\
-         [orientation.top]\nkind = \"uniform\"\nangle_deg = 45\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = -45\n\
-         [pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 5\ndesign = \"texture\"\ntexture_edge_mm = 2\n\
-         boundary = \"clamped-start\"\npressures_kpa = [10]\n",
-    );
-    let out = tmp.path().join("out");
-    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
-    let sim = json(&out.join("simulate/simulation.json"));
-    let snaps: Vec<f64> = sim["solve"]["snaps"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let run = |solver: &str| {
+        let scene = write_scene(
+            tmp.path(),
+            &format!("snap-{solver}.toml"),
+            &format!(
+                "version = 1\n[sheet]\nlength_mm = 80\nwidth_mm = 30\nseal_band_mm = 3\n[sheet.valve]\nend = \"none\"\n\
+                 [orientation.top]\nkind = \"uniform\"\nangle_deg = 45\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = -45\n\
+                 [pattern]\npitch_mm = 8\n[simulation]\nmesh_size_mm = 5\ndesign = \"texture\"\ntexture_edge_mm = 2\n\
+                 boundary = \"clamped-start\"\npressures_kpa = [10]\nsolver = \"{solver}\"\n"
+            ),
+        );
+        let out = tmp.path().join(solver);
+        ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let sim = json(&out.join("simulate/simulation.json"));
+        let snaps: Vec<f64> = sim["solve"]["snaps"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let its = sim["solve"]["newton_iterations"].as_u64().unwrap();
+        let m = Csv::read(&out.join("simulate/measures.csv"));
+        (snaps, its, m.numbers("inflation_height_mm")[0], m.numbers("twist_deg")[0])
+    };
+    let (snaps, stepped_its, h, twist) = run("stepped");
     assert!(snaps.len() == 1 && snaps[0] > 7.0 && snaps[0] < 9.0, "{snaps:?}");
-    let m = Csv::read(&out.join("simulate/measures.csv"));
-    let h = m.numbers("inflation_height_mm");
-    assert!(h[0] > 10.0 && h[0] < 25.0, "{h:?}");
+    assert!(h > 10.0 && h < 25.0, "{h}");
+    let (_, direct_its, hd, twist_d) = run("default");
+    assert!((hd - h).abs() < 1e-3 * h && (twist_d - twist).abs() < 0.01, "{hd} / {twist_d} against {h} / {twist}");
+    assert!(direct_its < stepped_its, "{direct_its} against {stepped_its}");
 }

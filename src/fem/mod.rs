@@ -19,8 +19,16 @@
 //!
 //! # Solver
 //!
-//! Load stepping in pressure with adaptive increments (grow after an easy step, halve after a
-//! failed one, give up below a minimum with a report of why). Each increment is solved by full
+//! Direct steps in pressure: each target pressure is tried in one increment from the last
+//! equilibrium (the first from the flat sheet with a slight outward bump), and an increment is
+//! halved only where Newton does not converge (then grown again after an easy step; give up
+//! below a minimum with a report of why). The damped Newton below is a descent method, so a
+//! whole-target increment is a minimisation of the potential at that pressure from the last
+//! state; small fixed increments through the slack sheet's inflation and the wrinkle patterns
+//! that form on the way cost four to five times the Newton iterations and reach the same
+//! equilibria on the benchmark cases (BENCHMARKS.md), and stay selectable
+//! ([`SolverSettings::stepped`]). The secant predictor is used between equilibria only, never
+//! through the bumped start. Each increment is solved by full
 //! Newton with Levenberg-Marquardt damping, `(K + mu diag|K|) dx = -R`, accepting a step only if
 //! `Pi` decreases (or, at round-off level, the residual does): the tangent of a flat or wrinkling
 //! sheet is singular or indefinite, and plain Newton stalls there. Cholesky of the damped tangent

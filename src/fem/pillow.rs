@@ -577,7 +577,9 @@ mod tests {
         let (coarse, ceq) = solve(&spec(120.0, 30.0, 6.0, clamp), &top, &bottom, &p);
         let sp = spec(120.0, 30.0, 3.0, clamp);
         let (mut stepped, start) = build(&sp, &top, &bottom).unwrap();
-        let (seq, srep) = stepped.solve(&p, &SolverSettings::default(), &start, &Silent).map_err(|e| e.0).unwrap();
+        // against the load path of small increments (direct steps are as cheap as a guess here)
+        let (seq, srep) =
+            stepped.solve(&p, &SolverSettings::default().stepped(), &start, &Silent).map_err(|e| e.0).unwrap();
         let (mut nested, start) = build(&sp, &top, &bottom).unwrap();
         let guesses: Vec<Vec<[f64; 3]>> =
             ceq.iter().map(|e| crate::fem::prolong::prolong(&coarse.mesh, &e.x, &nested.mesh)).collect();

@@ -52,6 +52,11 @@ pub struct SolverSettings {
     pub snap_below_kpa: f64,
     /// Newton iterations a snap-through's descent may take.
     pub snap_iterations: usize,
+    /// Try each target pressure in one increment from the last equilibrium (from the bumped flat
+    /// sheet for the first), halving it only where Newton does not converge, instead of
+    /// stepping from `initial_step_kpa` by increments of at most `max_step_kpa`. The secant
+    /// predictor is not taken from the flat start, which is no equilibrium.
+    pub direct: bool,
 }
 
 impl Default for SolverSettings {
@@ -73,6 +78,7 @@ impl Default for SolverSettings {
             path_tol: 0.0,
             snap_below_kpa: 0.05,
             snap_iterations: 4000,
+            direct: true,
         }
     }
 }
@@ -81,7 +87,21 @@ impl SolverSettings {
     /// The solver before the line search, the damping hold and the loose load path: damping
     /// only, every increment converged to `tol` (kept for comparison).
     pub fn previous(self) -> Self {
-        Self { line_search: 0, damping_hold: 0, path_tol: 0.0, path_residual: 0.0, snap_below_kpa: 0.0, ..self }
+        Self {
+            line_search: 0,
+            damping_hold: 0,
+            path_tol: 0.0,
+            path_residual: 0.0,
+            snap_below_kpa: 0.0,
+            direct: false,
+            ..self
+        }
+    }
+
+    /// The load path of fixed small increments (`initial_step_kpa`, grown to at most
+    /// `max_step_kpa`) instead of direct steps to each target (kept for comparison).
+    pub fn stepped(self) -> Self {
+        Self { direct: false, ..self }
     }
 }
 

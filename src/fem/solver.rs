@@ -360,6 +360,9 @@ impl Model {
         report: &mut SolveReport,
         progress: &dyn Progress,
     ) -> Result<(), SolveError> {
+        if s.direct {
+            path.dp = target - path.p;
+        }
         while path.p < target - 1e-12 {
             let next = (path.p + path.dp).min(target);
             // secant predictor from the last two states of the path
@@ -391,14 +394,19 @@ impl Model {
             report.steps.push(step.clone());
             match res {
                 Some(xn) => {
-                    path.prev = Some((std::mem::replace(&mut path.x, xn), path.p));
+                    let last = std::mem::replace(&mut path.x, xn);
+                    // the flat start is no equilibrium: no secant through it for direct steps
+                    path.prev = (!s.direct || path.p > 0.0).then_some((last, path.p));
                     path.p = next;
                     progress.set(
                         (path.p * 1000.0) as u64,
                         &format!("{:.2} kPa, {iters} iterations ({} rejected)", path.p, step.rejected_steps),
                     );
                     if iters - step.rejected_steps <= s.easy_iterations {
-                        path.dp = (path.dp * 1.5).min(s.max_step_kpa);
+                        path.dp *= 1.5;
+                    }
+                    if !s.direct {
+                        path.dp = path.dp.min(s.max_step_kpa);
                     }
                 }
                 None if path.dp < s.snap_below_kpa => {

@@ -14,7 +14,7 @@ use crate::progress::Progress;
 use super::{Cache, FaceOutcome, Plan, Provenance, Warning, key_of};
 
 /// Version of the simulation; part of its cache key (and the optimiser's).
-pub const SIMULATION_ALGORITHM: u32 = 6;
+pub const SIMULATION_ALGORITHM: u32 = 7;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;
@@ -53,6 +53,7 @@ pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::So
     };
     match sim.solver {
         crate::scene::SolverStrategy::Default => s,
+        crate::scene::SolverStrategy::Stepped => s.stepped(),
         crate::scene::SolverStrategy::Previous => s.previous(),
     }
 }

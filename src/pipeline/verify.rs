@@ -45,7 +45,7 @@ use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings, VerifyStart};
 
 /// Version of the verification; part of its cache key.
-pub const VERIFY_ALGORITHM: u32 = 4;
+pub const VERIFY_ALGORITHM: u32 = 5;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

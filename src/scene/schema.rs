@@ -324,13 +324,17 @@ pub enum SimDesign {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum SolverStrategy {
-    /// Backtracking along a step that raises the energy before raising the damping, the damping
-    /// that cured an indefinite tangent kept for two more steps, and the load path between the
-    /// target pressures converged to 1e-3 only (each target to `tolerance`).
+    /// Each target pressure in one increment from the last equilibrium (the first from the
+    /// bumped flat sheet), halved only where Newton does not converge; backtracking along a step
+    /// that raises the energy before raising the damping, and the damping that cured an
+    /// indefinite tangent kept for two more steps.
     #[default]
     Default,
-    /// The solver before those changes (damping only, every increment to `tolerance`), for
-    /// comparison (BENCHMARKS.md).
+    /// The default's Newton on a load path of small increments (`initial_step_kpa`, grown to
+    /// at most `max_step_kpa`), for comparison (BENCHMARKS.md).
+    Stepped,
+    /// The solver before the line search and the damping hold (damping only, small
+    /// increments), for comparison (BENCHMARKS.md).
     Previous,
 }
 
