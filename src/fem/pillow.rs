@@ -605,6 +605,42 @@ mod tests {
     }
 
     #[test]
+    fn direct_steps_reach_the_load_paths_equilibria_in_fewer_iterations() {
+        // the helix of the nested test at 6 mm: each target in one increment against the load
+        // path of 1 kPa increments (the same equilibria, BENCHMARKS.md "Direct steps")
+        let field_top = FaceField::Uniform(Tensor2::from_angle(std::f64::consts::FRAC_PI_4, 0.9));
+        let field_bottom = FaceField::Uniform(Tensor2::from_angle(-std::f64::consts::FRAC_PI_4, 0.9));
+        let (top, bottom) = (
+            FaceDesign::Continuous { field: &field_top, vf: 0.5 },
+            FaceDesign::Continuous { field: &field_bottom, vf: 0.5 },
+        );
+        let sp = spec(120.0, 30.0, 6.0, Boundary::ClampedStart { length_mm: 5.0 });
+        let p = [10.0, 20.0];
+        let run = |s: SolverSettings| {
+            let (mut m, start) = build(&sp, &top, &bottom).unwrap();
+            let (eq, rep) = m.solve(&p, &s, &start, &Silent).map_err(|e| e.0).unwrap();
+            let ms: Vec<_> = eq.iter().map(|e| measure(&m.mesh, &e.x, e.p_kpa, e.volume)).collect();
+            (ms, rep)
+        };
+        let (direct, drep) = run(SolverSettings::default());
+        let (stepped, srep) = run(SolverSettings::default().stepped());
+        for (a, b) in direct.iter().zip(&stepped) {
+            assert!((a.twist_deg - b.twist_deg).abs() < 1e-5 * b.twist_deg.abs(), "{a:?} vs {b:?}");
+            assert!((a.inflation_height_mm - b.inflation_height_mm).abs() < 1e-6 * b.inflation_height_mm);
+            assert!(b.twist_deg.abs() > 1.0, "the helix twists: {b:?}");
+        }
+        // one converged increment per target, no cut-back
+        assert_eq!(drep.steps.iter().filter(|s| s.converged).count(), p.len(), "{drep:?}");
+        assert_eq!(drep.cutbacks, 0);
+        assert!(
+            2 * drep.newton_iterations < srep.newton_iterations,
+            "{} vs {}",
+            drep.newton_iterations,
+            srep.newton_iterations
+        );
+    }
+
+    #[test]
     fn a_long_pillow_inflates_to_the_circular_section() {
         // a flat tube of flat width w of (nearly) inextensible sheet inflates to R = w / pi; here
         // w is the chamber inside the welded seal band
