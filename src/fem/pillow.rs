@@ -101,6 +101,16 @@ pub struct PillowSpec {
 }
 
 impl PillowSpec {
+    /// The actuator's length, the objectives' length scale: the axis from the valve to the tip
+    /// on an outline sheet ([`crate::outline::axis`]), the sheet's length on a rectangle (and
+    /// on an outline without an axis, which the shell model refuses before it gets here).
+    pub fn actuator_length_mm(&self) -> f64 {
+        match self.outline.as_deref().map(|s| &s.axis) {
+            Some(Ok(a)) => a.start.distance(a.tip),
+            _ => self.length_mm,
+        }
+    }
+
     /// The zone of a chamber point.
     pub fn zone_at(&self, x: f64, y: f64) -> Zone {
         match &self.outline {

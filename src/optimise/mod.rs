@@ -129,6 +129,10 @@ pub struct Iteration {
     pub newton_iterations: usize,
     /// Steps halved because the inflation did not converge.
     pub backtracks: usize,
+    /// The row's design is the previous row's, inflated again from the flat sheet to the
+    /// equilibrium the optimisation goes on from (the two differed: another equilibrium).
+    #[serde(default)]
+    pub from_flat: bool,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub forward_seconds: f64,
@@ -320,7 +324,7 @@ impl Evaluator {
         if tris.is_empty() {
             return Err(OptimiseError::NothingToDesign);
         }
-        let objective = Objective::of(&problem.settings, &model.mesh, problem.pillow.length_mm);
+        let objective = Objective::of(&problem.settings, &model.mesh, problem.pillow.actuator_length_mm());
         let mut pressures = problem.settings.pressures_kpa.clone();
         pressures.sort_by(f64::total_cmp);
         pressures.dedup();
@@ -572,6 +576,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
     let j0 = cur.objective.max(1e-300);
     report.initial_objective = cur.objective;
     let record = |it: usize, e: &Evaluated, change: f64, backtracks: usize, ev: &Evaluator| Iteration {
+        from_flat: false,
         iteration: it,
         objective: e.objective,
         constraint: -1.0,
@@ -702,7 +707,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         report.flat_restarts += 1;
         ev.set_warm(flat.positions.clone());
         cur = flat;
-        history.push(record(it, &cur, 0.0, 0, &ev));
+        history.push(Iteration { from_flat: true, ..record(it, &cur, 0.0, 0, &ev) });
     }
     progress.finish();
     report.final_objective = cur.objective;

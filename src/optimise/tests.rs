@@ -145,3 +145,39 @@ fn a_short_bend_run_bends_the_pillow_toward_its_target() {
     assert!(o.report.final_objective < 0.95 * o.report.initial_objective, "{:?}", o.report);
     assert!(last.bend_angle_deg > first.bend_angle_deg + 1.0, "{} -> {}", first.bend_angle_deg, last.bend_angle_deg);
 }
+
+#[test]
+fn an_outline_actuators_length_scale_is_its_axis_not_its_extent() {
+    use crate::outline::{Assembly, AxisSpec, Outline, ShapeSpec, ValveSpec, sheet_shape};
+    use kurbo::Point;
+    // a 200 x 30 mm strip turned by 30 degrees: x extent 188.2 mm, axis from valve to tip 200 mm
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let turn = |x: f64, y: f64| Point::new(100.0 + c * x - s * y, 100.0 + s * x + c * y);
+    let outline = Outline {
+        ring: vec![turn(0.0, 0.0), turn(200.0, 0.0), turn(200.0, 30.0), turn(0.0, 30.0)],
+        units: "mm".into(),
+    };
+    let spec = ShapeSpec {
+        seal_band_mm: 4.0,
+        valve: Some(ValveSpec { at: turn(0.0, 15.0), length_mm: 10.0, width_mm: 8.0 }),
+        assembly: Assembly::TwoSheets,
+        fold_at: None,
+        axis: AxisSpec { tip: Some(turn(200.0, 15.0)), dir: None },
+    };
+    let shape = sheet_shape(&outline, &spec, std::path::Path::new("strip.svg")).unwrap();
+    let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+    let b = shape.bounds();
+    let pillow = PillowSpec {
+        length_mm: b.width(),
+        width_mm: b.height(),
+        outline: Some(std::sync::Arc::new(shape)),
+        ..PillowSpec::preset(b.width(), b.height(), 5.0, 4.0, Boundary::Free, (stiff, soft))
+    };
+    assert!((pillow.length_mm - 188.2).abs() < 0.1, "{}", pillow.length_mm);
+    assert!((pillow.actuator_length_mm() - 200.0).abs() < 1e-9, "{}", pillow.actuator_length_mm());
+    // the flat sheet's C-bend objective: the end seams' gap over the length, about 1/2
+    let mesh = pillow.base_mesh().unwrap();
+    let settings = OptimisationSettings { objective: ObjectiveKind::CBend, ..Default::default() };
+    let j = Objective::of(&settings, &mesh, pillow.actuator_length_mm()).value(&mesh.nodes);
+    assert!((j - 0.5).abs() < 0.02, "{j}");
+}

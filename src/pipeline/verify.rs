@@ -45,7 +45,7 @@ use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings, VerifyStart};
 
 /// Version of the verification; part of its cache key.
-pub const VERIFY_ALGORITHM: u32 = 5;
+pub const VERIFY_ALGORITHM: u32 = 6;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -349,7 +349,7 @@ fn run_case(
         }
     };
     let s = &plan.scene;
-    let objective = s.optimisation.as_ref().map(|o| Objective::of(o, &model.mesh, s.sheet.length_mm));
+    let objective = s.optimisation.as_ref().map(|o| Objective::of(o, &model.mesh, spec.actuator_length_mm()));
     let flat = objective.as_ref().map(|o| o.value(&model.mesh.nodes));
     let measures: Vec<Measures> = eqs.iter().map(|e| measure(&model.mesh, &e.x, e.p_kpa, e.volume)).collect();
     let values: Option<Vec<f64>> = objective.as_ref().map(|o| eqs.iter().map(|e| o.value(&e.x)).collect());

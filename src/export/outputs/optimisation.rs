@@ -26,7 +26,8 @@ pub fn history_csv(history: &[Iteration]) -> String {
         .col("bend_angle_deg", |h| format!("{:.6}", h.measures.bend_angle_deg))
         .col("inflation_height_mm", |h| format!("{:.6}", h.measures.inflation_height_mm))
         .col("newton_iterations", |h| h.newton_iterations.to_string())
-        .col("backtracks", |h| h.backtracks.to_string());
+        .col("backtracks", |h| h.backtracks.to_string())
+        .col("from_flat", |h| h.from_flat.to_string());
     table.write(history)
 }
 
