@@ -251,13 +251,13 @@ fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
         let o = json(&out.join("optimise/optimisation.json"));
         assert_eq!(o["report"]["starts"].as_array().unwrap().len(), 3, "{o}");
         assert_eq!(o["report"]["from_flat"], true, "{name}: {}", o["report"]);
-        // history.csv marks each re-inflation from the flat sheet: a row repeating the previous
-        // iteration's number, as many as the report's restarts
+        // history.csv marks each re-inflation from the flat sheet: a row of the previous row's
+        // design (no change), as many as the report's restarts
         let h = std::fs::read_to_string(out.join("optimise/history.csv")).unwrap();
         let rows: Vec<Vec<&str>> = h.lines().skip(1).map(|l| l.split(',').collect()).collect();
         let flat: Vec<usize> = (0..rows.len()).filter(|&k| rows[k].last() == Some(&"true")).collect();
         assert_eq!(flat.len() as u64, o["report"]["flat_restarts"].as_u64().unwrap(), "{name}: {h}");
-        assert!(flat.iter().all(|&k| k > 0 && rows[k][0] == rows[k - 1][0]), "{name}: {h}");
+        assert!(flat.iter().all(|&k| k > 0 && rows[k][3] == "0.000000"), "{name}: {h}");
         assert!(rows.iter().all(|r| r.last() == Some(&"true") || r.last() == Some(&"false")), "{name}: {h}");
         let (b0, b1) = (
             o["initial_measures"]["bend_angle_deg"].as_f64().unwrap(),

@@ -573,15 +573,16 @@ mod tests {
         (m, eq)
     }
 
+    /// The helix's fields: +-45 degree fibres at strength 0.9 twist the pillow.
+    fn helix() -> [FaceField; 2] {
+        [1.0, -1.0].map(|s| FaceField::Uniform(Tensor2::from_angle(s * std::f64::consts::FRAC_PI_4, 0.9)))
+    }
+
     #[test]
     fn a_nested_solve_started_from_a_coarser_mesh_reaches_the_load_stepped_equilibrium() {
-        // the helix: +-45 degree fibres twist the pillow
-        let field_top = FaceField::Uniform(Tensor2::from_angle(std::f64::consts::FRAC_PI_4, 0.9));
-        let field_bottom = FaceField::Uniform(Tensor2::from_angle(-std::f64::consts::FRAC_PI_4, 0.9));
-        let (top, bottom) = (
-            FaceDesign::Continuous { field: &field_top, vf: 0.5 },
-            FaceDesign::Continuous { field: &field_bottom, vf: 0.5 },
-        );
+        let [ft, fb] = helix();
+        let (top, bottom) =
+            (FaceDesign::Continuous { field: &ft, vf: 0.5 }, FaceDesign::Continuous { field: &fb, vf: 0.5 });
         let clamp = Boundary::ClampedStart { length_mm: 5.0 };
         let p = [10.0, 20.0];
         let (coarse, ceq) = solve(&spec(120.0, 30.0, 6.0, clamp), &top, &bottom, &p);
@@ -618,12 +619,9 @@ mod tests {
     fn direct_steps_reach_the_load_paths_equilibria_in_fewer_iterations() {
         // the helix of the nested test at 6 mm: each target in one increment against the load
         // path of 1 kPa increments (the same equilibria, BENCHMARKS.md "Direct steps")
-        let field_top = FaceField::Uniform(Tensor2::from_angle(std::f64::consts::FRAC_PI_4, 0.9));
-        let field_bottom = FaceField::Uniform(Tensor2::from_angle(-std::f64::consts::FRAC_PI_4, 0.9));
-        let (top, bottom) = (
-            FaceDesign::Continuous { field: &field_top, vf: 0.5 },
-            FaceDesign::Continuous { field: &field_bottom, vf: 0.5 },
-        );
+        let [ft, fb] = helix();
+        let (top, bottom) =
+            (FaceDesign::Continuous { field: &ft, vf: 0.5 }, FaceDesign::Continuous { field: &fb, vf: 0.5 });
         let sp = spec(120.0, 30.0, 6.0, Boundary::ClampedStart { length_mm: 5.0 });
         let p = [10.0, 20.0];
         let run = |s: SolverSettings| {

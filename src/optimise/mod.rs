@@ -129,8 +129,8 @@ pub struct Iteration {
     pub newton_iterations: usize,
     /// Steps halved because the inflation did not converge.
     pub backtracks: usize,
-    /// The row's design is the previous row's, inflated again from the flat sheet to the
-    /// equilibrium the optimisation goes on from (the two differed: another equilibrium).
+    /// The row's design is the previous row's (`change` 0), inflated again from the flat sheet
+    /// to the equilibrium the optimisation goes on from (the two differed: another equilibrium).
     #[serde(default)]
     pub from_flat: bool,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
