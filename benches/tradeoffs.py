@@ -71,7 +71,19 @@ def panels(tabs):
     out.append(("Verify: C-bend texture, bending at 20 kPa", "s per case", "bending, deg",
                 [(num(r["s per case"]), num(r["bending 20 / 30 kPa"].split("/")[0]), r["mesh h mm"] + "/" + r["edge mm"] + " mm", False)
                  for r in rows]))
+    rows = [r for r in find(tabs, "Direct steps to each target pressure") if "stepped: s, twist 20 / 30 kPa" in r
+            and r["case"].startswith("texture")]
+    pts = []
+    for series, col in ((1, "stepped: s, twist 20 / 30 kPa"), (0, "default: s, twist 20 / 30 kPa")):
+        for r in rows:
+            t, twist = r[col].split(",", 1)
+            lab = r["case"].replace("texture as fabricated, ", "").replace("texture, ", "").split(",")[0]
+            pts.append((num(t), num(twist.split("/")[0]), lab, series == 0, series))
+    out.append(("Verify: textured twist at 20 kPa, default / stepped solver", "s per case", "twist, deg", pts))
     return out
+
+
+SERIES = ("#1f77b4", "#ff7f0e")
 
 
 def svg(ps):
@@ -104,14 +116,22 @@ def svg(ps):
         for v in (y0 + 0.1 * (y1 - y0), (y0 + y1) / 2, y1 - 0.1 * (y1 - y0)):
             lab = f"{10 ** v:.2g}" if logy else f"{v:.3g}"
             parts.append(f'<line x1="{l - 4}" y1="{Y(v)}" x2="{l}" y2="{Y(v)}" stroke="#444"/><text x="{l - 6}" y="{Y(v) + 3}" font-size="10" text-anchor="end">{lab}</text>')
-        order = sorted(range(len(pts)), key=lambda i: fx[i])
-        parts.append('<polyline fill="none" stroke="#1f77b4" stroke-width="1" points="' + " ".join(f"{X(fx[i]):.1f},{Y(fy[i]):.1f}" for i in order) + '"/>')
-        for i, (_, _, lab, default) in enumerate(pts):
+        # a point's fifth entry, when present, is its series (one line each: the default
+        # solver's and the stepped one's)
+        series = [p[4] if len(p) > 4 else 0 for p in pts]
+        for sv in sorted(set(series)):
+            order = sorted((i for i in range(len(pts)) if series[i] == sv), key=lambda i: fx[i])
+            parts.append(f'<polyline fill="none" stroke="{SERIES[sv]}" stroke-width="1" points="' + " ".join(f"{X(fx[i]):.1f},{Y(fy[i]):.1f}" for i in order) + '"/>')
+        if len(set(series)) > 1:
+            for sv, name in ((0, "default"), (1, "stepped")):
+                parts.append(f'<circle cx="{l + 12}" cy="{t + 12 + 14 * sv}" r="3.5" fill="{SERIES[sv]}"/><text x="{l + 20}" y="{t + 15 + 14 * sv}" font-size="10">{name}</text>')
+        for i, p in enumerate(pts):
+            lab, default = p[2], p[3]
             cx, cy = X(fx[i]), Y(fy[i])
             if default:
                 parts.append(f'<rect x="{cx - 5}" y="{cy - 5}" width="10" height="10" fill="#d62728"/>')
             else:
-                parts.append(f'<circle cx="{cx}" cy="{cy}" r="3.5" fill="#1f77b4"/>')
+                parts.append(f'<circle cx="{cx}" cy="{cy}" r="3.5" fill="{SERIES[series[i]]}"/>')
             parts.append(f'<text x="{cx + 6}" y="{cy - 6}" font-size="9">{lab}</text>')
     parts.append("</svg>")
     return "\n".join(parts) + "\n"
