@@ -60,6 +60,12 @@ pub const FLAT_ROUNDS: usize = 2;
 /// warm-started one's and still be the same equilibrium.
 pub const FLAT_MATCH: f64 = 1e-6;
 
+/// How far (mm) any node of the optimum's equilibrium from the flat sheet may lie from the
+/// warm-started one's and still be the same equilibrium: near a met target J is so small that
+/// its relative difference is the solvers' tolerance, not another state (the trefoil's optimum,
+/// J 1.2925e-8 warm against 1.2926e-8 from flat, the bend equal to 1e-6 degree).
+pub const FLAT_STATE_MM: f64 = 1e-3;
+
 fn yes() -> bool {
     true
 }
@@ -692,7 +698,15 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
             break;
         };
         tally(&mut report, &flat);
-        let same = (flat.objective - cur.objective).abs() <= FLAT_MATCH * cur.objective.abs().max(1e-12 * j0);
+        let moved = flat
+            .positions
+            .iter()
+            .zip(&cur.positions)
+            .flat_map(|(a, b)| a.iter().zip(b))
+            .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]).hypot(a[2] - b[2]))
+            .fold(0.0f64, f64::max);
+        let same = (flat.objective - cur.objective).abs() <= FLAT_MATCH * cur.objective.abs().max(1e-12 * j0)
+            || (flat.positions.len() == cur.positions.len() && moved <= FLAT_STATE_MM);
         if same {
             report.from_flat = true;
             ev.set_warm(cur.positions.clone());
