@@ -25,8 +25,8 @@
 //! below a minimum with a report of why). The damped Newton below is a descent method, so a
 //! whole-target increment is a minimisation of the potential at that pressure from the last
 //! state; small fixed increments through the slack sheet's inflation and the wrinkle patterns
-//! that form on the way cost four to five times the Newton iterations and reach the same
-//! equilibria on the benchmark cases (BENCHMARKS.md), and stay selectable
+//! that form on the way cost four to twelve times the Newton iterations and reach the same
+//! equilibria on the continuous benchmark cases (BENCHMARKS.md), and stay selectable
 //! ([`SolverSettings::stepped`]). The secant predictor is used between equilibria only, never
 //! through the bumped start. Each increment is solved by full
 //! Newton with Levenberg-Marquardt damping, `(K + mu diag|K|) dx = -R`, accepting a step only if

@@ -706,7 +706,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
             .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]).hypot(a[2] - b[2]))
             .fold(0.0f64, f64::max);
         let same = (flat.objective - cur.objective).abs() <= FLAT_MATCH * cur.objective.abs().max(1e-12 * j0)
-            || (flat.positions.len() == cur.positions.len() && moved <= FLAT_STATE_MM);
+            || moved <= FLAT_STATE_MM;
         if same {
             report.from_flat = true;
             ev.set_warm(cur.positions.clone());
