@@ -60,7 +60,7 @@ pub mod tension;
 
 pub use report::{SolveReport, SolverSettings, StepReport};
 
-use faer::sparse::linalg::solvers::{SymbolicLlt, SymbolicLu};
+use faer::sparse::linalg::solvers::SymbolicLu;
 use faer::sparse::{Pair, SymbolicSparseColMat};
 
 use crate::material::Q3;
@@ -142,7 +142,11 @@ pub struct Model {
     /// The CSC position of each diagonal entry (for the damping).
     diag_slot: Vec<usize>,
     symbolic_lu: Option<SymbolicLu<usize>>,
-    symbolic_llt: Option<SymbolicLlt<usize>>,
+    /// The damped tangent's Cholesky factor, its analysis and storage reused by every iteration.
+    llt: Option<solver::Factor>,
+    /// Keep the factor's storage from one factorisation to the next (the default; off: a fresh
+    /// factor per iteration, the previous behaviour, kept for comparison).
+    reuse_factor: bool,
     /// Tension-field (relaxed) membrane: compression wrinkles instead of buckling.
     relax: bool,
     /// Share of the full membrane energy a relaxed membrane keeps in compression: the model's
@@ -264,7 +268,8 @@ impl Model {
             slot,
             diag_slot,
             symbolic_lu: None,
-            symbolic_llt: None,
+            llt: None,
+            reuse_factor: true,
             relax: true,
             residual: tension::RESIDUAL,
         })
@@ -272,6 +277,12 @@ impl Model {
 
     pub fn dofs(&self) -> usize {
         self.nfree
+    }
+
+    /// Keeps the Cholesky factor's storage between factorisations (true, the default) or
+    /// allocates a fresh one for each (the previous behaviour, for the benchmark).
+    pub fn set_factor_reuse(&mut self, reuse: bool) {
+        self.reuse_factor = reuse;
     }
 
     /// Replaces every triangle's section (a new design on the same mesh): the sparse pattern and

@@ -150,6 +150,10 @@ pub struct SolveReport {
     pub failed_factor_seconds: f64,
     #[serde(skip)]
     pub solve_seconds: f64,
+    /// Entries of the Cholesky factor (its memory is 8 bytes each; kept out of the output files
+    /// with the times, as it depends on the fill-reducing order rather than on the result).
+    #[serde(skip)]
+    pub factor_entries: usize,
     #[serde(skip)]
     pub total_seconds: f64,
 }

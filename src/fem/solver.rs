@@ -4,14 +4,77 @@
 
 use std::time::Instant;
 
-use faer::Mat;
-use faer::Side;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::solvers::Solve;
-use faer::sparse::SparseColMatRef;
-use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
+use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky};
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, Mat, MatMut, Par, Side};
 
 use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, StepReport};
 use crate::progress::Progress;
+
+/// The tangent's sparse Cholesky factor: the symbolic analysis (faer's approximate minimum
+/// degree order, once per model), the factor's values and the workspace, allocated once and
+/// reused by every factorisation (a fresh factor per Newton iteration spends its time faulting
+/// in and zeroing pages: BENCHMARKS.md, "Factor storage").
+pub(super) struct Factor {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    stack: MemBuffer,
+}
+
+impl Factor {
+    /// Analyses the pattern of `a` (full, lower side read).
+    fn new(a: SymbolicSparseColMatRef<'_, usize>) -> Result<Factor, String> {
+        let symbolic = factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Amd, Default::default())
+            .map_err(|e| format!("{e:?}"))?;
+        let (values, stack) = Self::storage(&symbolic)?;
+        Ok(Factor { symbolic, values, stack })
+    }
+
+    fn storage(symbolic: &SymbolicCholesky<usize>) -> Result<(Vec<f64>, MemBuffer), String> {
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let stack = MemBuffer::try_new(req).map_err(|_| "out of memory for the factor's workspace".to_string())?;
+        Ok((vec![0.0; symbolic.len_val()], stack))
+    }
+
+    /// Fresh storage for the next factorisation (the previous behaviour, for comparison).
+    fn renew(&mut self) -> Result<(), String> {
+        (self.values, self.stack) = (Vec::new(), MemBuffer::new(StackReq::EMPTY));
+        (self.values, self.stack) = Self::storage(&self.symbolic)?;
+        Ok(())
+    }
+
+    /// The numeric factorisation of `a` (the analysed pattern), or why it is not positive definite.
+    fn factorize(&mut self, a: SparseColMatRef<'_, usize, f64>) -> Result<(), String> {
+        self.symbolic
+            .factorize_numeric_llt(
+                &mut self.values,
+                a,
+                Side::Lower,
+                Default::default(),
+                Par::Seq,
+                MemStack::new(&mut self.stack),
+                Default::default(),
+            )
+            .map(|_| ())
+            .map_err(|e| format!("{e:?}"))
+    }
+
+    /// Solves with the last factorisation in place.
+    fn solve_in_place(&mut self, rhs: MatMut<'_, f64>) {
+        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut self.stack),
+        );
+    }
+}
 
 /// The state of a load path: the last equilibrium and the one before it (for the secant
 /// predictor), the next increment and the damping that last worked.
@@ -58,22 +121,25 @@ impl Model {
         if positive_definite {
             // Cholesky: fails (and the caller raises the damping) unless K + mu D is positive
             // definite, which makes every accepted direction a descent direction
-            if self.symbolic_llt.is_none() {
-                self.symbolic_llt =
-                    Some(SymbolicLlt::try_new(mat.symbolic(), Side::Lower).map_err(|e| format!("{e:?}"))?);
+            if self.llt.is_none() {
+                self.llt = Some(Factor::new(mat.symbolic())?);
                 report.symbolic_seconds += t0.elapsed().as_secs_f64();
             }
             let t0 = Instant::now();
-            let sym = self.symbolic_llt.clone().expect("set above");
-            let llt = Llt::try_new_with_symbolic(sym, mat, Side::Lower);
+            let f = self.llt.as_mut().expect("set above");
+            report.factor_entries = f.values.len();
+            if !self.reuse_factor {
+                f.renew()?;
+            }
+            let ok = f.factorize(mat);
             report.factorizations += 1;
             report.factor_seconds += t0.elapsed().as_secs_f64();
-            let llt = llt.map_err(|e| {
+            if let Err(e) = ok {
                 report.failed_factor_seconds += t0.elapsed().as_secs_f64();
-                format!("not positive definite ({e:?})")
-            })?;
+                return Err(format!("not positive definite ({e})"));
+            }
             let t1 = Instant::now();
-            llt.solve_in_place(rhs.as_mut());
+            f.solve_in_place(rhs.as_mut());
             report.solve_seconds += t1.elapsed().as_secs_f64();
         } else {
             if self.symbolic_lu.is_none() {
