@@ -100,7 +100,13 @@ impl Model {
 
     /// Membrane and pressure contributions of triangles `range`.
     fn membrane_part(&self, range: std::ops::Range<usize>, x: &[[f64; 3]], p_kpa: f64, hessian: bool) -> Part {
-        let mut out = Part::default();
+        let count = range.len();
+        let mut out = Part {
+            energy: Vec::with_capacity(2 * count),
+            grad: Vec::with_capacity(9 * count),
+            pforce: Vec::with_capacity(9 * count),
+            hess: Vec::with_capacity(if hessian { 81 * count } else { 0 }),
+        };
         let free = &self.free;
         for t in &self.tris[range] {
             let xs = t.n.map(|k| x[k]);
@@ -190,10 +196,17 @@ impl Model {
 
     /// Bending contributions of stencils `range`.
     fn bending_part(&self, range: std::ops::Range<usize>, x: &[[f64; 3]], hessian: bool) -> Part {
-        let mut out = Part::default();
+        let count = range.len();
+        let mut out = Part {
+            energy: Vec::with_capacity(count),
+            grad: Vec::with_capacity(3 * bending::MAX_NODES * count),
+            pforce: Vec::new(),
+            hess: Vec::with_capacity(if hessian { 9 * bending::MAX_NODES * bending::MAX_NODES * count } else { 0 }),
+        };
         let free = &self.free;
+        let mut k = bending::Kinematics::new();
         for (p, (dc, _)) in self.patches[range.clone()].iter().zip(&self.bend[range]) {
-            let k = bending::kinematics(p, x, hessian);
+            bending::kinematics_into(p, x, hessian, &mut k);
             let m: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dc[i][j] * k.kappa[j]).sum());
             out.energy.push(0.5 * p.area * (0..3).map(|i| m[i] * k.kappa[i]).sum::<f64>());
             for (j, &node) in p.nodes.iter().enumerate() {
@@ -203,7 +216,7 @@ impl Model {
                     }
                 }
             }
-            let Some(hs) = &k.hess else { continue };
+            let Some(hs) = k.hess.as_deref().filter(|_| hessian) else { continue };
             let n = p.nodes.len();
             for (j, &nj) in p.nodes.iter().enumerate() {
                 for c in 0..3 {
@@ -218,8 +231,12 @@ impl Model {
                                 continue;
                             }
                             let mut v: f64 = (0..3).map(|b| dj[b] * k.grad[l][b][c2]).sum();
-                            for (i, hi) in hs.iter().enumerate() {
-                                v += m[i] * hi[j * n + l][(c, c2)];
+                            // the curvature's second derivative vanishes between two opposite
+                            // vertices (they enter it linearly)
+                            if j < 3 || l < 3 {
+                                for (i, hi) in hs.iter().enumerate() {
+                                    v += m[i] * hi[j * n + l][(c, c2)];
+                                }
                             }
                             out.hess.push(p.area * v);
                         }

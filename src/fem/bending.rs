@@ -212,20 +212,56 @@ fn skew(a: [f64; 3]) -> Matrix3<f64> {
 
 /// Curvature, its gradient and (optionally) the Hessians of its three components, of one patch at
 /// positions `x`.
+///
+/// Fixed-size arrays (a stencil has at most [`MAX_NODES`] nodes): the assembly calls this for
+/// every triangle at every Newton iteration, and heap buffers per call cost more than the
+/// arithmetic.
 pub struct Kinematics {
     /// `(k11, k22, 2 k12)`.
     pub kappa: [f64; 3],
-    /// `d kappa_i / d x_(node j)`, per stencil node.
-    pub grad: Vec<[[f64; 3]; 3]>,
-    /// `d^2 kappa_i / d x_j d x_l` as 3 x 3 blocks, row-major over the stencil nodes (j, l).
-    pub hess: Option<[Vec<Matrix3<f64>>; 3]>,
+    /// `d kappa_i / d x_(node j)`, per stencil node (the first `nodes.len()` entries).
+    pub grad: [[[f64; 3]; 3]; MAX_NODES],
+    /// `d^2 kappa_i / d x_j d x_l` as 3 x 3 blocks, row-major over the stencil nodes (j, l) with
+    /// the stencil's node count as the row length. Only blocks with `j < 3` or `l < 3` can be
+    /// nonzero (the opposite vertices enter the curvature linearly, through `v`).
+    pub hess: Option<Box<[[Matrix3<f64>; MAX_NODES * MAX_NODES]; 3]>>,
+}
+
+/// Most nodes of a bending stencil: the triangle's three and, across each edge, the opposite
+/// vertex (two for a seal-band triangle on the seam, which continues into both faces).
+pub const MAX_NODES: usize = 9;
+
+impl Kinematics {
+    /// Storage for [`kinematics_into`].
+    pub fn new() -> Kinematics {
+        Kinematics { kappa: [0.0; 3], grad: [[[0.0; 3]; 3]; MAX_NODES], hess: None }
+    }
+}
+
+impl Default for Kinematics {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// The curvature of `patch` at positions `x` (see the module documentation), with its first and,
 /// when `hessian`, second derivatives.
 pub fn kinematics(patch: &Patch, x: &[[f64; 3]], hessian: bool) -> Kinematics {
+    let mut k = Kinematics::new();
+    kinematics_into(patch, x, hessian, &mut k);
+    k
+}
+
+/// As [`kinematics`], into `out` (its Hessian storage is kept from call to call: the assembly
+/// reuses one per task).
+pub fn kinematics_into(patch: &Patch, x: &[[f64; 3]], hessian: bool, out: &mut Kinematics) {
     let m = patch.nodes.len();
-    let xs: Vec<[f64; 3]> = patch.nodes.iter().map(|&k| x[k]).collect();
+    assert!(m <= MAX_NODES, "a bending stencil of {m} nodes");
+    let mut xs = [[0.0; 3]; MAX_NODES];
+    for (xk, &k) in xs.iter_mut().zip(&patch.nodes) {
+        *xk = x[k];
+    }
+    let xs = &xs[..m];
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let nn = cross(sub(xs[1], xs[0]), sub(xs[2], xs[0]));
     let len = dot(nn, nn).sqrt().max(1e-300);
@@ -236,9 +272,16 @@ pub fn kinematics(patch: &Patch, x: &[[f64; 3]], hessian: bool) -> Kinematics {
     let e: [[f64; 3]; 3] = std::array::from_fn(|j| sub(xs[(j + 2) % 3], xs[(j + 1) % 3]));
     let a: [Matrix3<f64>; 3] = std::array::from_fn(|j| p * skew(e[j]) / len);
     let mut kappa = [0.0; 3];
-    let mut grad = vec![[[0.0; 3]; 3]; m];
-    let mut hess: Option<[Vec<Matrix3<f64>>; 3]> =
-        hessian.then(|| std::array::from_fn(|_| vec![Matrix3::zeros(); m * m]));
+    let grad = &mut out.grad;
+    let mut hess = if hessian {
+        let h = out.hess.get_or_insert_with(|| Box::new([[Matrix3::zeros(); MAX_NODES * MAX_NODES]; 3]));
+        for hi in h.iter_mut() {
+            hi[..m * m].fill(Matrix3::zeros());
+        }
+        Some(h)
+    } else {
+        None
+    };
     for i in 0..3 {
         let mut v = [0.0; 3];
         for (xk, wk) in xs.iter().zip(&patch.w) {
@@ -282,7 +325,7 @@ pub fn kinematics(patch: &Patch, x: &[[f64; 3]], hessian: bool) -> Kinematics {
             }
         }
     }
-    Kinematics { kappa, grad, hess }
+    out.kappa = kappa;
 }
 
 #[cfg(test)]
