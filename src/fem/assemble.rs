@@ -199,12 +199,13 @@ impl Model {
         let count = range.len();
         let mut out = Part {
             energy: Vec::with_capacity(count),
-            grad: Vec::with_capacity(3 * bending::MAX_NODES * count),
+            // (a stencil has six nodes but on the sheet's edges and seams)
+            grad: Vec::with_capacity(18 * count),
             pforce: Vec::new(),
-            hess: Vec::with_capacity(if hessian { 9 * bending::MAX_NODES * bending::MAX_NODES * count } else { 0 }),
+            hess: Vec::with_capacity(if hessian { 324 * count } else { 0 }),
         };
         let free = &self.free;
-        let mut k = bending::Kinematics::new();
+        let mut k = bending::Kinematics::default();
         for (p, (dc, _)) in self.patches[range.clone()].iter().zip(&self.bend[range]) {
             bending::kinematics_into(p, x, hessian, &mut k);
             let m: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dc[i][j] * k.kappa[j]).sum());
@@ -216,7 +217,7 @@ impl Model {
                     }
                 }
             }
-            let Some(hs) = k.hess.as_deref().filter(|_| hessian) else { continue };
+            let Some(hs) = k.hess.as_ref().filter(|_| hessian) else { continue };
             let n = p.nodes.len();
             for (j, &nj) in p.nodes.iter().enumerate() {
                 for c in 0..3 {

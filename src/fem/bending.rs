@@ -213,55 +213,37 @@ fn skew(a: [f64; 3]) -> Matrix3<f64> {
 /// Curvature, its gradient and (optionally) the Hessians of its three components, of one patch at
 /// positions `x`.
 ///
-/// Fixed-size arrays (a stencil has at most [`MAX_NODES`] nodes): the assembly calls this for
-/// every triangle at every Newton iteration, and heap buffers per call cost more than the
-/// arithmetic.
+/// The assembly calls this for every triangle at every Newton iteration; [`kinematics_into`]
+/// fills one value again and again (its buffers keep their capacity), since allocating and
+/// zeroing them per call cost more than the arithmetic.
+#[derive(Default)]
 pub struct Kinematics {
     /// `(k11, k22, 2 k12)`.
     pub kappa: [f64; 3],
-    /// `d kappa_i / d x_(node j)`, per stencil node (the first `nodes.len()` entries).
-    pub grad: [[[f64; 3]; 3]; MAX_NODES],
-    /// `d^2 kappa_i / d x_j d x_l` as 3 x 3 blocks, row-major over the stencil nodes (j, l) with
-    /// the stencil's node count as the row length. Only blocks with `j < 3` or `l < 3` can be
-    /// nonzero (the opposite vertices enter the curvature linearly, through `v`).
-    pub hess: Option<Box<[[Matrix3<f64>; MAX_NODES * MAX_NODES]; 3]>>,
-}
-
-/// Most nodes of a bending stencil: the triangle's three and, across each edge, the opposite
-/// vertex (two for a seal-band triangle on the seam, which continues into both faces).
-pub const MAX_NODES: usize = 9;
-
-impl Kinematics {
-    /// Storage for [`kinematics_into`].
-    pub fn new() -> Kinematics {
-        Kinematics { kappa: [0.0; 3], grad: [[[0.0; 3]; 3]; MAX_NODES], hess: None }
-    }
-}
-
-impl Default for Kinematics {
-    fn default() -> Self {
-        Self::new()
-    }
+    /// `d kappa_i / d x_(node j)`, per stencil node.
+    pub grad: Vec<[[f64; 3]; 3]>,
+    /// `d^2 kappa_i / d x_j d x_l` as 3 x 3 blocks, row-major over the stencil nodes (j, l); set
+    /// by a call that asked for it (a call without leaves it as it was). Only blocks with
+    /// `j < 3` or `l < 3` can be nonzero: the other stencil nodes enter the curvature linearly.
+    pub hess: Option<[Vec<Matrix3<f64>>; 3]>,
+    /// The stencil nodes' positions.
+    xs: Vec<[f64; 3]>,
 }
 
 /// The curvature of `patch` at positions `x` (see the module documentation), with its first and,
 /// when `hessian`, second derivatives.
 pub fn kinematics(patch: &Patch, x: &[[f64; 3]], hessian: bool) -> Kinematics {
-    let mut k = Kinematics::new();
+    let mut k = Kinematics::default();
     kinematics_into(patch, x, hessian, &mut k);
     k
 }
 
-/// As [`kinematics`], into `out` (its Hessian storage is kept from call to call: the assembly
-/// reuses one per task).
+/// As [`kinematics`], into `out`, reusing its buffers.
 pub fn kinematics_into(patch: &Patch, x: &[[f64; 3]], hessian: bool, out: &mut Kinematics) {
     let m = patch.nodes.len();
-    assert!(m <= MAX_NODES, "a bending stencil of {m} nodes");
-    let mut xs = [[0.0; 3]; MAX_NODES];
-    for (xk, &k) in xs.iter_mut().zip(&patch.nodes) {
-        *xk = x[k];
-    }
-    let xs = &xs[..m];
+    out.xs.clear();
+    out.xs.extend(patch.nodes.iter().map(|&k| x[k]));
+    let xs = &out.xs[..];
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let nn = cross(sub(xs[1], xs[0]), sub(xs[2], xs[0]));
     let len = dot(nn, nn).sqrt().max(1e-300);
@@ -273,10 +255,13 @@ pub fn kinematics_into(patch: &Patch, x: &[[f64; 3]], hessian: bool, out: &mut K
     let a: [Matrix3<f64>; 3] = std::array::from_fn(|j| p * skew(e[j]) / len);
     let mut kappa = [0.0; 3];
     let grad = &mut out.grad;
+    grad.clear();
+    grad.resize(m, [[0.0; 3]; 3]);
     let mut hess = if hessian {
-        let h = out.hess.get_or_insert_with(|| Box::new([[Matrix3::zeros(); MAX_NODES * MAX_NODES]; 3]));
+        let h = out.hess.get_or_insert_with(Default::default);
         for hi in h.iter_mut() {
-            hi[..m * m].fill(Matrix3::zeros());
+            hi.clear();
+            hi.resize(m * m, Matrix3::zeros());
         }
         Some(h)
     } else {
@@ -335,6 +320,35 @@ mod tests {
 
     fn plate_d(e: f64, nu: f64, t: f64) -> Q3 {
         isotropic_q(e, nu).map(|r| r.map(|v| v * t.powi(3) / 12.0))
+    }
+
+    #[test]
+    fn reused_kinematics_storage_gives_the_fresh_result_bit_for_bit() {
+        // a graded mesh: stencils of 6 nodes, fewer on the edges and more where the fit falls
+        // back to least squares, filled one after the other into the same storage
+        let mut mesh = Mesh::plate(10.0, 6.0, 6, 4);
+        let marked: Vec<bool> = (0..mesh.tris.len()).map(|t| t % 3 == 0).collect();
+        mesh = mesh.bisect(&marked);
+        let ps = patches(&mesh).unwrap();
+        let sizes: std::collections::BTreeSet<usize> = ps.iter().map(|p| p.nodes.len()).collect();
+        assert!(sizes.len() >= 2, "stencil sizes {sizes:?}");
+        let x: Vec<[f64; 3]> = mesh
+            .nodes
+            .iter()
+            .map(|p| [p[0] + 0.02 * p[1], p[1], 0.3 * (0.5 * p[0]).sin() + 0.02 * p[1] * p[1]])
+            .collect();
+        let mut k = Kinematics::default();
+        for (i, pt) in ps.iter().enumerate() {
+            // every third call without the Hessian: the next one must not see a stale one
+            let hessian = i % 3 != 1;
+            kinematics_into(pt, &x, hessian, &mut k);
+            let fresh = kinematics(pt, &x, hessian);
+            assert_eq!(k.kappa.map(f64::to_bits), fresh.kappa.map(f64::to_bits));
+            assert_eq!(k.grad, fresh.grad);
+            if hessian {
+                assert_eq!(k.hess, fresh.hess);
+            }
+        }
     }
 
     #[test]

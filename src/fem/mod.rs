@@ -39,8 +39,9 @@
 //! raises `Pi` is first searched backwards (the minimiser of the quadratic through `Pi(0)`,
 //! `Pi'(0)` and the trial, at most [`SolverSettings::line_search`] times): energy evaluations
 //! cost a fraction of the refactorisation a raised damping needs. `mu / 3` after a full step.
-//! The sparse pattern is fixed, so faer's symbolic factorisation is computed once and every
-//! iteration reuses it. Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
+//! The sparse pattern is fixed, so faer's symbolic factorisation is computed once, and every
+//! iteration reuses it with the factor's storage and workspace (allocating them afresh cost a
+//! sixth of a large solve's time). Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
 //! energy norm `|R . dx|` is at round-off. Every evaluation is checked for non-finite values; a
 //! NaN is a failed step, never a result.
 //!
