@@ -8,23 +8,18 @@
 //! the +-45 degree stripes as cut on a 300 x 40 mm pillow at verify's default meshes, is only
 //! factorised: its solve is capped at 12 Newton iterations.
 
+mod common;
+
 use std::time::Instant;
 
 use fspa::fem::SolverSettings;
 use fspa::fem::measures::measure;
-use fspa::fem::pillow::{Boundary, FaceDesign, PillowSpec, ShellModel, build};
-use fspa::field::{Face, FaceField, Tensor2};
-use fspa::geom::RectMm;
+use fspa::fem::pillow::{Boundary, build};
 use fspa::material::MaterialPair;
-use fspa::pattern::{FaceJob, FacePattern, PatternSettings, TextureSource, generate};
 use fspa::progress::Silent;
 use fspa::scene::MaterialPreset;
 
-enum Design {
-    Bare,
-    Uniform(f64),
-    Stripes(f64),
-}
+use common::{Design, Faces};
 
 struct Case {
     name: &'static str,
@@ -40,13 +35,6 @@ struct Case {
     /// Newton iterations allowed (a cap makes the case a factorisation timing only).
     cap: Option<usize>,
     heavy: bool,
-}
-
-fn stripes(angle: f64, pitch: f64, zone: RectMm, face: Face) -> FacePattern {
-    let settings = PatternSettings { pitch_mm: pitch, ..PatternSettings::default() };
-    let source = TextureSource::Stripes { angle: angle.to_radians(), pitch_mm: pitch, duty: 0.5, phase_mm: 0.0 };
-    let job = FaceJob { face, source: &source, zone, valve: None, mask: None, settings: &settings };
-    generate(&job, "bench", &Silent).expect("stripes").0
 }
 
 fn main() {
@@ -140,41 +128,19 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for case in cases.iter().filter(|c| !(quick && c.heavy)) {
-        let zone = RectMm { x0: case.seal, y0: case.seal, x1: case.l - case.seal, y1: case.w - case.seal };
-        let spec = PillowSpec {
-            length_mm: case.l,
-            width_mm: case.w,
-            mesh_size_mm: case.h,
-            zone,
-            valve: None,
-            materials: materials.clone(),
-            boundary: Boundary::ClampedStart { length_mm: 5.0 },
-            bending: true,
-            model: ShellModel::Fabric,
-            texture_edge_mm: case.edge,
-            outline: None,
-        };
-        let fields: Vec<Option<FaceField>> = [&case.top, &case.bottom]
-            .iter()
-            .map(|d| match d {
-                Design::Uniform(a) => Some(FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0))),
-                _ => None,
-            })
-            .collect();
-        let patterns: Vec<Option<FacePattern>> = [(&case.top, Face::Top), (&case.bottom, Face::Bottom)]
-            .iter()
-            .map(|(d, f)| match d {
-                Design::Stripes(a) => Some(stripes(*a, case.pitch, zone, *f)),
-                _ => None,
-            })
-            .collect();
-        let design = |i: usize| -> FaceDesign<'_> {
-            match (&fields[i], &patterns[i]) {
-                (Some(f), _) => FaceDesign::Continuous { field: f, vf: 0.5 },
-                (_, Some(p)) => FaceDesign::Texture(p),
-                _ => FaceDesign::Bare,
-            }
-        };
+        let faces = Faces::new(
+            case.l,
+            case.w,
+            case.seal,
+            case.h,
+            case.edge,
+            Boundary::ClampedStart { length_mm: 5.0 },
+            &materials,
+            [&case.top, &case.bottom],
+            case.pitch,
+        );
+        let spec = &faces.spec;
+        let design = |i: usize| faces.design(i);
         let mut settings = SolverSettings::default();
         if let Some(cap) = case.cap {
             // one attempt at the target: the halved step lies below the minimum
@@ -183,7 +149,7 @@ fn main() {
         let mut base = None;
         for (name, reuse) in [("fresh (previous)", false), ("reused", true)] {
             let t0 = Instant::now();
-            let (mut m, start) = build(&spec, &design(0), &design(1)).expect("model");
+            let (mut m, start) = build(spec, &design(0), &design(1)).expect("model");
             m.set_factor_reuse(reuse);
             let out = m.solve(&case.p, &settings, &start, &Silent);
             let secs = t0.elapsed().as_secs_f64();

@@ -13,23 +13,18 @@
 //! Newton on the load path of small increments (the default until direct steps), `default` the
 //! solver's default settings (each target pressure in one increment, halved where it fails). `only=word,word` keeps the variants whose names hold one of the words.
 
+mod common;
+
 use std::time::Instant;
 
 use fspa::fem::SolverSettings;
 use fspa::fem::measures::measure;
-use fspa::fem::pillow::{Boundary, FaceDesign, PillowSpec, ShellModel, build};
-use fspa::field::{Face, FaceField, Tensor2};
-use fspa::geom::RectMm;
+use fspa::fem::pillow::{Boundary, build};
 use fspa::material::MaterialPair;
-use fspa::pattern::{FaceJob, FacePattern, PatternSettings, TextureSource, generate};
 use fspa::progress::Silent;
 use fspa::scene::MaterialPreset;
 
-enum Design {
-    Bare,
-    Uniform(f64),
-    Stripes(f64),
-}
+use common::{Design, Faces};
 
 struct Case {
     name: &'static str,
@@ -43,13 +38,6 @@ struct Case {
     bottom: Design,
     p: Vec<f64>,
     heavy: bool,
-}
-
-fn stripes(angle: f64, zone: RectMm, face: Face) -> FacePattern {
-    let settings = PatternSettings { pitch_mm: 8.0, ..PatternSettings::default() };
-    let source = TextureSource::Stripes { angle: angle.to_radians(), pitch_mm: 8.0, duty: 0.5, phase_mm: 0.0 };
-    let job = FaceJob { face, source: &source, zone, valve: None, mask: None, settings: &settings };
-    generate(&job, "bench", &Silent).expect("stripes").0
 }
 
 fn main() {
@@ -152,45 +140,23 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for case in cases.iter().filter(|c| !(quick && c.heavy)) {
-        let zone = RectMm { x0: case.seal, y0: case.seal, x1: case.l - case.seal, y1: case.w - case.seal };
-        let spec = PillowSpec {
-            length_mm: case.l,
-            width_mm: case.w,
-            mesh_size_mm: case.h,
-            zone,
-            valve: None,
-            materials: materials.clone(),
-            boundary: case.boundary,
-            bending: true,
-            model: ShellModel::Fabric,
-            texture_edge_mm: case.edge,
-            outline: None,
-        };
-        let fields: Vec<Option<FaceField>> = [&case.top, &case.bottom]
-            .iter()
-            .map(|d| match d {
-                Design::Uniform(a) => Some(FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0))),
-                _ => None,
-            })
-            .collect();
-        let patterns: Vec<Option<FacePattern>> = [(&case.top, Face::Top), (&case.bottom, Face::Bottom)]
-            .iter()
-            .map(|(d, f)| match d {
-                Design::Stripes(a) => Some(stripes(*a, zone, *f)),
-                _ => None,
-            })
-            .collect();
-        let design = |i: usize| -> FaceDesign<'_> {
-            match (&fields[i], &patterns[i]) {
-                (Some(f), _) => FaceDesign::Continuous { field: f, vf: 0.5 },
-                (_, Some(p)) => FaceDesign::Texture(p),
-                _ => FaceDesign::Bare,
-            }
-        };
+        let faces = Faces::new(
+            case.l,
+            case.w,
+            case.seal,
+            case.h,
+            case.edge,
+            case.boundary,
+            &materials,
+            [&case.top, &case.bottom],
+            8.0,
+        );
+        let spec = &faces.spec;
+        let design = |i: usize| faces.design(i);
         let mut base = None;
         for (name, settings) in &variants {
             let t0 = Instant::now();
-            let (mut m, start) = build(&spec, &design(0), &design(1)).expect("model");
+            let (mut m, start) = build(spec, &design(0), &design(1)).expect("model");
             let out = m.solve(&case.p, settings, &start, &Silent);
             let secs = t0.elapsed().as_secs_f64();
             let ratio = match base {

@@ -232,8 +232,8 @@ impl Model {
                                 continue;
                             }
                             let mut v: f64 = (0..3).map(|b| dj[b] * k.grad[l][b][c2]).sum();
-                            // the curvature's second derivative vanishes between two opposite
-                            // vertices (they enter it linearly)
+                            // the curvature's second derivative vanishes between two stencil
+                            // nodes beyond the triangle's own three (they enter it linearly)
                             if j < 3 || l < 3 {
                                 for (i, hi) in hs.iter().enumerate() {
                                     v += m[i] * hi[j * n + l][(c, c2)];

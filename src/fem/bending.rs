@@ -343,10 +343,16 @@ mod tests {
             let hessian = i % 3 != 1;
             kinematics_into(pt, &x, hessian, &mut k);
             let fresh = kinematics(pt, &x, hessian);
+            let bits =
+                |g: &[[[f64; 3]; 3]]| -> Vec<u64> { g.iter().flatten().flatten().map(|v| v.to_bits()).collect() };
             assert_eq!(k.kappa.map(f64::to_bits), fresh.kappa.map(f64::to_bits));
-            assert_eq!(k.grad, fresh.grad);
+            assert_eq!(bits(&k.grad), bits(&fresh.grad));
             if hessian {
-                assert_eq!(k.hess, fresh.hess);
+                let hbits = |h: &Option<[Vec<Matrix3<f64>>; 3]>| -> Vec<u64> {
+                    h.iter().flatten().flatten().flat_map(|b| b.iter().map(|v| v.to_bits())).collect()
+                };
+                assert_eq!(hbits(&k.hess), hbits(&fresh.hess));
+                assert_eq!(k.hess.as_ref().map(|h| h[0].len()), Some(pt.nodes.len().pow(2)));
             }
         }
     }
