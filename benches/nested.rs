@@ -11,26 +11,20 @@
 //! (iterations of the first target's solve, and whether load stepping had to take over), and
 //! the measures, so that a start that lands on another equilibrium shows.
 
+mod common;
+
 use std::time::Instant;
 
 use fspa::fem::SolverSettings;
 use fspa::fem::measures::measure;
-use fspa::fem::pillow::{Boundary, FaceDesign, PillowSpec, ShellModel, build};
+use fspa::fem::pillow::{Boundary, build};
 use fspa::fem::prolong::prolong;
-use fspa::field::Face;
-use fspa::geom::RectMm;
 use fspa::material::MaterialPair;
 use fspa::mesh::Mesh;
-use fspa::pattern::{FaceJob, FacePattern, PatternSettings, TextureSource, generate};
 use fspa::progress::Silent;
 use fspa::scene::MaterialPreset;
 
-fn stripes(angle: f64, zone: RectMm, face: Face) -> FacePattern {
-    let settings = PatternSettings { pitch_mm: 8.0, ..PatternSettings::default() };
-    let source = TextureSource::Stripes { angle: angle.to_radians(), pitch_mm: 8.0, duty: 0.5, phase_mm: 0.0 };
-    let job = FaceJob { face, source: &source, zone, valve: None, mask: None, settings: &settings };
-    generate(&job, "bench", &Silent).expect("stripes").0
-}
+use common::{Design, Faces};
 
 struct Level {
     mesh: Mesh,
@@ -43,9 +37,6 @@ fn main() {
     let materials =
         MaterialPair { stiff, soft, stiff_fraction: 0.5, micromechanics: Default::default(), texture_law: None };
     let (l, w, seal) = (120.0, 24.0, 4.0);
-    let zone = RectMm { x0: seal, y0: seal, x1: l - seal, y1: w - seal };
-    let top = stripes(45.0, zone, Face::Top);
-    let bottom = stripes(-45.0, zone, Face::Bottom);
     let pressures = [20.0, 30.0];
     let default = SolverSettings::default();
     let stiffened = SolverSettings { guess_residual: 0.01, ..default };
@@ -55,19 +46,17 @@ fn main() {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut coarser: Option<Level> = None;
     for (h, edge) in [(8.0, 2.0), (4.0, 1.0), (2.0, 0.5)] {
-        let spec = PillowSpec {
-            length_mm: l,
-            width_mm: w,
-            mesh_size_mm: h,
-            zone,
-            valve: None,
-            materials: materials.clone(),
-            boundary: Boundary::ClampedStart { length_mm: 5.0 },
-            bending: true,
-            model: ShellModel::Fabric,
-            texture_edge_mm: Some(edge),
-            outline: None,
-        };
+        let faces = Faces::new(
+            l,
+            w,
+            seal,
+            h,
+            Some(edge),
+            Boundary::ClampedStart { length_mm: 5.0 },
+            &materials,
+            [&Design::Stripes(45.0), &Design::Stripes(-45.0)],
+            8.0,
+        );
         let mut runs: Vec<(&str, SolverSettings, bool)> = Vec::new();
         let finest = h < 3.0;
         if coarser.is_some() {
@@ -84,8 +73,7 @@ fn main() {
         let mut next: Option<Level> = None;
         for (name, settings, from_coarser) in runs {
             let t0 = Instant::now();
-            let (mut m, start) =
-                build(&spec, &FaceDesign::Texture(&top), &FaceDesign::Texture(&bottom)).expect("model");
+            let (mut m, start) = build(&faces.spec, &faces.design(0), &faces.design(1)).expect("model");
             let guesses: Option<Vec<Vec<[f64; 3]>>> = match (&coarser, from_coarser) {
                 (Some(c), true) => Some(c.eqs.iter().map(|x| prolong(&c.mesh, x, &m.mesh)).collect()),
                 _ => None,

@@ -2,6 +2,9 @@
 //! stripes as cut), the stripes grown by the pattern stage, and the pillow of a rectangle with
 //! its faces' fields and patterns.
 
+// each bench compiles this module and uses part of it
+#![allow(dead_code)]
+
 use fspa::fem::pillow::{Boundary, FaceDesign, PillowSpec, ShellModel};
 use fspa::field::{Face, FaceField, Tensor2};
 use fspa::geom::RectMm;
