@@ -322,16 +322,26 @@ mod tests {
         isotropic_q(e, nu).map(|r| r.map(|v| v * t.powi(3) / 12.0))
     }
 
+    /// A plate with every third triangle bisected: graded, so some patches fall back to the
+    /// least-squares fit.
+    fn graded() -> Mesh {
+        let mesh = Mesh::plate(10.0, 6.0, 6, 4);
+        let marked: Vec<bool> = (0..mesh.tris.len()).map(|t| t % 3 == 0).collect();
+        mesh.bisect(&marked)
+    }
+
     #[test]
     fn reused_kinematics_storage_gives_the_fresh_result_bit_for_bit() {
-        // a graded mesh: stencils of 6 nodes, fewer on the edges and more where the fit falls
-        // back to least squares, filled one after the other into the same storage
-        let mut mesh = Mesh::plate(10.0, 6.0, 6, 4);
-        let marked: Vec<bool> = (0..mesh.tris.len()).map(|t| t % 3 == 0).collect();
-        mesh = mesh.bisect(&marked);
+        // a graded pillow: stencils of 6 nodes, fewer on the sheet's edges, more on the seam
+        // (a seal-band triangle continues into both faces) and where the fit falls back to least
+        // squares, filled one after the other into the same storage
+        let zone = crate::geom::RectMm { x0: 4.0, y0: 4.0, x1: 36.0, y1: 16.0 };
+        let pillow = Mesh::pillow(40.0, 20.0, 4.0, &zone, None);
+        let marked: Vec<bool> = (0..pillow.tris.len()).map(|t| t % 3 == 0).collect();
+        let mesh = pillow.bisect(&marked);
         let ps = patches(&mesh).unwrap();
         let sizes: std::collections::BTreeSet<usize> = ps.iter().map(|p| p.nodes.len()).collect();
-        assert!(sizes.len() >= 2, "stencil sizes {sizes:?}");
+        assert!(sizes.first() < Some(&6) && sizes.last() > Some(&6), "stencil sizes {sizes:?}");
         let x: Vec<[f64; 3]> = mesh
             .nodes
             .iter()
@@ -360,9 +370,7 @@ mod tests {
     #[test]
     fn the_patch_curvature_is_exact_for_every_quadratic_surface() {
         // z = a x^2 + b x y + c y^2 on a graded mesh: interior triangles give (2a, 2c, 2b)
-        let mut mesh = Mesh::plate(10.0, 6.0, 6, 4);
-        let marked: Vec<bool> = (0..mesh.tris.len()).map(|t| t % 3 == 0).collect();
-        mesh = mesh.bisect(&marked);
+        let mesh = graded();
         let ps = patches(&mesh).unwrap();
         let (a, b, c) = (0.013, -0.021, 0.007);
         let x: Vec<[f64; 3]> =

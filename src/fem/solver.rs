@@ -121,12 +121,15 @@ impl Model {
         if positive_definite {
             // Cholesky: fails (and the caller raises the damping) unless K + mu D is positive
             // definite, which makes every accepted direction a descent direction
-            if self.llt.is_none() {
-                self.llt = Some(Factor::new(mat.symbolic())?);
-                report.symbolic_seconds += t0.elapsed().as_secs_f64();
-            }
+            let f = match &mut self.llt {
+                Some(f) => f,
+                slot => {
+                    let f = slot.insert(Factor::new(mat.symbolic())?);
+                    report.symbolic_seconds += t0.elapsed().as_secs_f64();
+                    f
+                }
+            };
             let t0 = Instant::now();
-            let f = self.llt.as_mut().expect("set above");
             report.factor_entries = f.values.len();
             if !self.reuse_factor {
                 f.renew()?;
@@ -142,10 +145,13 @@ impl Model {
             f.solve_in_place(rhs.as_mut());
             report.solve_seconds += t1.elapsed().as_secs_f64();
         } else {
-            if self.symbolic_lu.is_none() {
-                self.symbolic_lu = Some(SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?);
-            }
-            let sym = self.symbolic_lu.clone().expect("set above");
+            let sym = match &self.symbolic_lu {
+                Some(sym) => sym.clone(),
+                None => {
+                    let sym = SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?;
+                    self.symbolic_lu.insert(sym).clone()
+                }
+            };
             let lu = Lu::try_new_with_symbolic(sym, mat).map_err(|e| format!("singular tangent ({e:?})"))?;
             report.factorizations += 1;
             report.factor_seconds += t0.elapsed().as_secs_f64();
