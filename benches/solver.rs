@@ -11,7 +11,9 @@
 //! steps), both, and on top of both a loosely converged load path between the target pressures
 //! (with a bolder increment growth) or a compression-stiffened one; `stepped` is the default
 //! Newton on the load path of small increments (the default until direct steps), `default` the
-//! solver's default settings (each target pressure in one increment, halved where it fails). `only=word,word` keeps the variants whose names hold one of the words.
+//! solver's default settings (each target pressure in one increment, halved where it fails, each
+//! step's turn about the clamp's edge taken as a rotation), beside it without that rotation.
+//! `only=word,word` keeps the variants whose names hold one of the words.
 
 mod common;
 
@@ -38,6 +40,11 @@ struct Case {
     bottom: Design,
     p: Vec<f64>,
     heavy: bool,
+    /// Texture pitch, mm.
+    pitch: f64,
+    /// Smallest increment (kPa) before a variant gives up on this case: bounds a stalling
+    /// variant's run.
+    min_step_kpa: Option<f64>,
 }
 
 fn main() {
@@ -59,6 +66,8 @@ fn main() {
             bottom: Design::Bare,
             p: vec![20.0],
             heavy: false,
+            pitch: 8.0,
+            min_step_kpa: None,
         },
         Case {
             name: "+-45 deg helix 300 x 40, 5 mm, clamped, 34/48/62 kPa",
@@ -72,6 +81,8 @@ fn main() {
             bottom: Design::Uniform(-45.0),
             p: vec![34.0, 48.0, 62.0],
             heavy: false,
+            pitch: 8.0,
+            min_step_kpa: None,
         },
         Case {
             name: "axial top, transverse bottom 300 x 40, 5 mm, free, 27/41/55 kPa",
@@ -85,6 +96,8 @@ fn main() {
             bottom: Design::Uniform(90.0),
             p: vec![27.0, 41.0, 55.0],
             heavy: false,
+            pitch: 8.0,
+            min_step_kpa: None,
         },
         Case {
             name: "+-45 deg stripes as cut 120 x 24, 8 mm pitch, 8 mm mesh, 2 mm edges, clamped, 20/30 kPa",
@@ -98,6 +111,8 @@ fn main() {
             bottom: Design::Stripes(-45.0),
             p: vec![20.0, 30.0],
             heavy: false,
+            pitch: 8.0,
+            min_step_kpa: None,
         },
         Case {
             name: "+-45 deg stripes as cut 120 x 24, 8 mm pitch, 4 mm mesh, 1 mm edges, clamped, 20/30 kPa",
@@ -111,6 +126,23 @@ fn main() {
             bottom: Design::Stripes(-45.0),
             p: vec![20.0, 30.0],
             heavy: true,
+            pitch: 8.0,
+            min_step_kpa: None,
+        },
+        Case {
+            name: "+-45 deg stripes as cut 300 x 40, 10 mm pitch, 10 mm mesh, 2.5 mm edges, clamped over 10 mm, 34 kPa",
+            l: 300.0,
+            w: 40.0,
+            seal: 5.0,
+            h: 10.0,
+            edge: Some(2.5),
+            boundary: Boundary::ClampedStart { length_mm: 10.0 },
+            top: Design::Stripes(45.0),
+            bottom: Design::Stripes(-45.0),
+            p: vec![34.0],
+            heavy: true,
+            pitch: 10.0,
+            min_step_kpa: Some(4.0),
         },
     ];
     let previous = SolverSettings::default().previous();
@@ -126,6 +158,7 @@ fn main() {
         ("+ loose path (1e-3)", SolverSettings { path_tol: 1e-3, ..both }),
         ("+ loose (1e-4) and stiffened (0.01) path", SolverSettings { path_tol: 1e-4, path_residual: 0.01, ..both }),
         ("stepped", SolverSettings::default().stepped()),
+        ("default without the hinge's rotation", SolverSettings { hinge: false, ..SolverSettings::default() }),
         ("default", SolverSettings::default()),
     ];
     // `only=a,b`: the variants whose names contain one of the words (the previous one always)
@@ -149,7 +182,7 @@ fn main() {
             case.boundary,
             &materials,
             [&case.top, &case.bottom],
-            8.0,
+            case.pitch,
         );
         let spec = &faces.spec;
         let design = |i: usize| faces.design(i);
@@ -157,6 +190,8 @@ fn main() {
         for (name, settings) in &variants {
             let t0 = Instant::now();
             let (mut m, start) = build(spec, &design(0), &design(1)).expect("model");
+            let settings =
+                &SolverSettings { min_step_kpa: case.min_step_kpa.unwrap_or(settings.min_step_kpa), ..*settings };
             let out = m.solve(&case.p, settings, &start, &Silent);
             let secs = t0.elapsed().as_secs_f64();
             let ratio = match base {

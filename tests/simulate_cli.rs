@@ -252,3 +252,32 @@ fn a_textured_pillow_snaps_through_its_limit_point_instead_of_failing() {
     assert!((hd - h).abs() < 1e-3 * h && (twist_d - twist).abs() < 0.01, "{hd} / {twist_d} against {h} / {twist}");
     assert!(direct_its < stepped_its, "{direct_its} against {stepped_its}");
 }
+
+#[test]
+fn a_textured_twisting_pillow_turns_about_its_clamp_and_converges() {
+    // samples/twist-stripes.toml's stripes as cut, at verify's coarsest check mesh: the two faces'
+    // patches differ at the clamp, and the pillow turns about the clamp's edge until their
+    // bending moments there balance, by 85 degrees at 34 kPa. Straight Newton steps crept about
+    // that hinge for thousands of iterations without converging; the solver takes each step's
+    // turn as a rotation and converges in about 130 (BENCHMARKS.md, "The clamp's hinge").
+    let tmp = TempDir::new("sim-hinge");
+    let text = std::fs::read_to_string(root().join("samples/twist-stripes.toml"))
+        .unwrap()
+        .replace("output = \"../out/twist-stripes\"\n", "")
+        .replace("mesh_size_mm = 5\n", "mesh_size_mm = 10\ndesign = \"texture\"\ntexture_edge_mm = 2.5\n")
+        .replace("pressures_kpa = [34, 48, 62]", "pressures_kpa = [34]");
+    assert!(text.contains("texture_edge_mm = 2.5") && text.contains("[34]"), "{text}");
+    let scene = write_scene(tmp.path(), "twist-texture.toml", &text);
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let sim = json(&out.join("simulate/simulation.json"));
+    let solve = &sim["solve"];
+    let its = solve["newton_iterations"].as_u64().unwrap();
+    assert!(its < 400, "{solve}");
+    assert!(solve["hinge_steps"].as_u64().unwrap() > 20 && solve["hinge_turn_deg"].as_f64().unwrap() > 45.0, "{solve}");
+    let m = Csv::read(&out.join("simulate/measures.csv"));
+    // the turn shows in the end tangents; the twist about the pillow's own axis does not see it
+    let (turn, twist) = (m.numbers("end_tangent_turn_deg")[0], m.numbers("twist_deg")[0]);
+    assert!(turn.abs() > 45.0, "{turn}");
+    assert!(twist > 35.0 && twist < 45.0, "{twist}");
+}

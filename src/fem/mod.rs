@@ -39,6 +39,11 @@
 //! raises `Pi` is first searched backwards (the minimiser of the quadratic through `Pi(0)`,
 //! `Pi'(0)` and the trial, at most [`SolverSettings::line_search`] times): energy evaluations
 //! cost a fraction of the refactorisation a raised damping needs. `mu / 3` after a full step.
+//! On a pillow clamped across its start, the part of each step that turns the pillow about the
+//! clamp's edge is taken as the exact rotation (at most [`hinge::MAX_TURN`] per step) and the rest
+//! as a straight move ([`hinge`]): only the faces' bending resists that turn, and straight steps
+//! along it stretch the sheet, so they were cut to a tenth by the line search and crept about the
+//! hinge for thousands of iterations on textured pillows.
 //! The sparse pattern is fixed, so faer's symbolic factorisation is computed once, and every
 //! iteration reuses it with the factor's storage and workspace (allocating them afresh cost a
 //! sixth of a large solve's time). Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
@@ -51,6 +56,7 @@
 
 mod assemble;
 pub mod bending;
+mod hinge;
 pub mod limits;
 pub mod measures;
 pub mod pillow;
@@ -153,6 +159,8 @@ pub struct Model {
     /// Share of the full membrane energy a relaxed membrane keeps in compression: the model's
     /// [`tension::RESIDUAL`], raised only along a compression-stiffened load path.
     residual: f64,
+    /// The clamp's hinge, where the supports make one ([`hinge`]).
+    hinge: Option<hinge::Hinge>,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -258,6 +266,8 @@ impl Model {
         };
         let slot: Vec<u32> = pairs[..pairs.len() - k].iter().map(|p| at(p.row, p.col) as u32).collect();
         let diag_slot: Vec<usize> = (0..k).map(|i| at(i, i)).collect();
+        let corners: Vec<[usize; 3]> = mesh.tris.iter().map(|t| t.n).collect();
+        let hinge = hinge::Hinge::detect(&corners, &mesh.nodes, &free);
         Ok(Model {
             mesh,
             tris,
@@ -273,6 +283,7 @@ impl Model {
             reuse_factor: true,
             relax: true,
             residual: tension::RESIDUAL,
+            hinge,
         })
     }
 

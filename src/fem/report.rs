@@ -57,6 +57,9 @@ pub struct SolverSettings {
     /// stepping from `initial_step_kpa` by increments of at most `max_step_kpa`. The secant
     /// predictor is not taken from the flat start, which is no equilibrium.
     pub direct: bool,
+    /// Take the part of each Newton step that turns the pillow about a clamp's hinge as the exact
+    /// rotation ([`super::hinge`]); off: every step is a straight move of the nodes.
+    pub hinge: bool,
 }
 
 impl Default for SolverSettings {
@@ -79,13 +82,14 @@ impl Default for SolverSettings {
             snap_below_kpa: 0.05,
             snap_iterations: 4000,
             direct: true,
+            hinge: true,
         }
     }
 }
 
 impl SolverSettings {
-    /// The solver before the line search, the damping hold and the loose load path: damping
-    /// only, every increment converged to `tol` (kept for comparison).
+    /// The solver before the line search, the damping hold, the loose load path and the hinge's
+    /// rotation: damping only, every increment converged to `tol` (kept for comparison).
     pub fn previous(self) -> Self {
         Self {
             line_search: 0,
@@ -94,6 +98,7 @@ impl SolverSettings {
             path_residual: 0.0,
             snap_below_kpa: 0.0,
             direct: false,
+            hinge: false,
             ..self
         }
     }
@@ -134,6 +139,12 @@ pub struct SolveReport {
     /// ([`SolverSettings::snap_below_kpa`]).
     #[serde(default)]
     pub snaps: Vec<f64>,
+    /// Accepted steps that turned the pillow about a clamp's hinge ([`super::hinge`]), and the
+    /// sum of their turns' magnitudes in degrees.
+    #[serde(default)]
+    pub hinge_steps: usize,
+    #[serde(default)]
+    pub hinge_turn_deg: f64,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub assemble_seconds: f64,

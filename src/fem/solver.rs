@@ -11,7 +11,7 @@ use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, MatMut, Par, Side};
 
-use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, StepReport};
+use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, StepReport, hinge};
 use crate::progress::Progress;
 
 /// The tangent's sparse Cholesky factor: the symbolic analysis (faer's approximate minimum
@@ -189,6 +189,9 @@ impl Model {
         let mut it = 0;
         let mut last_res = f64::INFINITY;
         let mut stale = false;
+        // the clamp's hinge: its axis stays where the fixed nodes hold it
+        let hinge = if s.hinge { self.hinge.clone() } else { None };
+        let axis = hinge.as_ref().and_then(|h| h.axis(x0));
         while it < s.max_iterations {
             let res = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
             last_res = res;
@@ -237,8 +240,32 @@ impl Model {
             // evaluations are far cheaper than the refactorisations a raised damping costs
             let mut alpha = 1.0;
             let mut accepted = None;
+            // the step's turn about the hinge, `theta t`, taken as the rotation by theta (at
+            // most the largest turn: the path's slope at the start is then R . (dx - (theta -
+            // turn) t))
+            let turn = hinge.as_ref().zip(axis.as_ref()).and_then(|(h, a)| {
+                let t = h.field(a, &x, &self.free, self.nfree);
+                let tt: f64 = t.iter().map(|v| v * v).sum();
+                let theta = t.iter().zip(&dx).map(|(a, b)| a * b).sum::<f64>() / tt;
+                (tt > 0.0 && theta.is_finite() && theta != 0.0).then_some((h, a, t, theta))
+            });
+            let slope = match &turn {
+                Some((_, _, t, theta)) => {
+                    let cut = theta - theta.clamp(-hinge::MAX_TURN, hinge::MAX_TURN);
+                    slope - cut * grad.iter().zip(t).map(|(g, t)| g * t).sum::<f64>()
+                }
+                None => slope,
+            };
             for attempt in 0..=s.line_search {
-                let un: Vec<f64> = u.iter().zip(&dx).map(|(a, b)| a + alpha * b).collect();
+                let un: Vec<f64> = match &turn {
+                    Some((h, a, t, theta)) => {
+                        let mut un: Vec<f64> =
+                            u.iter().zip(&dx).zip(t).map(|((u, d), t)| u + alpha * (d - theta * t)).collect();
+                        h.turn(a, alpha * theta.clamp(-hinge::MAX_TURN, hinge::MAX_TURN), &mut un, &self.free);
+                        un
+                    }
+                    None => u.iter().zip(&dx).map(|(a, b)| a + alpha * b).collect(),
+                };
                 let xn = self.positions(&x, &un);
                 let t1 = Instant::now();
                 // the trial point's energy and residual only: the tangent is assembled once the
@@ -267,6 +294,10 @@ impl Model {
                 alpha = next.clamp(0.1 * alpha, 0.5 * alpha);
             }
             if let Some((un, xn, en, gn, fn_, resn)) = accepted {
+                if let Some((_, _, _, theta)) = &turn {
+                    report.hinge_steps += 1;
+                    report.hinge_turn_deg += (alpha * theta.abs().min(hinge::MAX_TURN)).to_degrees();
+                }
                 u = un;
                 x = xn;
                 energy = en;

@@ -1,0 +1,292 @@
+//! The clamp's hinge: the rigid turn of the pillow about the edge of a clamped strip, taken
+//! exactly in each Newton step.
+//!
+//! A pillow clamped across its start (`clamped-start`) is held by a strip whose inner edge is a
+//! straight line of fixed nodes. Turning everything beyond that line rigidly about it strains no
+//! triangle (every node off the line keeps its distance from every other, and the nodes on the
+//! line lie on the axis); only the faces' bending across the line resists it, and a fabric's
+//! bending rigidity is small. Where the two faces differ at the clamp (a texture's patches on one
+//! face and the bare base on the other) their bending moments there do not balance until the
+//! pillow has turned far about the line: on `samples/twist-stripes.toml`'s texture at 34 kPa by
+//! 85 degrees (BENCHMARKS.md, "The clamp's hinge").
+//!
+//! Newton's step moves nodes along straight lines, so a turn of the pillow becomes a stretch of
+//! it: the full step raises the energy, the line search cuts it to a tenth, and the solve creeps
+//! about the hinge a fraction of a degree per iteration for thousands of iterations. Each step is
+//! therefore split: its projection `theta t` onto the hinge's rotation field `t = w x (x - c)`
+//! (least squares over the free nodes) is applied as the exact rotation by `theta` about the axis,
+//! the rest as a translation before it. Near equilibrium `theta` vanishes and the step is
+//! Newton's to second order, so the quadratic convergence stays.
+//!
+//! The hinge exists only where the fixed nodes next to free ones lie along a line (to within
+//! [`MAX_OFFSET`]) and every other node is entirely free; otherwise (a 3-2-1 support, a clamp
+//! edge that is not straight) there is none and the step is Newton's own.
+
+use super::{cross, dot};
+
+/// The largest turn about the hinge in one step, radians: the hinge's stiffness is the faces'
+/// bending alone, so Newton's linear model of it asks for turns of whole revolutions; the
+/// turn is limited like a trust region, the rest of the step taken in full.
+pub const MAX_TURN: f64 = 0.2;
+
+/// The largest root-mean-square distance of a clamp edge's nodes from their line, as a share of
+/// its length, for the edge to be taken as a hinge.
+pub const MAX_OFFSET: f64 = 0.05;
+
+/// The line of fixed nodes a clamped strip turns about, and the nodes that turn.
+#[derive(Debug, Clone)]
+pub(super) struct Hinge {
+    /// Fixed nodes that share a triangle with a free node.
+    line: Vec<usize>,
+    /// Nodes whose three components are all free.
+    turning: Vec<usize>,
+}
+
+/// The axis of a hinge in one state: a point on it and its unit direction.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Axis {
+    c: [f64; 3],
+    w: [f64; 3],
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+impl Hinge {
+    /// The hinge of a mesh with the free dofs `free` (3 per node), if its supports make one.
+    pub(super) fn detect(tris: &[[usize; 3]], nodes: &[[f64; 3]], free: &[Option<usize>]) -> Option<Hinge> {
+        let n = nodes.len();
+        let free_count = |k: usize| (0..3).filter(|&i| free[3 * k + i].is_some()).count();
+        if (0..n).any(|k| !matches!(free_count(k), 0 | 3)) {
+            return None;
+        }
+        let mut on_line = vec![false; n];
+        for t in tris {
+            if t.iter().any(|&k| free_count(k) == 3) {
+                for &k in t {
+                    if free_count(k) == 0 {
+                        on_line[k] = true;
+                    }
+                }
+            }
+        }
+        let line: Vec<usize> = (0..n).filter(|&k| on_line[k]).collect();
+        let turning: Vec<usize> = (0..n).filter(|&k| free_count(k) == 3).collect();
+        let hinge = Hinge { line, turning };
+        hinge.axis(nodes).map(|_| hinge)
+    }
+
+    /// The least-squares line through the line's nodes at positions `x` (the principal axis of
+    /// their spread), or None when they are fewer than two, coincide, or lie farther than
+    /// [`MAX_OFFSET`] of the line's length from it (root mean square): a refined mesh's clamp edge
+    /// is a straight line only to within its triangles' size, and the turn about the line is
+    /// then nearly rigid, which is all the split step needs (the line search judges each step).
+    pub(super) fn axis(&self, x: &[[f64; 3]]) -> Option<Axis> {
+        let n = self.line.len();
+        if n < 2 {
+            return None;
+        }
+        let c: [f64; 3] = std::array::from_fn(|i| self.line.iter().map(|&k| x[k][i]).sum::<f64>() / n as f64);
+        let mut m = [[0.0; 3]; 3];
+        for &k in &self.line {
+            let r = sub(x[k], c);
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[i][j] += r[i] * r[j];
+                }
+            }
+        }
+        // the principal direction by power iteration from the farthest node's direction
+        let far =
+            self.line.iter().map(|&k| sub(x[k], c)).fold([0.0; 3], |b, r| if dot(r, r) > dot(b, b) { r } else { b });
+        let mut w = far;
+        for _ in 0..100 {
+            let v: [f64; 3] = std::array::from_fn(|i| dot(m[i], w));
+            let l = dot(v, v).sqrt();
+            if !(l > 0.0) || !l.is_finite() {
+                return None;
+            }
+            w = v.map(|a| a / l);
+        }
+        let (lo, hi) = self
+            .line
+            .iter()
+            .map(|&k| dot(sub(x[k], c), w))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| (a.min(t), b.max(t)));
+        let len = hi - lo;
+        let off2: f64 = self
+            .line
+            .iter()
+            .map(|&k| {
+                let r = cross(w, sub(x[k], c));
+                dot(r, r)
+            })
+            .sum::<f64>()
+            / n as f64;
+        (len > 0.0 && off2.sqrt() <= MAX_OFFSET * len).then_some(Axis { c, w })
+    }
+
+    /// The hinge's rotation field at `x` over the free dofs: `w x (x - c)` at each turning node.
+    pub(super) fn field(&self, axis: &Axis, x: &[[f64; 3]], free: &[Option<usize>], nfree: usize) -> Vec<f64> {
+        let mut t = vec![0.0; nfree];
+        for &k in &self.turning {
+            let v = cross(axis.w, sub(x[k], axis.c));
+            for i in 0..3 {
+                if let Some(d) = free[3 * k + i] {
+                    t[d] = v[i];
+                }
+            }
+        }
+        t
+    }
+
+    /// Turns the turning nodes of the free dofs `u` by `theta` (radians, right-handed about the
+    /// axis), in place.
+    pub(super) fn turn(&self, axis: &Axis, theta: f64, u: &mut [f64], free: &[Option<usize>]) {
+        let (s, c) = theta.sin_cos();
+        for &k in &self.turning {
+            let (Some(i0), Some(i1), Some(i2)) = (free[3 * k], free[3 * k + 1], free[3 * k + 2]) else { continue };
+            let r = sub([u[i0], u[i1], u[i2]], axis.c);
+            // Rodrigues: r cos + (w x r) sin + w (w . r)(1 - cos)
+            let (wr, wd) = (cross(axis.w, r), dot(axis.w, r) * (1.0 - c));
+            let p: [f64; 3] = std::array::from_fn(|i| axis.c[i] + r[i] * c + wr[i] * s + axis.w[i] * wd);
+            (u[i0], u[i1], u[i2]) = (p[0], p[1], p[2]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A strip of two triangles per cell, nodes `3 i + j` at x = i = 0..=3, y = j = 0..=2, z = 0.
+    fn strip() -> (Vec<[usize; 3]>, Vec<[f64; 3]>) {
+        let nodes: Vec<[f64; 3]> = (0..4).flat_map(|i| (0..3).map(move |j| [i as f64, j as f64, 0.0])).collect();
+        let tris = (0..3)
+            .flat_map(|i| (0..2).map(move |j| 3 * i + j))
+            .flat_map(|k| [[k, k + 3, k + 4], [k, k + 4, k + 1]])
+            .collect();
+        (tris, nodes)
+    }
+
+    fn free_of(n: usize, fixed: &[usize], partial: &[(usize, usize)]) -> (Vec<Option<usize>>, usize) {
+        let mut free = vec![Some(0); 3 * n];
+        for &k in fixed {
+            (0..3).for_each(|i| free[3 * k + i] = None);
+        }
+        for &(k, i) in partial {
+            free[3 * k + i] = None;
+        }
+        let mut m = 0;
+        for f in free.iter_mut().flatten() {
+            *f = m;
+            m += 1;
+        }
+        (free, m)
+    }
+
+    #[test]
+    fn a_clamped_strip_turns_rigidly_about_its_clamp_edge() {
+        let (tris, nodes) = strip();
+        // clamp x <= 1: the line is the nodes at x = 1; nodes 0 to 2 share no triangle with a
+        // free node
+        let (free, m) = free_of(nodes.len(), &[0, 1, 2, 3, 4, 5], &[]);
+        let h = Hinge::detect(&tris, &nodes, &free).expect("a straight clamp edge is a hinge");
+        assert_eq!(h.line, vec![3, 4, 5]);
+        let axis = h.axis(&nodes).expect("collinear");
+        let mut u: Vec<f64> = (0..nodes.len() * 3).filter_map(|d| free[d].map(|_| nodes[d / 3][d % 3])).collect();
+        let u0 = u.clone();
+        let theta = 0.7;
+        h.turn(&axis, theta, &mut u, &free);
+        let x = |u: &[f64], k: usize| -> [f64; 3] {
+            std::array::from_fn(|i| free[3 * k + i].map(|d| u[d]).unwrap_or(nodes[k][i]))
+        };
+        // every distance between the line's and the free nodes is kept, and the far end has
+        // turned by theta about the y axis
+        for a in 3..nodes.len() {
+            for b in 3..nodes.len() {
+                let (d0, d1) = (sub(x(&u0, a), x(&u0, b)), sub(x(&u, a), x(&u, b)));
+                assert!((dot(d0, d0).sqrt() - dot(d1, d1).sqrt()).abs() < 1e-12);
+            }
+        }
+        let p = x(&u, 9);
+        let angle = p[2].atan2(p[0] - 1.0).abs();
+        assert!((angle - theta).abs() < 1e-12, "{angle}");
+        // the field is the derivative of the turn at zero
+        let t = h.field(&axis, &nodes, &free, m);
+        let mut v = u0.clone();
+        h.turn(&axis, 1e-6, &mut v, &free);
+        for d in 0..m {
+            assert!(((v[d] - u0[d]) / 1e-6 - t[d]).abs() < 1e-5, "dof {d}");
+        }
+    }
+
+    #[test]
+    fn no_hinge_without_a_straight_clamp_edge() {
+        let (tris, mut nodes) = strip();
+        // a 3-2-1 support fixes single components: no hinge
+        let (free, _) = free_of(nodes.len(), &[0], &[(2, 2), (9, 1), (9, 2)]);
+        assert!(Hinge::detect(&tris, &nodes, &free).is_none());
+        // one fixed node next to free ones: no line
+        let (free, _) = free_of(nodes.len(), &[0], &[]);
+        assert!(Hinge::detect(&tris, &nodes, &free).is_none());
+        // a bent clamp edge
+        nodes[4][0] = 1.5;
+        let (free, _) = free_of(nodes.len(), &[0, 1, 2, 3, 4, 5], &[]);
+        assert!(Hinge::detect(&tris, &nodes, &free).is_none());
+    }
+
+    /// A pillow clamped at its start whose faces differ there (fibres along the axis on the top
+    /// face, the bare base below): its faces' bending moments at the clamp balance only after it
+    /// has turned about the clamp's edge (and it bends like a C). The split step reaches the
+    /// equilibrium the straight steps reach, in fewer iterations (30 against 74 here; the
+    /// textured twisting pillows that turn by 85 degrees: BENCHMARKS.md, "The clamp's hinge").
+    #[test]
+    fn the_split_step_reaches_the_straight_steps_equilibrium_in_fewer_iterations() {
+        use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
+        use crate::fem::{SolverSettings, measures::measure};
+        use crate::field::{FaceField, Tensor2};
+        use crate::progress::Silent;
+        let sp = PillowSpec::preset(
+            120.0,
+            24.0,
+            4.0,
+            4.0,
+            Boundary::ClampedStart { length_mm: 4.0 },
+            crate::scene::MaterialPreset::DyneemaTpu.materials(),
+        );
+        let field = FaceField::Uniform(Tensor2::from_angle(0.0, 0.9));
+        let top = FaceDesign::Continuous { field: &field, vf: 0.5 };
+        let p = 40.0;
+        let run = |hinge: bool| {
+            let (mut m, start) = build(&sp, &top, &FaceDesign::Bare).unwrap();
+            assert!(m.hinge.is_some(), "the clamp's edge is a hinge");
+            let s = SolverSettings { hinge, ..Default::default() };
+            let (eq, rep) = m.solve(&[p], &s, &start, &Silent).map_err(|e| e.0).unwrap();
+            let x = &eq[0].x;
+            // the end seam's centroid seen from the clamp's edge, about y
+            let e = &m.mesh.sets.end_edge;
+            let c: [f64; 3] = std::array::from_fn(|i| e.iter().map(|&k| x[k][i]).sum::<f64>() / e.len() as f64);
+            (measure(&m.mesh, x, p, eq[0].volume), c[2].atan2(c[0] - 4.0).to_degrees(), rep)
+        };
+        let (split, turn, srep) = run(true);
+        let (straight, turn0, rep0) = run(false);
+        assert!(turn.abs() > 2.0, "the pillow turns about the clamp: {turn} deg");
+        assert!((turn - turn0).abs() < 1e-6, "{turn} against {turn0}");
+        for (a, b) in [
+            (split.inflation_height_mm, straight.inflation_height_mm),
+            (split.end_distance_mm, straight.end_distance_mm),
+            (split.bend_angle_deg, straight.bend_angle_deg),
+        ] {
+            assert!((a - b).abs() < 1e-6 * b.abs().max(1.0), "{split:?} against {straight:?}");
+        }
+        assert!(srep.hinge_steps > 0 && rep0.hinge_steps == 0, "{srep:?}");
+        assert!(
+            2 * srep.newton_iterations < rep0.newton_iterations,
+            "{} against {}",
+            srep.newton_iterations,
+            rep0.newton_iterations
+        );
+    }
+}
