@@ -1,6 +1,6 @@
 //! The nonlinear solver's variants against the previous one, in one run (run:
-//! `cargo bench --bench solver`, or `cargo bench --bench solver -- quick` without the 11 892
-//! dof textured case). Every case is solved with every variant; the table gives Newton
+//! `cargo bench --bench solver`, or `cargo bench --bench solver -- quick` without the two
+//! textured cases of 11 793 and 12 513 dofs). Every case is solved with every variant; the table gives Newton
 //! iterations (factorisations), energy evaluations, wall time, its ratio against the previous
 //! solver on the same case, and the measures, so that a faster variant that lands on another
 //! equilibrium shows.
