@@ -12,7 +12,8 @@
 //! (with a bolder increment growth) or a compression-stiffened one; `stepped` is the default
 //! Newton on the load path of small increments (the default until direct steps), `default` the
 //! solver's default settings (each target pressure in one increment, halved where it fails, each
-//! step's turn about the clamp's edge taken as a rotation), beside it without that rotation.
+//! step's turn about the clamp's edge taken as a rotation, the damping floored at the pressure's
+//! load stiffness), beside it without that rotation and without that floor.
 //! `only=word,word` keeps the variants whose names hold one of the words.
 
 mod common;
@@ -159,6 +160,10 @@ fn main() {
         ("+ loose (1e-4) and stiffened (0.01) path", SolverSettings { path_tol: 1e-4, path_residual: 0.01, ..both }),
         ("stepped", SolverSettings::default().stepped()),
         ("default without the hinge's rotation", SolverSettings { hinge: false, ..SolverSettings::default() }),
+        (
+            "default without the pressure's damping floor",
+            SolverSettings { pressure_damping: false, ..SolverSettings::default() },
+        ),
         ("default", SolverSettings::default()),
     ];
     // `only=a,b`: the variants whose names contain one of the words (the previous one always)

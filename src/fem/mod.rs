@@ -29,8 +29,11 @@
 //! equilibria on the continuous benchmark cases (BENCHMARKS.md), and stay selectable
 //! ([`SolverSettings::stepped`]). The secant predictor is used between equilibria only, never
 //! through the bumped start. Each increment is solved by full
-//! Newton with Levenberg-Marquardt damping, `(K + mu diag|K|) dx = -R`, accepting a step only if
-//! `Pi` decreases (or, at round-off level, the residual does): the tangent of a flat or wrinkling
+//! Newton with Levenberg-Marquardt damping, `(K + mu D) dx = -R` with D the larger of `|K|`'s
+//! diagonal and the pressure's load stiffness scale at each dof (`p` times a sixth of the
+//! perimeters of the node's pressurised triangles: the volume's Hessian has no diagonal, so a
+//! slack sheet's negative curvature under pressure is out of reach of K's diagonal), accepting
+//! a step only if `Pi` decreases (or, at round-off level, the residual does): the tangent of a flat or wrinkling
 //! sheet is singular or indefinite, and plain Newton stalls there. Cholesky of the damped tangent
 //! fails unless it is positive definite, which makes every accepted direction a descent
 //! direction; a failed factorisation raises `mu` fourfold, and the damping that cured it is kept
@@ -161,6 +164,10 @@ pub struct Model {
     residual: f64,
     /// The clamp's hinge, where the supports make one ([`hinge`]).
     hinge: Option<hinge::Hinge>,
+    /// Per free dof, a sixth of the reference perimeters of the pressurised triangles around its
+    /// node (mm): times the pressure, the scale of the pressure's load stiffness at that dof, the
+    /// damping's floor there ([`Model::damped_solve`]).
+    reach: Vec<f64>,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -268,6 +275,19 @@ impl Model {
         let diag_slot: Vec<usize> = (0..k).map(|i| at(i, i)).collect();
         let corners: Vec<[usize; 3]> = mesh.tris.iter().map(|t| t.n).collect();
         let hinge = hinge::Hinge::detect(&corners, &mesh.nodes, &free);
+        let mut reach = vec![0.0; k];
+        for t in tris.iter().filter(|t| t.pressurised) {
+            let [a, b, c] = t.n.map(|n| mesh.nodes[n]);
+            let len = |p: [f64; 3], q: [f64; 3]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+            let per = len(a, b) + len(b, c) + len(c, a);
+            for &n in &t.n {
+                for i in 0..3 {
+                    if let Some(d) = free[3 * n + i] {
+                        reach[d] += per / 6.0;
+                    }
+                }
+            }
+        }
         Ok(Model {
             mesh,
             tris,
@@ -284,6 +304,7 @@ impl Model {
             relax: true,
             residual: tension::RESIDUAL,
             hinge,
+            reach,
         })
     }
 
@@ -314,9 +335,9 @@ impl Model {
         let (_, _, vals, _) = self.evaluate(x, p_kpa * 1e-3, true);
         let neg: Vec<f64> = rhs.iter().map(|v| -v).collect();
         let mut rep = SolveReport::default();
-        match self.damped_solve(&vals, &neg, 0.0, true, &mut rep) {
+        match self.damped_solve(&vals, &neg, 0.0, 0.0, true, &mut rep) {
             Ok(l) => Ok(l),
-            Err(_) => self.damped_solve(&vals, &neg, 0.0, false, &mut rep).map_err(SolveError::Linear),
+            Err(_) => self.damped_solve(&vals, &neg, 0.0, 0.0, false, &mut rep).map_err(SolveError::Linear),
         }
     }
 

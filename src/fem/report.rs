@@ -60,6 +60,9 @@ pub struct SolverSettings {
     /// Take the part of each Newton step that turns the pillow about a clamp's hinge as the exact
     /// rotation ([`super::hinge`]); off: every step is a straight move of the nodes.
     pub hinge: bool,
+    /// Floor the damping at each dof at the scale of the pressure's load stiffness there
+    /// ([`super::Model`]'s damped solve); off: the tangent's diagonal alone.
+    pub pressure_damping: bool,
 }
 
 impl Default for SolverSettings {
@@ -83,13 +86,15 @@ impl Default for SolverSettings {
             snap_iterations: 4000,
             direct: true,
             hinge: true,
+            pressure_damping: true,
         }
     }
 }
 
 impl SolverSettings {
-    /// The solver before the line search, the damping hold, the loose load path and the hinge's
-    /// rotation: damping only, every increment converged to `tol` (kept for comparison).
+    /// The solver before the line search, the damping hold, the loose load path, the hinge's
+    /// rotation and the pressure's damping floor: damping by the tangent's diagonal only, every
+    /// increment converged to `tol` (kept for comparison).
     pub fn previous(self) -> Self {
         Self {
             line_search: 0,
@@ -99,6 +104,7 @@ impl SolverSettings {
             snap_below_kpa: 0.0,
             direct: false,
             hinge: false,
+            pressure_damping: false,
             ..self
         }
     }

@@ -99,21 +99,28 @@ fn no_convergence(p_kpa: f64, step_kpa: f64, report: &SolveReport, step: &StepRe
 }
 
 impl Model {
-    /// Solves `(K + mu D) dx = -r` where `k` holds K's CSC values and D is K's absolute diagonal
-    /// (floored at 1e-6 of its largest entry).
+    /// Solves `(K + mu D) dx = -r` where `k` holds K's CSC values and D is diagonal: at each dof
+    /// the largest of K's absolute diagonal, 1e-6 of its largest entry and the scale of the
+    /// pressure `p`'s (MPa) load stiffness there, `p` times a sixth of the perimeters of the
+    /// pressurised triangles around the node. The volume's Hessian has no diagonal (the volume is
+    /// linear in each node's position), so where the membrane is slack or wrinkled its negative
+    /// curvature is off the diagonal of K, and damping by K's diagonal alone needed `mu` of ten
+    /// and more to make the tangent positive definite there (a crawl of short steps on verify's
+    /// finest textured meshes; BENCHMARKS.md, "The clamp's hinge").
     pub(super) fn damped_solve(
         &mut self,
         k: &[f64],
         r: &[f64],
         mu: f64,
+        p: f64,
         positive_definite: bool,
         report: &mut SolveReport,
     ) -> Result<Vec<f64>, String> {
         let n = self.nfree;
         let mut vals = k.to_vec();
         let dmax = self.diag_slot.iter().fold(0.0f64, |m, &d| m.max(k[d].abs()));
-        for &d in &self.diag_slot {
-            vals[d] += mu * k[d].abs().max(1e-6 * dmax).max(1e-12);
+        for (&d, &reach) in self.diag_slot.iter().zip(&self.reach) {
+            vals[d] += mu * k[d].abs().max(1e-6 * dmax).max(p.abs() * reach).max(1e-12);
         }
         let t0 = Instant::now();
         let mat = SparseColMatRef::<usize, f64>::new(self.symbolic.as_ref(), &vals);
@@ -221,7 +228,7 @@ impl Model {
             }
             it += 1;
             report.newton_iterations += 1;
-            let dx = match self.damped_solve(&vals, &grad, mu, true, report) {
+            let dx = match self.damped_solve(&vals, &grad, mu, if s.pressure_damping { p } else { 0.0 }, true, report) {
                 Ok(d) => d,
                 Err(_) => {
                     mu = (mu * 4.0).max(1e-8);

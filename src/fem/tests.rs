@@ -143,3 +143,44 @@ fn hencky_deflection_converges_with_an_observed_order() {
     assert!(orders.iter().all(|o| *o > 1.5 && *o < 3.0), "observed orders {orders:?} (deflections {w:?})");
     assert!((w[3] / hencky - 1.0).abs() < 0.01, "finest {} vs Hencky {hencky}", w[3]);
 }
+
+#[test]
+fn the_damping_is_floored_at_the_pressures_load_stiffness() {
+    // (K + mu D) dx = -r with D the largest of |K_ii|, 1e-6 max |K_jj| and p times a sixth of the
+    // perimeters of the node's pressurised triangles, D computed here independently. On this
+    // soft, curved, pressurised plate the tangent is indefinite and damping by its diagonal alone
+    // (mu = 1) does not make it positive definite; floored at the pressure's scale it does.
+    let mesh = Mesh::plate(10.0, 6.0, 4, 2);
+    let n = mesh.tris.len();
+    let mut m = Model::new(mesh, &vec![iso(0.1, 0.3); n], &[0], &[], true).unwrap();
+    let x: Vec<[f64; 3]> =
+        m.mesh.nodes.iter().map(|p| [1.05 * p[0] + 0.1 * p[1], 1.02 * p[1], 0.3 * (p[0] * 0.4).sin()]).collect();
+    let (p, mu) = (0.05, 1.0);
+    let (_, g, vals, _) = m.evaluate(&x, p, true);
+    let kd = m.dense_tangent(&x, p * 1e3);
+    let mut perimeter = vec![0.0; m.mesh.nodes.len()];
+    for t in &m.mesh.tris {
+        let q = t.n.map(|k| m.mesh.nodes[k]);
+        let len = |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+        let per = len(q[0], q[1]) + len(q[1], q[2]) + len(q[2], q[0]);
+        assert!(t.zone != crate::mesh::Zone::Seal);
+        for &k in &t.n {
+            perimeter[k] += per;
+        }
+    }
+    let nf = g.len();
+    let dmax = (0..nf).map(|i| kd[i][i].abs()).fold(0.0, f64::max);
+    let node_of: Vec<usize> =
+        (0..3 * m.mesh.nodes.len()).filter(|&d| m.free_index(d / 3, d % 3).is_some()).map(|d| d / 3).collect();
+    let floor = |i: usize| p * perimeter[node_of[i]] / 6.0;
+    assert!((0..nf).any(|i| floor(i) > kd[i][i].abs()), "the floor is active somewhere in this case");
+    let mut rep = SolveReport::default();
+    assert!(m.damped_solve(&vals, &g, mu, 0.0, true, &mut rep).is_err(), "indefinite without the floor");
+    let dx = m.damped_solve(&vals, &g, mu, p, true, &mut rep).unwrap();
+    let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for i in 0..nf {
+        let d = kd[i][i].abs().max(1e-6 * dmax).max(floor(i)).max(1e-12);
+        let lhs: f64 = (0..nf).map(|j| kd[i][j] * dx[j]).sum::<f64>() + mu * d * dx[i];
+        assert!((lhs + g[i]).abs() <= 1e-9 * gmax, "row {i}: {lhs} against {}", -g[i]);
+    }
+}
