@@ -132,9 +132,13 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     let worst = v["retention"].as_array().unwrap().iter().map(f).fold(f64::INFINITY, f64::min);
     assert_eq!(stderr(&o).contains("the texture keeps only"), worst < 0.0, "{worst}: {}", stderr(&o));
 
-    // identical inputs, byte-identical outputs (wall times live in report.json only)
+    // identical inputs, byte-identical outputs (wall times live in report.json only), also with
+    // one thread, where the cases are solved one after the other instead of two at a time
     let again = tmp.path().join("again");
-    ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", again.to_str().unwrap(), "--force"]));
+    ok(fspa_env(
+        &["-q", "verify", scene.to_str().unwrap(), "--out", again.to_str().unwrap(), "--force"],
+        &[("RAYON_NUM_THREADS", "1")],
+    ));
     let files = files_below(&out);
     assert_eq!(files, files_below(&again));
     for f in files.iter().filter(|f| !f.ends_with("report.json")) {

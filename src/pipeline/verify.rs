@@ -28,6 +28,14 @@
 //!
 //! A case whose inflation fails is reported with the pressures it reached and the solver's
 //! reason; the others still run.
+//!
+//! The cases are independent, so they are solved two at a time, the costliest first
+//! ([`concurrently`]): a textured case's Newton iterations spend most of their time in the
+//! sparse Cholesky factorisation, which runs on one thread (faer's parallel factorisation was
+//! three to four times slower per factorisation on the 2-core machine the benchmarks run on:
+//! BENCHMARKS.md), so a second case keeps the other core busy. Each case's arithmetic is the
+//! same on any number of threads, so are the outputs. With `verify.start = "nested"` every
+//! case starts from the one before and they run in turn.
 
 use std::time::Instant;
 
@@ -306,6 +314,76 @@ struct Solved {
     equilibria: Vec<crate::fem::Equilibrium>,
 }
 
+/// The cases solved two at a time (on a machine with two or more threads in rayon's pool), the
+/// costliest first: the finest meshes, then the coarser ones, then the continuous design. Each
+/// case is independent and its arithmetic does not depend on the threads, so the results are
+/// those of one case after the other; the wall time is about that of the longest case, or of
+/// half the work, whichever is more. Peak memory is that of the two largest cases together.
+/// Returns each case's result with its index in `specs`, in the order of `specs`.
+fn concurrently<T: Send>(
+    specs: &[CaseSpec<'_>],
+    run: impl Fn(usize, &dyn Progress) -> Result<T> + Sync,
+    progress: &dyn Progress,
+) -> Vec<(usize, Result<T>)> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    // the costliest first: the finer the mesh at the edges, the more dofs
+    let mut order: Vec<usize> = (0..specs.len()).collect();
+    let cost = |c: &CaseSpec| match c.kind {
+        CaseKind::Continuous => f64::INFINITY,
+        _ => c.edge_mm.unwrap_or(c.mesh_mm) * c.mesh_mm,
+    };
+    order.sort_by(|&a, &b| cost(&specs[a]).total_cmp(&cost(&specs[b])));
+    let workers = rayon::current_num_threads().clamp(1, 2);
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let out: Mutex<Vec<(usize, Result<T>)>> = Mutex::new(Vec::new());
+    progress.begin("verification", specs.len() as u64);
+    let work = || {
+        loop {
+            let k = next.fetch_add(1, Ordering::SeqCst);
+            let Some(&i) = order.get(k) else { break };
+            let p = CaseProgress { inner: progress, label: &specs[i].label, done: &done };
+            let r = run(i, &p);
+            let n = done.fetch_add(1, Ordering::SeqCst) + 1;
+            progress.set(n as u64, &format!("{} done", specs[i].label));
+            if let Ok(mut o) = out.lock() {
+                o.push((i, r));
+            }
+        }
+    };
+    if workers > 1 {
+        rayon::scope(|s| {
+            for _ in 0..workers {
+                s.spawn(|_| work());
+            }
+        });
+    } else {
+        work();
+    }
+    progress.finish();
+    let mut out = out.into_inner().unwrap_or_else(|e| e.into_inner());
+    out.sort_by_key(|(i, _)| *i);
+    out
+}
+
+/// One of the concurrent cases' progress: its solver's messages, named by the case, under the
+/// verification's count of cases done (the progress shows one task at a time).
+struct CaseProgress<'a> {
+    inner: &'a dyn Progress,
+    label: &'a str,
+    done: &'a std::sync::atomic::AtomicUsize,
+}
+
+impl Progress for CaseProgress<'_> {
+    fn begin(&self, _: &str, _: u64) {}
+    fn set(&self, _: u64, message: &str) {
+        let done = self.done.load(std::sync::atomic::Ordering::SeqCst) as u64;
+        self.inner.set(done, &format!("{}: {message}", self.label));
+    }
+    fn finish(&self) {}
+}
+
 #[allow(clippy::too_many_arguments)]
 fn run_case(
     plan: &Plan,
@@ -512,15 +590,24 @@ pub fn verify(
         (0..specs.len()).collect()
     };
     let mut solved: Vec<Option<Case>> = vec![None; specs.len()];
-    let mut last: Option<Solved> = None;
-    for i in order {
-        let c = &specs[i];
-        let from = if nested && c.kind != CaseKind::Continuous { last.as_ref() } else { None };
-        let (case, sol) = run_case(plan, c, &spec, &solver, &pressures, performance, from, progress)?;
-        if c.kind != CaseKind::Continuous {
-            last = Some(sol);
+    if nested {
+        let mut last: Option<Solved> = None;
+        for i in order {
+            let c = &specs[i];
+            let from = if c.kind != CaseKind::Continuous { last.as_ref() } else { None };
+            let (case, sol) = run_case(plan, c, &spec, &solver, &pressures, performance, from, progress)?;
+            if c.kind != CaseKind::Continuous {
+                last = Some(sol);
+            }
+            solved[i] = Some(case);
         }
-        solved[i] = Some(case);
+    } else {
+        let run = |i: usize, progress: &dyn Progress| {
+            run_case(plan, &specs[i], &spec, &solver, &pressures, performance, None, progress).map(|(c, _)| c)
+        };
+        for (i, case) in concurrently(&specs, run, progress) {
+            solved[i] = Some(case?);
+        }
     }
     let mut cases: Vec<Case> = solved.into_iter().flatten().collect();
     if same {

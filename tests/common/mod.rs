@@ -36,6 +36,16 @@ pub fn fspa(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_fspa")).args(args).current_dir(root()).output().expect("run fspa")
 }
 
+/// Runs `fspa` with `args` and the environment variables `env` set.
+pub fn fspa_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fspa"))
+        .args(args)
+        .envs(env.iter().copied())
+        .current_dir(root())
+        .output()
+        .expect("run fspa")
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
