@@ -32,7 +32,7 @@
 //! The cases are independent, so they are solved two at a time, the costliest first
 //! ([`concurrently`]): a textured case's Newton iterations spend most of their time in the
 //! sparse Cholesky factorisation, which runs on one thread (faer's parallel factorisation was
-//! three to four times slower per factorisation on the 2-core machine the benchmarks run on:
+//! three to five times slower per factorisation on the 2-core machine the benchmarks run on:
 //! BENCHMARKS.md), so a second case keeps the other core busy. Each case's arithmetic is the
 //! same on any number of threads, so are the outputs. With `verify.start = "nested"` every
 //! case starts from the one before and they run in turn.
