@@ -572,10 +572,10 @@ pub fn verify(
             designs: [stripe_design(&st[0]), stripe_design(&st[1])],
         });
     }
-    // nested: the textured meshes coarsest first, each started from the one before, the stripes
-    // from the texture on the finest mesh
-    let nested = s.verify_settings().start == VerifyStart::Nested;
-    let order: Vec<usize> = if nested {
+    let mut solved: Vec<Option<Case>> = vec![None; specs.len()];
+    if s.verify_settings().start == VerifyStart::Nested {
+        // the textured meshes coarsest first, each started from the one before, the stripes
+        // from the texture on the finest mesh
         let rank = |k: CaseKind| match k {
             CaseKind::Continuous => 0,
             CaseKind::TextureCoarser => 1,
@@ -583,14 +583,8 @@ pub fn verify(
             CaseKind::Texture => 3,
             CaseKind::Stripes => 4,
         };
-        let mut o: Vec<usize> = (0..specs.len()).collect();
-        o.sort_by_key(|&i| rank(specs[i].kind));
-        o
-    } else {
-        (0..specs.len()).collect()
-    };
-    let mut solved: Vec<Option<Case>> = vec![None; specs.len()];
-    if nested {
+        let mut order: Vec<usize> = (0..specs.len()).collect();
+        order.sort_by_key(|&i| rank(specs[i].kind));
         let mut last: Option<Solved> = None;
         for i in order {
             let c = &specs[i];
