@@ -281,3 +281,50 @@ fn a_textured_twisting_pillow_turns_about_its_clamp_and_converges() {
     assert!(turn.abs() > 45.0, "{turn}");
     assert!(twist > 35.0 && twist < 45.0, "{twist}");
 }
+
+#[test]
+fn a_continuous_pillow_starts_from_the_coarser_mesh_and_reaches_the_flat_starts_shape() {
+    // samples/twist-stripes.toml's continuous design (the +-45 degree helix at 34 kPa): by
+    // default solved first on a mesh three times as coarse, whose equilibrium starts the 5 mm
+    // mesh; the same measures as the load path from the flat sheet, fewer Newton iterations on
+    // the fine mesh (BENCHMARKS.md, "Coarse-mesh starts")
+    let tmp = TempDir::new("sim-coarse");
+    let run = |start: &str| {
+        let text = std::fs::read_to_string(root().join("samples/twist-stripes.toml"))
+            .unwrap()
+            .replace("output = \"../out/twist-stripes\"\n", "")
+            .replace("pressures_kpa = [34, 48, 62]", &format!("pressures_kpa = [34]\n{start}"));
+        assert!(text.contains("[34]"), "{text}");
+        let scene = write_scene(tmp.path(), "helix.toml", &text);
+        let out = tmp.path().join(if start.is_empty() { "default" } else { "other" });
+        let o = fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        (o, out)
+    };
+    let (o, out) = run("");
+    ok(o);
+    let sim = json(&out.join("simulate/simulation.json"));
+    let (coarse_dofs, coarse_its, its) = (
+        sim["solve"]["coarse_dofs"].as_u64().unwrap(),
+        sim["solve"]["coarse_newton_iterations"].as_u64().unwrap(),
+        sim["solve"]["newton_iterations"].as_u64().unwrap(),
+    );
+    let dofs = sim["solve"]["dofs"].as_u64().unwrap();
+    assert!(coarse_dofs > 0 && 4 * coarse_dofs <= dofs && coarse_its > 0, "{}", sim["solve"]);
+    let m = Csv::read(&out.join("simulate/measures.csv"));
+    let (o, flat_out) = run("start = \"flat\"");
+    ok(o);
+    let flat = json(&flat_out.join("simulate/simulation.json"));
+    assert_eq!(flat["solve"]["coarse_dofs"].as_u64(), Some(0));
+    let flat_its = flat["solve"]["newton_iterations"].as_u64().unwrap();
+    assert!(its < flat_its, "{its} fine iterations from the coarse mesh against {flat_its} from flat");
+    let mf = Csv::read(&flat_out.join("simulate/measures.csv"));
+    for col in ["twist_deg", "inflation_height_mm", "end_distance_mm"] {
+        let (a, b) = (m.numbers(col)[0], mf.numbers(col)[0]);
+        assert!((a - b).abs() < 1e-5 * b.abs().max(1.0), "{col}: {a} against {b}");
+    }
+    assert!(m.numbers("twist_deg")[0] > 30.0);
+    // an unknown start is refused, naming the field's values
+    let (o, _) = run("start = \"warm\"");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("start") && stderr(&o).contains("coarse"), "{}", stderr(&o));
+}

@@ -55,11 +55,14 @@
 //!
 //! [`Model::solve_from`] starts each pressure from a guess instead, a coarser mesh's solution
 //! carried over by [`prolong`] (`fspa verify`'s nested meshes), and load-steps only where Newton
-//! does not converge from there.
+//! does not converge from there. [`levels::solve_coarse_first`] builds those guesses itself: the
+//! same pillow on meshes three times as coarse, nested, solved first (the default for continuous
+//! designs, `[simulation] start`).
 
 mod assemble;
 pub mod bending;
 mod hinge;
+pub mod levels;
 pub mod limits;
 pub mod measures;
 pub mod pillow;

@@ -151,6 +151,15 @@ pub struct SolveReport {
     pub hinge_steps: usize,
     #[serde(default)]
     pub hinge_turn_deg: f64,
+    /// Unknowns and Newton iterations of the coarser meshes solved first to start this one
+    /// ([`super::levels`]; 0 without).
+    #[serde(default)]
+    pub coarse_dofs: usize,
+    #[serde(default)]
+    pub coarse_newton_iterations: usize,
+    /// Wall time of those coarser solves (part of `total_seconds`).
+    #[serde(skip)]
+    pub coarse_seconds: f64,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
     #[serde(skip)]
     pub assemble_seconds: f64,

@@ -223,8 +223,25 @@ pub fn run_simulation(
     }
     let t0 = Instant::now();
     let settings = solver_settings(sim);
-    let (eqs, report) =
-        prep.model.solve(&prep.targets, &settings, &prep.start, progress).map_err(|(e, _)| sim_error(e))?;
+    let solved = if sim.start.coarse(sim.design) {
+        let owned = face_designs(plan, patterns, sim);
+        let designs: Vec<crate::fem::pillow::FaceDesign> = owned.iter().map(|d| d.as_design()).collect();
+        let spec = pillow_spec(plan, sim);
+        let Prepared { model, start, targets, .. } = &mut prep;
+        crate::fem::levels::solve_coarse_first(
+            &spec,
+            &designs[0],
+            &designs[1],
+            model,
+            start,
+            targets,
+            &settings,
+            progress,
+        )
+    } else {
+        prep.model.solve(&prep.targets, &settings, &prep.start, progress)
+    };
+    let (eqs, report) = solved.map_err(|(e, _)| sim_error(e))?;
     let st = SimState {
         key: prep.key.clone(),
         pressures_kpa: eqs.iter().map(|e| e.p_kpa).collect(),

@@ -53,7 +53,7 @@ use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings, VerifyStart};
 
 /// Version of the verification; part of its cache key.
-pub const VERIFY_ALGORITHM: u32 = 6;
+pub const VERIFY_ALGORITHM: u32 = 7;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -305,6 +305,10 @@ struct CaseSpec<'a> {
     mesh_mm: f64,
     edge_mm: Option<f64>,
     designs: [FaceDesign<'a>; 2],
+    /// Solved from the coarser meshes' equilibria ([`crate::fem::levels`]) rather than the flat
+    /// sheet: the continuous design where the scene's `simulation.start` says so, as `fspa
+    /// simulate` solves it.
+    coarse_start: bool,
 }
 
 /// A solved case's mesh and equilibria, to start a finer one from.
@@ -408,7 +412,13 @@ fn run_case(
             .map(|e| crate::fem::prolong::prolong(&f.mesh, &e.x, &model.mesh))
             .collect()
     });
-    let (eqs, report, failure) = match model.solve_from(pressures, guesses.as_deref(), solver, &start, progress) {
+    let solved = if c.coarse_start && guesses.is_none() {
+        let [top, bottom] = &c.designs;
+        crate::fem::levels::solve_coarse_first(&spec, top, bottom, &mut model, &start, pressures, solver, progress)
+    } else {
+        model.solve_from(pressures, guesses.as_deref(), solver, &start, progress)
+    };
+    let (eqs, report, failure) = match solved {
         Ok((eqs, r)) => (eqs, r, None),
         Err((e, r)) => {
             // keep the pressures below the failure
@@ -540,6 +550,7 @@ pub fn verify(
         mesh_mm: f * h,
         edge_mm: edge.map(|e| f * e),
         designs: pair(&owned_tex),
+        coarse_start: false,
     };
     let mut specs = vec![
         CaseSpec {
@@ -548,6 +559,7 @@ pub fn verify(
             mesh_mm: sim.mesh_size_mm,
             edge_mm: None,
             designs: pair(&owned),
+            coarse_start: sim.start.coarse(SimDesign::Continuous),
         },
         textured(CaseKind::Texture, 1.0, "texture as fabricated".into()),
         textured(CaseKind::TextureCoarse, 2.0, coarse_label(2.0)),
@@ -570,6 +582,7 @@ pub fn verify(
             mesh_mm: h,
             edge_mm: edge,
             designs: [stripe_design(&st[0]), stripe_design(&st[1])],
+            coarse_start: false,
         });
     }
     let mut solved: Vec<Option<Case>> = vec![None; specs.len()];

@@ -338,6 +338,33 @@ pub enum SolverStrategy {
     Previous,
 }
 
+/// Where the inflation's Newton solves start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SimStart {
+    /// `coarse` for a continuous design, `flat` for a binarised texture (which can have several
+    /// equilibria at a pressure, and the load path from the flat sheet is the actuator's).
+    #[default]
+    Auto,
+    /// Every pressure reached by the load path from the flat sheet.
+    Flat,
+    /// Each pressure started from the equilibrium on a mesh three times as coarse (itself
+    /// started so while the sheet stays resolved), from the flat sheet where Newton does not
+    /// converge from there ([`crate::fem::levels`]).
+    Coarse,
+}
+
+impl SimStart {
+    /// Whether a solve of this design starts from the coarser meshes.
+    pub fn coarse(self, design: SimDesign) -> bool {
+        match self {
+            SimStart::Auto => design == SimDesign::Continuous,
+            SimStart::Flat => false,
+            SimStart::Coarse => true,
+        }
+    }
+}
+
 /// Settings of the inflation simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -370,6 +397,8 @@ pub struct SimulationSettings {
     pub max_iterations: usize,
     /// The Newton solver's strategy: `default` or `previous`. Default `default`.
     pub solver: SolverStrategy,
+    /// Where the solves start: `auto`, `flat` or `coarse`. Default `auto`.
+    pub start: SimStart,
 }
 
 impl Default for SimulationSettings {
@@ -387,6 +416,7 @@ impl Default for SimulationSettings {
             max_step_kpa: 5.0,
             max_iterations: 200,
             solver: SolverStrategy::Default,
+            start: SimStart::Auto,
         }
     }
 }
