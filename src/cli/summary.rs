@@ -244,6 +244,12 @@ fn simulation(say: &Say, sim: &SimOutcome) {
         r.newton_iterations,
         r.factorizations
     ));
+    if r.coarse_dofs > 0 {
+        say.info(format!(
+            "         started from coarser meshes: {} dofs, {} Newton iterations",
+            r.coarse_dofs, r.coarse_newton_iterations
+        ));
+    }
     for m in &sim.measures {
         say.info(format!(
             "         {:6.1} kPa: end distance {:7.2} mm, twist {:+7.2} deg, inflection angle {}, height {:6.2} mm",

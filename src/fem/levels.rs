@@ -179,11 +179,11 @@ mod tests {
             (FaceDesign::Continuous { field: &top, vf: 0.5 }, FaceDesign::Continuous { field: &bottom, vf: 0.5 });
         let s = SolverSettings::default();
         let targets = [48.0];
-        let (mut flat_model, start) = build(&sp, &top, &bottom).unwrap();
-        let (flat, flat_report) = flat_model.solve(&targets, &s, &start, &Silent).map_err(|e| e.0).unwrap();
-        let (mut model, start) = build(&sp, &top, &bottom).unwrap();
-        let (coarse, report) =
-            solve_coarse_first(&sp, &top, &bottom, &mut model, &start, &targets, &s, &Silent).map_err(|e| e.0).unwrap();
+        let (mut flat_model, start) = build(&sp, &top, &bottom).expect("the pillow builds");
+        let (flat, flat_report) = flat_model.solve(&targets, &s, &start, &Silent).expect("the flat start converges");
+        let (mut model, start) = build(&sp, &top, &bottom).expect("the pillow builds");
+        let (coarse, report) = solve_coarse_first(&sp, &top, &bottom, &mut model, &start, &targets, &s, &Silent)
+            .expect("the coarse start converges");
         assert!(report.coarse_dofs > 0 && report.coarse_dofs * MAX_SHARE <= report.dofs, "{report:?}");
         assert!(report.coarse_newton_iterations > 0);
         for (a, b) in flat.iter().zip(&coarse) {
