@@ -24,6 +24,7 @@ use std::time::Instant;
 
 use super::pillow::{FaceDesign, PillowSpec, build};
 use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, prolong};
+use crate::mesh::seal_band_meshed;
 use crate::progress::{Progress, Silent};
 
 /// How much coarser each level is than the one it starts.
@@ -46,11 +47,10 @@ pub fn coarse_mesh_mm(spec: &PillowSpec) -> Option<f64> {
         Some(s) => (s.zone_box.width().min(s.zone_box.height()), s.seal_band_mm),
         None => {
             let z = &spec.zone;
-            let seal = z.x0.min(z.y0).min(spec.length_mm - z.x1).min(spec.width_mm - z.y1).max(0.0);
-            (z.width().min(z.height()), seal)
+            (z.width().min(z.height()), crate::mesh::seal_band_mm(spec.length_mm, spec.width_mm, z))
         }
     };
-    let band_kept = seal < 0.25 * h || seal >= 0.25 * coarse;
+    let band_kept = !seal_band_meshed(seal, h) || seal_band_meshed(seal, coarse);
     (coarse <= 0.5 * chamber && band_kept).then_some(coarse)
 }
 

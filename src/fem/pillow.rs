@@ -130,7 +130,8 @@ impl PillowSpec {
         match &self.outline {
             None => Ok(Mesh::pillow(self.length_mm, self.width_mm, self.mesh_size_mm, &self.zone, self.valve)),
             Some(s) => {
-                let chamber = (s.seal_band_mm >= 0.25 * self.mesh_size_mm).then_some(&s.chamber.outer[..]);
+                let chamber =
+                    crate::mesh::seal_band_meshed(s.seal_band_mm, self.mesh_size_mm).then_some(&s.chamber.outer[..]);
                 let a =
                     s.axis.as_ref().map_err(|e| SolveError::Model(format!("the sheet's outline has no axis: {e}")))?;
                 let axis = crate::mesh::outline::OutlineAxis {

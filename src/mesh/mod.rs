@@ -32,6 +32,19 @@ use crate::geom::RectMm;
 
 pub use outline::{OutlineMeshError, pillow_outline};
 
+/// The seal band's width of an `l` x `w` mm sheet whose chamber is `texture`: the narrowest
+/// margin around it.
+pub fn seal_band_mm(l: f64, w: f64, texture: &RectMm) -> f64 {
+    texture.x0.min(texture.y0).min(l - texture.x1).min(w - texture.y1).max(0.0)
+}
+
+/// Whether a seal band `seal` mm wide is meshed (a fin of one row of triangles) on triangles of
+/// `h` mm: from a quarter of a triangle up; a narrower band is none, and the faces meet at the
+/// sheet's outline.
+pub fn seal_band_meshed(seal: f64, h: f64) -> bool {
+    seal >= 0.25 * h && seal > 1e-9
+}
+
 /// Where a triangle lies on the sheet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Zone {
@@ -137,8 +150,8 @@ impl Mesh {
     /// quarter of a cell is no band: the faces then meet at the sheet's outline.
     pub fn pillow(l: f64, w: f64, h: f64, texture: &RectMm, valve: Option<RectMm>) -> Mesh {
         let even = |n: f64| ((n / 2.0).round() as usize * 2).max(2);
-        let seal = texture.x0.min(texture.y0).min(l - texture.x1).min(w - texture.y1).max(0.0);
-        let fin = seal >= 0.25 * h && seal > 1e-9;
+        let seal = seal_band_mm(l, w, texture);
+        let fin = seal_band_meshed(seal, h);
         // grid lines: the chamber uniform, the seal band one cell wide on each side
         let lines = |len: f64| -> Vec<f64> {
             if fin {

@@ -148,9 +148,12 @@ pub fn face_designs<'a>(
         .collect()
 }
 
-/// A simulation's model built from the plan, before it is solved or looked up.
-struct Prepared {
+/// A simulation's model built from the plan, before it is solved or looked up, with the pillow
+/// and the faces' designs it was built from (a coarse-mesh start builds coarser models of them).
+struct Prepared<'a> {
     key: String,
+    spec: crate::fem::pillow::PillowSpec,
+    owned: Vec<OwnedDesign<'a>>,
     model: crate::fem::Model,
     start: Vec<[f64; 3]>,
     stiffness_x: Vec<f64>,
@@ -158,8 +161,12 @@ struct Prepared {
     design: crate::scene::SimDesign,
 }
 
-impl Prepared {
-    fn new(plan: &Plan, patterns: Option<&[FaceOutcome]>, sim: &crate::scene::SimulationSettings) -> Result<Self> {
+impl<'a> Prepared<'a> {
+    fn new(
+        plan: &'a Plan,
+        patterns: Option<&'a [FaceOutcome]>,
+        sim: &crate::scene::SimulationSettings,
+    ) -> Result<Self> {
         use crate::fem::pillow::{FaceDesign, build};
         use crate::scene::SimDesign;
         let spec = pillow_spec(plan, sim);
@@ -178,7 +185,7 @@ impl Prepared {
         let mut targets = sim.pressures_kpa.clone();
         targets.sort_by(f64::total_cmp);
         targets.dedup();
-        Ok(Prepared { key, model, start, stiffness_x, targets, design: sim.design })
+        Ok(Prepared { key, spec, owned, model, start, stiffness_x, targets, design: sim.design })
     }
 
     /// The cached state of exactly this model, if the cache holds it.
@@ -224,12 +231,10 @@ pub fn run_simulation(
     let t0 = Instant::now();
     let settings = solver_settings(sim);
     let solved = if sim.start.coarse(sim.design) {
-        let owned = face_designs(plan, patterns, sim);
+        let Prepared { spec, owned, model, start, targets, .. } = &mut prep;
         let designs: Vec<crate::fem::pillow::FaceDesign> = owned.iter().map(|d| d.as_design()).collect();
-        let spec = pillow_spec(plan, sim);
-        let Prepared { model, start, targets, .. } = &mut prep;
         crate::fem::levels::solve_coarse_first(
-            &spec,
+            spec,
             &designs[0],
             &designs[1],
             model,

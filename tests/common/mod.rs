@@ -33,7 +33,7 @@ impl Drop for TempDir {
 
 /// Runs `fspa` with `args`.
 pub fn fspa(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fspa")).args(args).current_dir(root()).output().expect("run fspa")
+    fspa_env(args, &[])
 }
 
 /// Runs `fspa` with `args` and the environment variables `env` set.
