@@ -2,20 +2,24 @@
 by two independent codes on half pillows.
 
 usage: python3 benches/calculix.py [--cases bare,0,45,90] [--meshes 10,5] [--procedure quasi-static|static]
+                                  [--length 300] [--width 40] [--pressure 20]
+                                  [--boundary clamped-start|free]
                                   [--ccx ccx] [--threads N] [--keep DIR] [--json FILE]
 
-Each case is a 300 x 40 mm pillow, seal band 0.1 mm, no valve, start end clamped, 20 kPa, both
-faces of one continuous material: bare TPU, or the Dyneema/TPU composite of eq 7 at one fibre
-angle on both faces (mirror-symmetric about the mid-plane, so the half model is exact). For each
-mesh size h:
+Each case is a pillow of --length x --width mm (default 300 x 40), seal band 0.1 mm, no valve,
+start end clamped (or free on a 3-2-1 support), at --pressure kPa (default 20; a case written
+`90@0.5` has its own pressure), both faces of one continuous material: bare TPU, or the
+Dyneema/TPU composite of eq 7 at one fibre angle on both faces (mirror-symmetric about the
+mid-plane, so the half model is exact). For each mesh size h:
   - fspa simulates the whole pillow (`fspa simulate`, model = "shell", mesh_size_mm = h);
   - `fspa export --format inp --half` writes the top face with the seam held at z = 0 and
     CalculiX (Debian's calculix-ccx) solves it;
   - the same four measures are taken from both results by this script (meshio reads fspa's VTK,
     the .frd parser below reads CalculiX's nodal displacements): one-face height at mid length
     (largest z of the top face within h/2 of x = L/2), free-end shortening (minus the mean x
-    displacement of the nodes of the free end), tip sideways shift (their mean y displacement)
-    and twist (zero in both by the mid-plane symmetry; not measured).
+    displacement of the nodes of the free end, less that of the start's), tip sideways shift
+    (their mean y displacement, less the start's) and twist (zero in both by the mid-plane
+    symmetry; not measured).
 Prints a table (markdown) of every case and mesh with both codes' values, their differences and
 run times. Needs `cargo build --release` first.
 """
@@ -34,17 +38,22 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 FSPA = ROOT / "target" / "release" / "fspa"
-L, W = 300.0, 40.0
+L, W, P = 300.0, 40.0, 20.0
+BOUNDARY = "clamped-start"
 PROCEDURE = "quasi-static"
 
 
-def scene(case, h):
+def name(case, h, p):
+    return f"cx-{case}-{p:g}kpa-h{str(h)}".replace(".", "p")
+
+
+def scene(case, h, p):
     if case == "bare":
         top = 'kind = "bare"'
     else:
         top = f'kind = "uniform"\nangle_deg = {case}'
     return f"""version = 1
-name = "cx-{case}-h{str(h).replace('.', 'p')}"
+name = "{name(case, h, p)}"
 [sheet]
 length_mm = {L}
 width_mm = {W}
@@ -58,8 +67,8 @@ kind = "same-as-top"
 [simulation]
 model = "shell"
 mesh_size_mm = {h}
-pressures_kpa = [20]
-boundary = "clamped-start"
+pressures_kpa = [{p:g}]
+boundary = "{BOUNDARY}"
 """
 
 
@@ -70,20 +79,24 @@ def measures(ref, x, top_nodes, h):
     sel = mid & top_nodes
     height = float(x[sel, 2].max())
     end = np.abs(ref[:, 0] - L) < 1e-6
-    return {"height": height, "shortening": float(-u[end, 0].mean()), "sideways": float(u[end, 1].mean())}
+    # relative to the start's seam (held by the clamp, or free with the 3-2-1 support)
+    start = np.abs(ref[:, 0]) < 1e-6
+    ux, uy = u[end, 0].mean() - u[start, 0].mean(), u[end, 1].mean() - u[start, 1].mean()
+    return {"height": height, "shortening": float(-ux), "sideways": float(uy)}
 
 
-def fspa_case(case, h, work):
-    d = work / f"{case}-h{h}"
+def fspa_case(case, h, p, work):
+    d = work / f"{case}-{p:g}kPa-h{h}"
     d.mkdir(parents=True, exist_ok=True)
     s = d / "scene.toml"
-    s.write_text(scene(case, h))
+    s.write_text(scene(case, h, p))
     t0 = time.time()
     r = subprocess.run([str(FSPA), "-q", "simulate", str(s), "--out", str(d / "out")], capture_output=True, text=True)
     t_fspa = time.time() - t0
     if r.returncode != 0:
         return None, f"fspa failed: {r.stderr.strip()[:300]}", d
-    m = meshio.read(d / "out" / "simulate" / "shape-20kPa.vtk")
+    # the one pressure's shape (its file name carries the pressure as fspa prints it)
+    m = meshio.read(next((d / "out" / "simulate").glob("shape-*kPa.vtk")))
     x = m.points
     ref = x - m.point_data["displacement"]
     face = np.asarray(m.cell_data["face"][0]).ravel()
@@ -126,8 +139,8 @@ def read_frd(path):
     return ref, ref + u
 
 
-def ccx_case(d, case, h, ccx, threads):
-    name = f"cx-{case}-h{str(h).replace('.', 'p')}-half"
+def ccx_case(d, case, h, p, ccx, threads):
+    name = f"{globals()['name'](case, h, p)}-half"
     exp = d / "out" / "export"
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), CCX_NPROC_EQUATION_SOLVER=str(threads))
     # under `cargo test` the library path points into target/ and the toolchain; CalculiX must
@@ -160,31 +173,39 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--fspa", default=str(FSPA))
     ap.add_argument("--procedure", default=PROCEDURE, choices=["quasi-static", "static"])
+    ap.add_argument("--length", type=float, default=L)
+    ap.add_argument("--width", type=float, default=W)
+    ap.add_argument("--pressure", type=float, default=P, help="kPa")
+    ap.add_argument("--boundary", default=BOUNDARY, choices=["clamped-start", "free"])
     a = ap.parse_args()
+    globals().update(L=a.length, W=a.width, P=a.pressure, BOUNDARY=a.boundary)
     globals()["FSPA"] = pathlib.Path(a.fspa)
     globals()["PROCEDURE"] = a.procedure
     if shutil.which(a.ccx) is None:
         sys.exit(f"{a.ccx} not found: apt-get install calculix-ccx")
     work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-ccx-"))
     rows = []
-    print("| case | h, mm | fspa dofs | height fspa / ccx, mm | shortening fspa / ccx, mm | sideways fspa / ccx, mm | fspa s | ccx s | note |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for case in a.cases.split(","):
+    print("| case | kPa | h, mm | fspa dofs | height fspa / ccx, mm | shortening fspa / ccx, mm | sideways fspa / ccx, mm | fspa s | ccx s | note |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for spec in a.cases.split(","):
+        # "case" at --pressure, or "case@kPa"
+        case, _, pk = spec.partition("@")
+        p = float(pk) if pk else P
         for h in [float(v) for v in a.meshes.split(",")]:
             hs = f"{h:g}"
-            f, err, d = fspa_case(case, hs, work)
-            c, cerr = (None, err) if err else ccx_case(d, case, hs, a.ccx, a.threads)
-            row = {"case": case, "h": h, "fspa": f, "ccx": c, "note": cerr or ""}
+            f, err, d = fspa_case(case, hs, p, work)
+            c, cerr = (None, err) if err else ccx_case(d, case, hs, p, a.ccx, a.threads)
+            row = {"case": case, "kpa": p, "h": h, "fspa": f, "ccx": c, "note": cerr or ""}
             rows.append(row)
 
-            def pair(k, digits=2):
-                fv = f"{f[k]:.{digits}f}" if f else "-"
-                cv = f"{c[k]:.{digits}f}" if c else "-"
+            def pair(k):
+                fv = f"{f[k]:.4g}" if f else "-"
+                cv = f"{c[k]:.4g}" if c else "-"
                 return f"{fv} / {cv}"
-            print(f"| {case} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
+            print(f"| {case} | {p:g} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
                   f"{pair('sideways')} | {f['seconds']:.1f} | {c['seconds']:.0f} | {row['note']} |"
                   if f and c else
-                  f"| {case} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
+                  f"| {case} | {p:g} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
                   f"{pair('sideways')} | {f['seconds'] if f else 0:.1f} | - | {row['note']} |", flush=True)
     if a.json:
         pathlib.Path(a.json).write_text(json.dumps(rows, indent=1))

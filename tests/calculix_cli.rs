@@ -1,16 +1,19 @@
-//! Code verification of the shell model against CalculiX (issue 11), reduced to fit the CI:
-//! the bare TPU half pillow at a 10 mm mesh, exported by `fspa export --format inp --half
-//! --procedure static` (the bare pillow does not buckle, so the fast static procedure passes), must
-//! run to completion in CalculiX (Debian's calculix-ccx, installed by tests/run.sh), and the two
-//! codes' measures must agree as closely as this coarse mesh allows. The converged comparison
-//! of all four cases is the benchmark `python3 benches/calculix.py` (BENCHMARKS.md).
+//! Code verification of the shell model against CalculiX (issue 11), reduced to fit the CI: a
+//! 300 x 40 mm half pillow of fibres across its width at 0.5 kPa, where it inflates by bending
+//! (no face buckles, so the static procedure converges), at a 2.5 mm mesh. The deck `fspa export
+//! --format inp --half --procedure static` writes must run to completion in CalculiX (Debian's
+//! calculix-ccx, installed by tests/run.sh), and both codes' one-face heights must agree with each
+//! other and with the cross-section's elastica as closely as this mesh allows. The converged
+//! comparison is the benchmark `python3 benches/calculix.py` (BENCHMARKS.md, "Code verification
+//! in bending").
 
 mod common;
 
+use common::elastica::{elastica_height, fibre_modulus};
 use common::*;
 
 #[test]
-fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model() {
+fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elastica() {
     if !std::path::Path::new("/usr/bin/ccx").exists() {
         match std::env::var("FSPA_CCX_SKIP") {
             Ok(why) => {
@@ -33,9 +36,9 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model() {
             "--fspa",
             env!("CARGO_BIN_EXE_fspa"),
             "--cases",
-            "bare",
+            "90@0.5",
             "--meshes",
-            "10",
+            "2.5",
             "--procedure",
             "static",
             "--keep",
@@ -48,12 +51,13 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model() {
     let row = &rows[0];
     assert_eq!(row["note"], "", "{row}");
     let (f, c) = (&row["fspa"], &row["ccx"]);
-    let rel = |k: &str| {
-        let (a, b) = (f[k].as_f64().unwrap(), c[k].as_f64().unwrap());
-        (a - b).abs() / b.abs()
-    };
-    // measured at this mesh: height 14.43 / 14.09 mm (2.4 %), shortening 4.64 / 5.15 mm (10 %)
-    assert!(rel("height") < 0.04, "one-face height {row}");
-    assert!(rel("shortening") < 0.15, "free-end shortening {row}");
+    let reference = elastica_height(fibre_modulus() * 0.3f64.powi(3) / 12.0, 0.5e-3, 40.0);
+    let (hf, hc) = (f["height"].as_f64().unwrap(), c["height"].as_f64().unwrap());
+    // measured at this mesh: fspa 2.105 mm, CalculiX 2.146 mm (its quadratic shells converged
+    // to 0.05 %), the elastica 2.149 mm
+    assert!((hf - hc).abs() / hc < 0.03, "one-face height {row}");
+    assert!((hc - reference).abs() / reference < 0.005, "CalculiX {hc} mm against the elastica's {reference} mm");
+    assert!((hf - reference).abs() / reference < 0.03, "fspa {hf} mm against the elastica's {reference} mm");
+    // the mirror-symmetric pillow does not shift sideways
     assert!(f["sideways"].as_f64().unwrap().abs() < 1e-6 && c["sideways"].as_f64().unwrap().abs() < 1e-6, "{row}");
 }

@@ -108,8 +108,35 @@ fn solid_of_plane_stress(q: &crate::material::Q3) -> crate::material::Voigt6 {
     c
 }
 
+/// `c` with the transverse shears (23 and 13) of an isotropic solid of its largest in-plane
+/// modulus, `max(C1111, C2222) / 2.6`, uncoupled, and its plane-stress reduction unchanged.
+///
+/// fspa's shells are Kirchhoff-Love: no transverse shear deformation. CalculiX expands S6 into
+/// solids, which shear through the thickness by the material's own transverse moduli; the eq 7
+/// composite's (6.7 MPa across 3343 MPa along the fibres, a sandwich-like ratio of 500) made the
+/// half pillow of fibres across the width at 0.5 kPa 2.2 % higher than with these (2.194 against
+/// 2.147 mm at h = 1.25 mm, BENCHMARKS.md "Code verification in bending"), the difference
+/// between the two codes' equations. With shears of the in-plane modulus the correction is of
+/// order `(t / W)^2`, below 0.1 % for the pillows fspa models.
+fn kirchhoff_shears(c: &crate::material::Voigt6) -> crate::material::Voigt6 {
+    let mut c = *c;
+    let g = c[0][0].max(c[1][1]) / 2.6;
+    for i in 0..6 {
+        for j in [3, 4] {
+            if i != j {
+                c[i][j] = 0.0;
+                c[j][i] = 0.0;
+            }
+        }
+    }
+    c[3][3] = g;
+    c[4][4] = g;
+    c
+}
+
 /// An `*ELASTIC, TYPE=ANISO` card of a 3-D stiffness in our Voigt order.
 fn aniso_card(c: &crate::material::Voigt6) -> String {
+    let c = &kirchhoff_shears(c);
     // Voigt index of (i, j) in our order (11, 22, 33, 23, 13, 12)
     let v = |i: usize, j: usize| match (i.min(j), i.max(j)) {
         (0, 0) => 0,
@@ -334,5 +361,28 @@ mod tests {
         let (name, card) = material_card(&ElementMaterial::Laminate { phi: 0.3, theta: 0.7, q });
         assert_eq!(name, "LAM_A130_P30");
         assert!(card.starts_with("*ELASTIC, TYPE=ANISO\n") && card.lines().count() == 4, "{card}");
+    }
+
+    #[test]
+    fn the_composite_card_shears_as_little_through_the_thickness_as_a_kirchhoff_shell() {
+        let b =
+            crate::material::composite(6676.7, 0.49, 10.0, 0.49, 0.5, crate::material::Micromechanics::RuleOfMixtures)
+                .coefficients();
+        let t = crate::field::Tensor2::from_angle(1.1, 1.0);
+        let c = rotated(&b, &crate::material::in_plane(&t));
+        let k = kirchhoff_shears(&c);
+        // the membrane law is the model's
+        let (q, qk) = (plane_stress(&c), plane_stress(&k));
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((q[i][j] - qk[i][j]).abs() < 1e-9 * q[0][0], "{i} {j}");
+            }
+        }
+        // the material's own transverse shear is soft (about 7 MPa against 3300 along the
+        // fibres); the deck's is that of an isotropic solid of the stiffest in-plane modulus
+        assert!(c[3][3].max(c[4][4]) < 10.0 && c[0][0].max(c[1][1]) > 2000.0, "{c:?}");
+        assert!((k[3][3] - c[0][0].max(c[1][1]) / 2.6).abs() < 1e-9 && k[4][4] == k[3][3] && k[3][4] == 0.0);
+        let m = nalgebra::Matrix6::from_fn(|i, j| k[i][j]);
+        assert!(m.symmetric_eigenvalues().iter().all(|&l| l > 0.0));
     }
 }

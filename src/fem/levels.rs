@@ -14,8 +14,9 @@
 //! load-steps there from the flat sheet as before ([`Model::solve_from`]), so the start changes
 //! the work, not what can be solved. On the continuous samples both starts reach the same
 //! equilibria (every measure within 2e-6), except where a design has two at a pressure:
-//! samples/s-bend.toml's optimum at 27 and 41 kPa, where the coarse start reaches the one the
-//! optimiser designed on and the flat load path the other. A binarised texture has several
+//! samples/s-bend.toml's optimum at 27 and 41 kPa (on the union jack whose diagonals ran toward
+//! the centre), where the coarse start reached the one the optimiser designed on and the flat
+//! load path the other. A binarised texture has several
 //! far more often, and a solve started from a coarser mesh can reach another than the load path
 //! from the flat sheet does (BENCHMARKS.md, "Nested starts"): the pipeline starts textures from
 //! the flat sheet unless a scene asks otherwise.

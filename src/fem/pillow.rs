@@ -682,9 +682,11 @@ mod tests {
         // hoop strain about 2e-4 here) and rigidities of 1e-5 N mm, so that the only bending
         // left is the bonded layers' parallel-axis term (0.068 N mm, 0.034 in the composite):
         // p r^3 / D = 500. A long chamber of width W between its seams becomes a tube of
-        // perimeter 2 W, one-face height W / pi at mid length. Measured: 9.700, 9.635, 9.613 mm
-        // at 3, 2 and 1.5 mm (observed order 2.1); extrapolated from 3 and 2 mm at second order
-        // 9.583 against W / pi = 9.549.
+        // perimeter 2 W, one-face height W / pi at mid length, which an inextensible hoop cannot
+        // pass. Measured: 9.470 and 9.504 mm at 3 and 2 mm; extrapolated from them at second
+        // order 9.531 against W / pi = 9.549. (With the mesh's diagonals run toward the centre,
+        // the node there stood out of the face: 9.700, 9.635, 9.613 mm at 3, 2 and 1.5 mm, above
+        // the limit.)
         // A patch that bends like a plate (15 N mm, p r^3 / D about 2) keeps the faces flatter:
         // 8.75 mm at 3 mm.
         let field = FaceField::Uniform(Tensor2::from_angle(std::f64::consts::FRAC_PI_2, 1.0));
@@ -698,7 +700,8 @@ mod tests {
         };
         let w_over_pi = 30.0 / std::f64::consts::PI;
         let z = [3.0, 2.0].map(|h| height(h, 1e-5));
-        assert!(z[0] > z[1], "converging from above: {z:?}");
+        // from below, and never above the limit (the hoop strain of 2e-4 allows 0.02 %)
+        assert!(z[0] < z[1] && z[1] < w_over_pi * 1.0005, "converging from below to W / pi = {w_over_pi}: {z:?}");
         // Richardson at second order
         let extrapolated = z[1] + (z[1] - z[0]) / (1.5f64.powi(2) - 1.0);
         assert!((z[1] / w_over_pi - 1.0).abs() < 0.012, "{z:?} against W / pi = {w_over_pi}");

@@ -9,7 +9,17 @@
 //! The triangulation is a "union jack": every quad is split along a diagonal chosen so the mesh is
 //! mirror-symmetric about both centre lines. (A mesh whose diagonals all run one way makes a
 //! symmetric, isotropic pillow drift sideways by millimetres.) Cell counts are rounded to even
-//! numbers for that symmetry.
+//! numbers for that symmetry. The diagonals run away from the centre, so the node where the
+//! centre lines cross has four neighbours and every other interior node six, but for the one next
+//! to each corner of the chamber (seven: the corner cell's diagonal runs from the corner, or its
+//! corner triangle would have all three nodes on the seam). Run toward the centre, that
+//! node has eight, and the rotation-free bending (its curvatures fitted over each triangle's
+//! patch) with the pressure's nodal share of the faceted surface makes a node of more than six
+//! triangles stand out of the inflated face: at 0.5 kPa, with the fibres across a 300 x 40 mm
+//! pillow, the centre stood 4.5 % above its neighbours at h = 1.25 mm, the mid-length height
+//! read there 8 % above CalculiX's and the cross-section's elastica, converging as h^0.8; with
+//! four neighbours it sits 0.5 % below them, and the height is within 0.65 % of both
+//! (BENCHMARKS.md, "Code verification in bending").
 //!
 //! Bending acts at the interior vertices of each face ([`crate::fem`]); the seam folds freely.
 //!
@@ -191,9 +201,15 @@ impl Mesh {
         let seal_cell = |i: usize, j: usize| fin && (i == 0 || j == 0 || i == nx - 1 || j == ny - 1);
         let zone_of = |c: (f64, f64)| zone_at(texture, valve, c.0, c.1);
         let mut tris = Vec::new();
+        // the chamber's first and last cells each way (inside the seal band's ring)
+        let edge_cell = |i: usize, n: usize| if fin { i == 1 || i + 2 == n } else { i == 0 || i + 1 == n };
         let cell_pair = |i: usize, j: usize, id: &dyn Fn(usize, usize) -> usize| {
             let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            let diag = (2 * i < nx) == (2 * j < ny);
+            // away from the centre, except in the chamber's corner cells, whose diagonal runs from
+            // the corner (away from it, the corner triangle would have its three nodes on the seam,
+            // shared by both faces)
+            let corner = edge_cell(i, nx) && edge_cell(j, ny);
+            let diag = ((2 * i < nx) != (2 * j < ny)) != corner;
             if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] }
         };
         for face in Face::BOTH {
@@ -248,7 +264,8 @@ impl Mesh {
         for j in 0..ny {
             for i in 0..nx {
                 let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-                let diag = (2 * i < nx) == (2 * j < ny);
+                let corner = (i == 0 || i + 1 == nx) && (j == 0 || j + 1 == ny);
+                let diag = ((2 * i < nx) != (2 * j < ny)) != corner;
                 let pair = if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] };
                 for n in pair {
                     tris.push(Tri { n, face: Face::Top, zone: Zone::Texture });
@@ -487,6 +504,24 @@ mod tests {
         let all: std::collections::HashSet<_> = m.tris.iter().map(|t| key(t, false)).collect();
         assert!(m.tris.iter().all(|t| all.contains(&key(t, true))), "the mesh is mirror-symmetric");
         assert!(m.tris.iter().any(|t| t.zone == Zone::Texture));
+        // the diagonals run away from the centre: no interior node of a face has more than six
+        // triangles (the crossing of the centre lines has four) but the four next to the
+        // chamber's corners (seven)
+        let mut around = vec![0usize; m.nodes.len()];
+        for t in m.tris.iter().filter(|t| t.face == Face::Top && t.zone != Zone::Seal) {
+            for &k in &t.n {
+                around[k] += 1;
+            }
+        }
+        let at =
+            |x: f64, y: f64| m.nodes.iter().position(|p| (p[0] - x).abs() < 1e-9 && (p[1] - y).abs() < 1e-9).unwrap();
+        assert_eq!(around[at(50.0, 15.0)], 4);
+        let (dx, dy) = (90.0 / 18.0, 20.0 / 4.0);
+        let sevens =
+            [at(5.0 + dx, 5.0 + dy), at(95.0 - dx, 5.0 + dy), at(5.0 + dx, 25.0 - dy), at(95.0 - dx, 25.0 - dy)];
+        for (k, &n) in around.iter().enumerate() {
+            assert!(n <= 6 || (n == 7 && sevens.contains(&k)), "node {k} at {:?}: {n} triangles", m.nodes[k]);
+        }
         // a seal band narrower than a quarter of a cell is none: the faces meet at the outline
         let thin = Mesh::pillow(100.0, 30.0, 5.0, &RectMm { x0: 0.1, y0: 0.1, x1: 99.9, y1: 29.9 }, None);
         assert!(thin.tris.iter().all(|t| t.zone != Zone::Seal) && thin.cells == (20, 6));
@@ -558,17 +593,25 @@ mod tests {
         assert!(any, "the corner region's seam edges were split");
         assert!(m.shortest_edge(&m.tris[m.tris.len() / 2]) > 0.0);
         // children take the zone of their own centroid: the texture zone's edge is resolved as
-        // the mesh is refined (here a zone whose edges fall inside the 5 mm cells)
-        let z2 = RectMm { x0: 7.0, y0: 7.0, x1: 53.0, y1: 13.0 };
+        // the mesh is refined (here a zone whose edges fall inside the 5 mm cells): at every
+        // round the triangles given the wrong zone make a strip along the zone's edge (both
+        // faces) narrower than half a cell, and after six rounds (cells of 0.6 mm) it is a third
+        // of the first rounds' worst (inherited zones would keep the first assignment's error)
+        let z2 = RectMm { x0: 7.3, y0: 7.1, x1: 52.9, y1: 12.7 };
         let mut r = Mesh::pillow(60.0, 20.0, 5.0, &RectMm { x0: 0.5, y0: 0.5, x1: 59.5, y1: 19.5 }, None);
         r.assign_zones(&z2, None);
-        let exact = 2.0 * (1200.0 - 46.0 * 6.0);
-        let error0 = (bare(&r) - exact).abs();
-        for _ in 0..4 {
+        let exact = 2.0 * (1200.0 - 45.6 * 5.6);
+        let perimeter = 2.0 * 2.0 * (45.6 + 5.6);
+        let mut errors = Vec::new();
+        for round in 0..6 {
             r = r.bisect(&vec![true; r.tris.len()]);
             r.assign_zones(&z2, None);
+            let h = (2.0 * 2400.0 / r.tris.len() as f64).sqrt();
+            let error = (bare(&r) - exact).abs();
+            assert!(error < 0.5 * h * perimeter, "round {round}: {error} mm^2 with cells of {h} mm");
+            errors.push(error);
         }
-        assert!(error0 > 10.0 && (bare(&r) - exact).abs() < 0.3 * error0, "{error0} -> {}", (bare(&r) - exact).abs());
+        assert!(errors[5] < errors[0].max(errors[1]) / 3.0, "{errors:?}");
         // identical inputs, identical meshes
         let again = Mesh::pillow(60.0, 20.0, 5.0, &z, None);
         assert_eq!(again.bisect(&vec![true; again.tris.len()]), again.bisect(&vec![true; again.tris.len()]));

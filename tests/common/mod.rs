@@ -2,6 +2,8 @@
 //! independent Python checkers (reached through `FSPA_PYTHON`, which `tests/run.sh` sets up).
 #![allow(dead_code)]
 
+pub mod elastica;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

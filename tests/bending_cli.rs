@@ -1,0 +1,60 @@
+//! The shell model in bending against an analytic reference: a long pillow whose fibres run
+//! across its width, at a pressure so low that it inflates by bending (one-face height seven
+//! sheet thicknesses), has at mid length the cross-section of the pressurised inextensible
+//! elastica. Its hinged ends sit on the seam, free to draw together; its rigidity is the plate's
+//! `t^3 / 12` times the composite's plane-stress modulus along the fibres. The elastica is solved
+//! by shooting, independently of fspa (tests/common/elastica.rs; BENCHMARKS.md, "Code
+//! verification in bending": fspa, CalculiX and this reference agree within 0.7 %).
+
+mod common;
+
+use common::elastica::{elastica_height, fibre_modulus};
+use common::*;
+
+fn height(dir: &std::path::Path, h: f64) -> f64 {
+    let scene = write_scene(
+        dir,
+        &format!("across-{h}.toml"),
+        &format!(
+            r#"version = 1
+name = "across"
+[sheet]
+length_mm = 300
+width_mm = 40
+seal_band_mm = 0.1
+[sheet.valve]
+end = "none"
+[orientation.top]
+kind = "uniform"
+angle_deg = 90
+[orientation.bottom]
+kind = "same-as-top"
+[simulation]
+model = "shell"
+mesh_size_mm = {h}
+pressures_kpa = [0.5]
+boundary = "clamped-start"
+"#
+        ),
+    );
+    let out = dir.join(format!("out-{h}"));
+    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let sim = json(&out.join("simulate/simulation.json"));
+    // both faces' separation at mid length: twice one face's height (mirror-symmetric pillow)
+    0.5 * sim["measures"][0]["inflation_height_mm"].as_f64().unwrap()
+}
+
+#[test]
+fn a_pillow_inflating_by_bending_has_the_elastica_s_height_at_mid_length() {
+    let d = fibre_modulus() * 0.3f64.powi(3) / 12.0;
+    let reference = elastica_height(d, 0.5e-3, 40.0);
+    // the reference itself: between the hinged arc's flat start and a half circle
+    assert!(reference > 2.0 && reference < 40.0 / std::f64::consts::PI, "{reference}");
+    let tmp = TempDir::new("bending");
+    let (coarse, fine) = (height(tmp.path(), 2.5), height(tmp.path(), 1.25));
+    let err = |v: f64| (v - reference).abs() / reference;
+    // measured: 2.105 and 2.135 mm against 2.149 (2.0 and 0.65 %); with the mesh's diagonals run
+    // toward the centre the node there stood out, 2.509 and 2.324 mm (17 and 8 % high)
+    assert!(err(fine) < 0.012, "h = 1.25 mm: {fine} mm against the elastica's {reference} mm");
+    assert!(err(fine) < err(coarse), "converging: {coarse} -> {fine} mm, elastica {reference} mm");
+}
