@@ -4,7 +4,7 @@
 //! elastica. Its hinged ends sit on the seam, free to draw together; its rigidity is the plate's
 //! `t^3 / 12` times the composite's plane-stress modulus along the fibres. The elastica is solved
 //! by shooting, independently of fspa (tests/common/elastica.rs; BENCHMARKS.md, "Code
-//! verification in bending": fspa, CalculiX and this reference agree within 0.7 %).
+//! verification in bending": fspa, CalculiX and this reference agree within 0.1 % at 1.25 mm).
 
 mod common;
 
@@ -53,8 +53,9 @@ fn a_pillow_inflating_by_bending_has_the_elastica_s_height_at_mid_length() {
     let tmp = TempDir::new("bending");
     let (coarse, fine) = (height(tmp.path(), 2.5), height(tmp.path(), 1.25));
     let err = |v: f64| (v - reference).abs() / reference;
-    // measured: 2.105 and 2.135 mm against 2.149 (2.0 and 0.65 %); with the mesh's diagonals run
-    // toward the centre the node there stood out, 2.509 and 2.324 mm (17 and 8 % high)
-    assert!(err(fine) < 0.012, "h = 1.25 mm: {fine} mm against the elastica's {reference} mm");
+    // measured: 2.1474 and 2.1487 mm against 2.1488 (0.06 and 0.005 %); with the curvature
+    // from each fit's own second derivatives 2.105 and 2.135 mm (2.0 and 0.65 %), and with the
+    // mesh's diagonals run toward the centre as well 2.509 and 2.324 mm (17 and 8 % high)
+    assert!(err(fine) < 0.002, "h = 1.25 mm: {fine} mm against the elastica's {reference} mm");
     assert!(err(fine) < err(coarse), "converging: {coarse} -> {fine} mm, elastica {reference} mm");
 }

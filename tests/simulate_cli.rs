@@ -218,13 +218,14 @@ fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
 }
 
 #[test]
-fn a_textured_pillow_snaps_through_its_limit_point_instead_of_failing() {
-    // +-45 degree Turing textures on an 80 x 30 mm pillow, start clamped: near 7.8 kPa the
-    // wrinkle pattern gives way and no equilibrium is left near the load path's (each pressure
-    // step down to 0.004 kPa fails). The solver takes it as a snap-through, lets Newton's descent
-    // find the state the pillow jumps to, and goes on (issue 12; BENCHMARKS.md "Snap-through").
-    // The load path of small increments meets the limit point; the default solver's direct
-    // step to 10 kPa passes by it and must reach the same state with fewer Newton iterations.
+fn a_textured_pillow_reaches_one_state_by_direct_and_small_steps() {
+    // +-45 degree Turing textures on an 80 x 30 mm pillow, start clamped. With the curvature
+    // from each triangle's own fit, near 7.8 kPa the wrinkle pattern gave way and no equilibrium
+    // was left near the load path's; the solver took it as a snap-through (issue 12;
+    // BENCHMARKS.md "Snap-through"). With the divergence-form curvature, which passes the patch
+    // test on the refined (irregular) texture mesh, the load path meets no limit point up to
+    // 15 kPa (nor with seeds 2-5, nor at 6 or 10 mm pitch): the snap came from the element. Both
+    // solvers must reach the same state, the default's direct step with fewer iterations.
     let tmp = TempDir::new("sim-snap");
     let run = |solver: &str| {
         let scene = write_scene(
@@ -246,9 +247,10 @@ fn a_textured_pillow_snaps_through_its_limit_point_instead_of_failing() {
         (snaps, its, m.numbers("inflation_height_mm")[0], m.numbers("twist_deg")[0])
     };
     let (snaps, stepped_its, h, twist) = run("stepped");
-    assert!(snaps.len() == 1 && snaps[0] > 7.0 && snaps[0] < 9.0, "{snaps:?}");
+    assert!(snaps.is_empty(), "{snaps:?}");
     assert!(h > 10.0 && h < 25.0, "{h}");
-    let (_, direct_its, hd, twist_d) = run("default");
+    let (snaps_d, direct_its, hd, twist_d) = run("default");
+    assert!(snaps_d.is_empty(), "{snaps_d:?}");
     assert!((hd - h).abs() < 1e-3 * h && (twist_d - twist).abs() < 0.01, "{hd} / {twist_d} against {h} / {twist}");
     assert!(direct_its < stepped_its, "{direct_its} against {stepped_its}");
 }

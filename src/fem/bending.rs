@@ -1,15 +1,28 @@
 //! Kirchhoff-Love bending of the faces: a rotation-free triangle whose curvature comes from the
-//! quadratic surface through its own three nodes and the three opposite ones across its edges (the
-//! patch of the "basic shell triangle" of Oñate & Zárate 2000, here with an exact quadratic fit).
+//! quadratic surfaces through each triangle's own three nodes and the three opposite ones across
+//! its edges (the patch of the "basic shell triangle" of Oñate & Zárate 2000, here with an exact
+//! quadratic fit), taken through the divergence theorem over the triangle's edges.
 //!
 //! # Curvature
 //!
 //! For a triangle T of the flat reference with reference coordinates X, the quadratic
 //! `f(X) = c0 + c1 X + c2 Y + c3 X^2 + c4 X Y + c5 Y^2` through the six patch points is fitted
-//! once (a 6 x 6 Vandermonde system, exact for every quadratic surface on any mesh), which gives
-//! weights `w_k` with `d^2 x / dX_a dX_b = sum_k w_k^ab x_k` for every coordinate of the deformed
-//! positions x. The bending strain is the change of the second fundamental form from the flat
-//! reference, constant on the triangle:
+//! once (a 6 x 6 Vandermonde system, exact for every quadratic surface on any mesh). The second
+//! derivatives of the position averaged over T are, by the divergence theorem, an integral over
+//! its edges of the gradient: `(1 / A_T) sum_e l_e sym(grad x(m_e) (x) nu_e)`, with `m_e` the
+//! edge's midpoint and `nu_e` its outward normal (exact for quadratic x: the gradient is linear
+//! along the edge). The gradient at `m_e` is the mean of the two fits of the triangles that share
+//! the edge (T's own on the seam, or where either patch has a ghost point), so the edge's two
+//! contributions cancel in the sum over the triangles around every interior node: a constant
+//! moment puts no force on any node, on any mesh (the patch test in the forces). The fit's own
+//! second derivatives, the earlier curvature, are exact for quadratics too but fail that test at
+//! every node of other than six triangles: an unstructured mesh inflating by bending stood 21-24 %
+//! high, moving away from the solution as it was refined (BENCHMARKS.md, "Code verification in
+//! bending"); this form converges to the elastica there within 0.2 %. It gives weights `w_k` over
+//! the stencil (T's patch and its neighbours', up to about fifteen nodes) with
+//! `d^2 x / dX_a dX_b = sum_k w_k^ab x_k` for every coordinate of the deformed positions x. The
+//! bending strain is the change of the second fundamental form from the flat reference, constant
+//! on the triangle:
 //!
 //! ```text
 //! kappa = [k11, k22, 2 k12],   k_ab = n . sum_k w_k^ab x_k,   n = the unit normal of T now
@@ -49,7 +62,8 @@ use crate::mesh::Mesh;
 pub struct Patch {
     /// The triangle (mesh index).
     pub tri: usize,
-    /// Stencil nodes: the triangle's three in its order, then the opposite vertices that exist.
+    /// Stencil nodes: the triangle's three in its order, then the other points of its own fit and
+    /// of its neighbours' fits (the edge midpoints' gradients).
     pub nodes: Vec<usize>,
     /// Per stencil node, the weights of `(k11, k22, 2 k12)`.
     pub w: Vec<[f64; 3]>,
@@ -80,7 +94,7 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
             around[k].push(t);
         }
     }
-    let mut out = Vec::with_capacity(mesh.tris.len());
+    let mut fits = Vec::with_capacity(mesh.tris.len());
     for (t, tr) in mesh.tris.iter().enumerate() {
         let p: [[f64; 2]; 3] = tr.n.map(xy);
         let area = 0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1])).abs();
@@ -150,27 +164,95 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
                 ata.try_inverse().ok_or_else(|| format!("triangle {t}: its bending patch points lie on a conic"))?;
             ai * a.transpose()
         };
-        let s2 = s * s;
-        let weights = |r: usize| [2.0 * inv[(3, r)] / s2, 2.0 * inv[(5, r)] / s2, 2.0 * inv[(4, r)] / s2];
-        let mut patch = Patch { tri: t, nodes: Vec::new(), w: Vec::new(), free: Vec::new(), area };
-        for (r, nodes) in who.iter().enumerate() {
-            if nodes.is_empty() {
-                patch.free.push(weights(r));
+        fits.push(Fit { who, inv, c, s, area });
+    }
+    let mut out = Vec::with_capacity(mesh.tris.len());
+    for (t, tr) in mesh.tris.iter().enumerate() {
+        let f = &fits[t];
+        let mut patch = Patch { tri: t, nodes: tr.n.to_vec(), w: vec![[0.0; 3]; 3], free: Vec::new(), area: f.area };
+        // adds `w` to the weights of the positions `who` stands for (a ghost: a free direction)
+        let add = |patch: &mut Patch, who: &[(usize, f64)], w: [f64; 3], ghost: &mut Option<usize>| {
+            if who.is_empty() {
+                match ghost {
+                    Some(i) => (0..3).for_each(|c| patch.free[*i][c] += w[c]),
+                    None => {
+                        *ghost = Some(patch.free.len());
+                        patch.free.push(w);
+                    }
+                }
             }
-            for &(k, f) in nodes {
-                let w = weights(r).map(|v| f * v);
+            for &(k, fk) in who {
+                let wk = w.map(|v| fk * v);
                 match patch.nodes.iter().position(|&m| m == k) {
-                    Some(i) => (0..3).for_each(|c| patch.w[i][c] += w[c]),
+                    Some(i) => (0..3).for_each(|c| patch.w[i][c] += wk[c]),
                     None => {
                         patch.nodes.push(k);
-                        patch.w.push(w);
+                        patch.w.push(wk);
                     }
+                }
+            }
+        };
+        // kappa = (1 / A) sum over the edges of l_e sym(nu_e (x) grad x at the midpoint), the
+        // midpoint's gradient shared with the triangle across (both fits averaged) where
+        // neither has a ghost
+        let centre =
+            [0, 1, 2].iter().fold([0.0, 0.0], |a, &k| [a[0] + xy(tr.n[k])[0] / 3.0, a[1] + xy(tr.n[k])[1] / 3.0]);
+        let mut ghosts: Vec<Option<usize>> = vec![None; f.who.len()];
+        for k in 0..3 {
+            let (a, b) = (tr.n[(k + 1) % 3], tr.n[(k + 2) % 3]);
+            let (pa, pb) = (xy(a), xy(b));
+            let m = [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])];
+            let l = ((pb[0] - pa[0]).powi(2) + (pb[1] - pa[1]).powi(2)).sqrt();
+            let mut nu = [(pb[1] - pa[1]) / l, -(pb[0] - pa[0]) / l];
+            if nu[0] * (m[0] - centre[0]) + nu[1] * (m[1] - centre[1]) < 0.0 {
+                nu = [-nu[0], -nu[1]];
+            }
+            let across = by_edge
+                .get(&(group(tr), a.min(b), a.max(b)))
+                .and_then(|on| on.iter().copied().find(|&u| u != t))
+                .filter(|&u| !f.has_ghost() && !fits[u].has_ghost());
+            let share = if across.is_some() { 0.5 } else { 1.0 };
+            let scale = share * l / f.area.max(1e-300);
+            let term =
+                |g: [f64; 2]| [scale * nu[0] * g[0], scale * nu[1] * g[1], scale * (nu[1] * g[0] + nu[0] * g[1])];
+            for (r, who) in f.who.iter().enumerate() {
+                add(&mut patch, who, term(f.gradient(r, m)), &mut ghosts[r]);
+            }
+            if let Some(u) = across {
+                for (r, who) in fits[u].who.iter().enumerate() {
+                    add(&mut patch, who, term(fits[u].gradient(r, m)), &mut None);
                 }
             }
         }
         out.push(patch);
     }
     Ok(out)
+}
+
+/// A triangle's quadratic fit: the positions each patch point stands for (none: a ghost), the
+/// fit's rows (coefficient, point) in the coordinates centred at `c` and scaled by `s`.
+struct Fit {
+    who: Vec<Vec<(usize, f64)>>,
+    inv: nalgebra::DMatrix<f64>,
+    c: [f64; 2],
+    s: f64,
+    area: f64,
+}
+
+impl Fit {
+    fn has_ghost(&self) -> bool {
+        self.who.iter().any(|w| w.is_empty())
+    }
+
+    /// Point `r`'s weights in the fit's gradient `(d1, d2)` at `q`.
+    fn gradient(&self, r: usize, q: [f64; 2]) -> [f64; 2] {
+        let (x, y) = ((q[0] - self.c[0]) / self.s, (q[1] - self.c[1]) / self.s);
+        let i = &self.inv;
+        [
+            (i[(1, r)] + 2.0 * i[(3, r)] * x + i[(4, r)] * y) / self.s,
+            (i[(2, r)] + i[(4, r)] * x + 2.0 * i[(5, r)] * y) / self.s,
+        ]
+    }
 }
 
 /// The stiffness left after the free (hinge) modes `G` are condensed out,
@@ -328,6 +410,33 @@ mod tests {
         let mesh = Mesh::plate(10.0, 6.0, 6, 4);
         let marked: Vec<bool> = (0..mesh.tris.len()).map(|t| t % 3 == 0).collect();
         mesh.bisect(&marked)
+    }
+
+    #[test]
+    fn a_constant_moment_puts_no_force_on_any_interior_node_of_an_irregular_mesh() {
+        // the patch test in the forces: sum over the triangles of A_T w_i^T vanishes at every
+        // node away from the boundary, whatever its number of triangles (the fit's own second
+        // derivatives left (+2, +2) at a node of eight triangles and about -1.1 at five)
+        let mesh = Mesh::plate(40.0, 40.0, 16, 16);
+        let marked: Vec<bool> = (0..mesh.tris.len()).map(|t| t % 3 == 0 || t % 7 == 1).collect();
+        let mesh = mesh.bisect(&marked);
+        let mut valence = vec![0usize; mesh.nodes.len()];
+        for t in &mesh.tris {
+            t.n.iter().for_each(|&k| valence[k] += 1);
+        }
+        let mut sum = vec![[0.0f64; 3]; mesh.nodes.len()];
+        for p in patches(&mesh).unwrap() {
+            for (k, w) in p.nodes.iter().zip(&p.w) {
+                (0..3).for_each(|c| sum[*k][c] += p.area * w[c]);
+            }
+        }
+        let inner: Vec<usize> = (0..mesh.nodes.len())
+            .filter(|&k| mesh.nodes[k][0].min(mesh.nodes[k][1]) > 10.0 && mesh.nodes[k][0].max(mesh.nodes[k][1]) < 30.0)
+            .collect();
+        assert!(inner.iter().any(|&k| valence[k] != 6) && inner.iter().any(|&k| valence[k] >= 8), "an irregular mesh");
+        for &k in &inner {
+            assert!(sum[k].iter().all(|v| v.abs() < 1e-9), "node {k} ({} triangles): {:?}", valence[k], sum[k]);
+        }
     }
 
     #[test]

@@ -683,8 +683,9 @@ mod tests {
         // left is the bonded layers' parallel-axis term (0.068 N mm, 0.034 in the composite):
         // p r^3 / D = 500. A long chamber of width W between its seams becomes a tube of
         // perimeter 2 W, one-face height W / pi at mid length, which an inextensible hoop cannot
-        // pass. Measured: 9.470 and 9.504 mm at 3 and 2 mm; extrapolated from them at second
-        // order 9.531 against W / pi = 9.549. (With the mesh's diagonals run toward the centre,
+        // pass. Measured: 9.493 and 9.521 mm at 3 and 2 mm; extrapolated from them at second
+        // order 9.544 against W / pi = 9.549. (With the curvature from each fit's second
+        // derivatives 9.470 and 9.504; with the mesh's diagonals run toward the centre as well,
         // the node there stood out of the face: 9.700, 9.635, 9.613 mm at 3, 2 and 1.5 mm, above
         // the limit.)
         // A patch that bends like a plate (15 N mm, p r^3 / D about 2) keeps the faces flatter:

@@ -49,9 +49,10 @@ fn check_gradient(p: &OptimisationProblem) -> f64 {
     idx.sort_by(|&a, &b| base.gradient[b].abs().total_cmp(&base.gradient[a].abs()));
     let mut pick: Vec<usize> = idx[..4].to_vec();
     pick.extend([n / 3, n / 2 + 1]);
-    // equilibria converged to 1e-13 (relative residual): the step 1e-4 balances truncation
-    // (h^2) against the solve's noise (1/h)
-    let h = 1e-4;
+    // equilibria converged to 1e-13 (relative residual): the step 3e-4 balances truncation
+    // (h^2) against the solve's noise (1/h; with the texture law, 4e-5 of the largest component
+    // at 1e-4 and 6e-5 at 3e-5)
+    let h = 3e-4;
     let mut worst: f64 = 0.0;
     for &i in &pick {
         let mut xp = x.clone();

@@ -14,8 +14,9 @@ use crate::progress::Progress;
 use super::{Cache, FaceOutcome, Plan, Provenance, Warning, key_of};
 
 /// Version of the simulation; part of its cache key (and the optimiser's and verification's).
-/// 8: the union jack's diagonals run away from the sheet's centre.
-pub const SIMULATION_ALGORITHM: u32 = 8;
+/// 8: the union jack's diagonals run away from the sheet's centre; 9: the bending curvature in
+/// divergence form.
+pub const SIMULATION_ALGORITHM: u32 = 9;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;
