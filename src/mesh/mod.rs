@@ -55,6 +55,14 @@ pub fn seal_band_meshed(seal: f64, h: f64) -> bool {
     seal >= 0.25 * h && seal > 1e-9
 }
 
+/// Whether cell (i, j) of an `nx` x `ny` union jack is split along its rising diagonal (from
+/// its corner (i, j) to (i + 1, j + 1)): the diagonals run away from the sheet's centre, except
+/// in a `corner` cell of the meshed region, whose diagonal runs from the corner (the module
+/// documentation gives both reasons).
+fn rising_diagonal(i: usize, j: usize, nx: usize, ny: usize, corner: bool) -> bool {
+    ((2 * i < nx) != (2 * j < ny)) != corner
+}
+
 /// Where a triangle lies on the sheet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Zone {
@@ -208,8 +216,7 @@ impl Mesh {
             // away from the centre, except in the chamber's corner cells, whose diagonal runs from
             // the corner (away from it, the corner triangle would have its three nodes on the seam,
             // shared by both faces)
-            let corner = edge_cell(i, nx) && edge_cell(j, ny);
-            let diag = ((2 * i < nx) != (2 * j < ny)) != corner;
+            let diag = rising_diagonal(i, j, nx, ny, edge_cell(i, nx) && edge_cell(j, ny));
             if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] }
         };
         for face in Face::BOTH {
@@ -265,7 +272,7 @@ impl Mesh {
             for i in 0..nx {
                 let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
                 let corner = (i == 0 || i + 1 == nx) && (j == 0 || j + 1 == ny);
-                let diag = ((2 * i < nx) != (2 * j < ny)) != corner;
+                let diag = rising_diagonal(i, j, nx, ny, corner);
                 let pair = if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] };
                 for n in pair {
                     tris.push(Tri { n, face: Face::Top, zone: Zone::Texture });
