@@ -16,9 +16,9 @@ mid-plane, so the half model is exact). For each mesh size h:
     CalculiX (Debian's calculix-ccx) solves it;
   - the same four measures are taken from both results by this script (meshio reads fspa's VTK,
     the .frd parser below reads CalculiX's nodal displacements): one-face height at mid length
-    (largest z of the top face within h/2 of x = L/2), free-end shortening (minus the mean x
-    displacement of the nodes of the free end, less that of the start's), tip sideways shift
-    (their mean y displacement, less the start's) and twist (zero in both by the mid-plane
+    (largest z of the top face within h/2 of x = L/2), free-end shortening (minus the x
+    displacement of the free end's centre, the end seam at y = W/2, less that of the start's),
+    tip sideways shift (its y displacement, less the start's) and twist (zero in both by the mid-plane
     symmetry; not measured).
 Prints a table (markdown) of every case and mesh with both codes' values, their differences and
 run times. Needs `cargo build --release` first.
@@ -73,16 +73,25 @@ boundary = "{BOUNDARY}"
 
 
 def measures(ref, x, top_nodes, h):
-    """The four measures from reference and deformed positions (n x 3)."""
+    """The measures from reference and deformed positions (n x 3).
+
+    Shortening and sideways shift are those of the free end's centre (the end seam at y = W/2)
+    relative to the start's: the seam corners, where the side seams meet the end seams, are
+    singular points of both codes' shells, and a mean over the end seam's nodes carried their
+    slowly converging displacements into the measure (BENCHMARKS.md, "Code verification in
+    bending")."""
     u = x - ref
     mid = np.abs(ref[:, 0] - L / 2) <= float(h) / 2 + 1e-9
     sel = mid & top_nodes
+
+    def centre(x0):
+        on = top_nodes & (np.abs(ref[:, 0] - x0) < 1e-6)
+        ys, o = ref[on, 1], np.argsort(ref[on, 1])
+        return [float(np.interp(W / 2, ys[o], u[on, c][o])) for c in (0, 1)]
+
     height = float(x[sel, 2].max())
-    end = np.abs(ref[:, 0] - L) < 1e-6
-    # relative to the start's seam (held by the clamp, or free with the 3-2-1 support)
-    start = np.abs(ref[:, 0]) < 1e-6
-    ux, uy = u[end, 0].mean() - u[start, 0].mean(), u[end, 1].mean() - u[start, 1].mean()
-    return {"height": height, "shortening": float(-ux), "sideways": float(uy)}
+    (ex, ey), (sx, sy) = centre(L), centre(0.0)
+    return {"height": height, "shortening": sx - ex, "sideways": ey - sy}
 
 
 def fspa_case(case, h, p, work):

@@ -1,11 +1,13 @@
-//! Code verification of the shell model against CalculiX (issue 11), reduced to fit the CI: a
-//! 300 x 40 mm half pillow of fibres across its width at 0.5 kPa, where it inflates by bending
-//! (no face buckles, so the static procedure converges), at a 2.5 mm mesh. The deck `fspa export
-//! --format inp --half --procedure static` writes must run to completion in CalculiX (Debian's
-//! calculix-ccx, installed by tests/run.sh), and both codes' one-face heights must agree with each
-//! other and with the cross-section's elastica within 0.5 %. The converged
-//! comparison is the benchmark `python3 benches/calculix.py` (BENCHMARKS.md, "Code verification
-//! in bending").
+//! Code verification of the shell model against CalculiX (issue 11), reduced to fit the CI: two
+//! 300 x 40 mm free half pillows at a 2.5 mm mesh, inflating by bending (no face buckles, so the
+//! static procedure converges): fibres across the width at 0.5 kPa, and at 45 degrees at 0.1 kPa.
+//! The decks `fspa export --format inp --half --procedure static` writes must run to completion in
+//! CalculiX (Debian's calculix-ccx, installed by tests/run.sh); at 90 degrees both codes'
+//! one-face heights must agree with each other and with the cross-section's elastica within
+//! 0.5 % and their shortenings within 2.5 % (15 % apart before the deck's solid was the
+//! plane-stress law), at 45 degrees the heights within 1 % (6 % apart when the deck binned the
+//! fibre angle by 2 degrees). The converged comparison is the benchmark
+//! `python3 benches/calculix.py` (BENCHMARKS.md, "Code verification in bending").
 
 mod common;
 
@@ -36,9 +38,11 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elasti
             "--fspa",
             env!("CARGO_BIN_EXE_fspa"),
             "--cases",
-            "90@0.5",
+            "90@0.5,45@0.1",
             "--meshes",
             "2.5",
+            "--boundary",
+            "free",
             "--procedure",
             "static",
             "--keep",
@@ -48,16 +52,25 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elasti
         ],
     );
     let rows = json(&out);
-    let row = &rows[0];
-    assert_eq!(row["note"], "", "{row}");
-    let (f, c) = (&row["fspa"], &row["ccx"]);
+    for row in rows.as_array().unwrap() {
+        assert_eq!(row["note"], "", "{row}");
+    }
+    let at = |k: usize, m: &str| (rows[k]["fspa"][m].as_f64().unwrap(), rows[k]["ccx"][m].as_f64().unwrap());
     let reference = elastica_height(fibre_modulus() * 0.3f64.powi(3) / 12.0, 0.5e-3, 40.0);
-    let (hf, hc) = (f["height"].as_f64().unwrap(), c["height"].as_f64().unwrap());
-    // measured at this mesh: fspa 2.147 mm, CalculiX 2.146 mm (its quadratic shells converged
+    let (hf, hc) = at(0, "height");
+    // measured at this mesh: fspa 2.147 mm, CalculiX 2.145 mm (its quadratic shells converged
     // to 0.05 %), the elastica 2.149 mm
-    assert!((hf - hc).abs() / hc < 0.005, "one-face height {row}");
+    assert!((hf - hc).abs() / hc < 0.005, "one-face height {}", rows[0]);
     assert!((hc - reference).abs() / reference < 0.005, "CalculiX {hc} mm against the elastica's {reference} mm");
     assert!((hf - reference).abs() / reference < 0.005, "fspa {hf} mm against the elastica's {reference} mm");
+    // the free end's centre: fspa 0.2549 mm, CalculiX 0.2503 mm (both within 2.5 % of their
+    // values at 1.25 mm)
+    let (sf, sc) = at(0, "shortening");
+    assert!(sf > 0.2 && (sf - sc).abs() / sc < 0.025, "shortening {}", rows[0]);
     // the mirror-symmetric pillow does not shift sideways
-    assert!(f["sideways"].as_f64().unwrap().abs() < 1e-6 && c["sideways"].as_f64().unwrap().abs() < 1e-6, "{row}");
+    let (yf, yc) = at(0, "sideways");
+    assert!(yf.abs() < 1e-6 && yc.abs() < 1e-6, "{}", rows[0]);
+    // 45 degrees: fspa 1.708 mm, CalculiX 1.698 mm
+    let (hf, hc) = at(1, "height");
+    assert!(hf > 1.6 && (hf - hc).abs() / hc < 0.01, "one-face height at 45 degrees {}", rows[1]);
 }

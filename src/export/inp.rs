@@ -2,10 +2,12 @@
 //! independent nonlinear FE code.
 //!
 //! Shells S6 (six-node triangles: our linear triangles with a node added at each edge midpoint;
-//! CalculiX expands them to solids), thickness of the soft base. Materials: isotropic ones as
-//! `*ELASTIC`; the homogenised composite as `*ELASTIC, TYPE=ANISO` with the 21 constants of
-//! eq 7 in the global axes (the sheet's axes; CalculiX keeps them attached to the material under
-//! `NLGEOM`), one material per 2-degree bin of the fibre angle and 0.05 bin of the alignment.
+//! CalculiX expands them to solids), thickness of the soft base. Every material is an
+//! `*ELASTIC, TYPE=ANISO` card of the solid whose plane-stress reduction is the model's law and
+//! nothing else ([`shell_solid`]): CalculiX's expanded solids then solve the equations of fspa's
+//! Kirchhoff-Love shells. The constants are in the global axes (the sheet's axes; CalculiX keeps
+//! them attached to the material under `NLGEOM`), one material per 0.01-degree bin of the fibre
+//! angle and 0.001 bin of the alignment.
 //! Pressure: `*DLOAD, P` follows the deformed surface under `NLGEOM`; CalculiX 2.20 pushes a
 //! positive `P` on a shell along its normal (checked: a half pillow with P < 0 inflated inward),
 //! and the normals point out of the pillow, so the internal pressure is written positive.
@@ -21,7 +23,7 @@ use std::collections::BTreeMap;
 
 use crate::fem::pillow::ElementMaterial;
 use crate::field::Face;
-use crate::material::rotated;
+use crate::material::{plane_stress, rotated};
 use crate::mesh::Mesh;
 
 /// What the deck contains.
@@ -61,82 +63,88 @@ pub const QUASI_STATIC_DENSITY: f64 = 1.2e-9;
 fn material_card(m: &ElementMaterial) -> (String, String) {
     match m {
         ElementMaterial::Isotropic { e, nu, .. } => {
-            (format!("ISO_{}", (e * 1e3).round() as i64), format!("*ELASTIC\n{e:.6e}, {nu:.6}\n"))
+            // the plane-stress law of the material, as for the composites (an `*ELASTIC` solid of
+            // `nu = 0.49` couples the thickness strain to the stretch: 0.4 % less shortening on
+            // the bare pillow in bending)
+            (
+                format!("ISO_{}_{}", (e * 1e3).round() as i64, (nu * 1e3).round() as i64),
+                aniso_card(&shell_solid(&crate::material::isotropic_q(*e, *nu))),
+            )
         }
         ElementMaterial::Composite { law, a, .. } => {
+            // bins of 0.01 degrees in direction and 0.001 in alignment: a rotated composite's
+            // rigidity across a pillow changes by about 7 % per degree at 45 degrees (the fibre
+            // term of D22), so a coarser bin would be a modelling error of the deck
             let ang = a.angle().to_degrees();
-            let s = a.trace();
-            let (ab, sb) = ((ang / 2.0).round() * 2.0, (s / 0.05).round() * 0.05);
+            let (ab, sb) = (bin(ang, ANGLE_BIN_DEG), bin(a.trace(), SHARE_BIN));
             let t = crate::field::Tensor2::from_angle(ab.to_radians(), sb);
             let card = match law {
-                crate::material::CompositeLaw::Eq7(b) => aniso_card(&rotated(b, &crate::material::in_plane(&t))),
-                crate::material::CompositeLaw::Texture(_) => aniso_card(&solid_of_plane_stress(&law.q(&t))),
+                crate::material::CompositeLaw::Eq7(b) => {
+                    aniso_card(&shell_solid(&plane_stress(&rotated(b, &crate::material::in_plane(&t)))))
+                }
+                crate::material::CompositeLaw::Texture(_) => aniso_card(&shell_solid(&law.q(&t))),
             };
-            (format!("COMP_A{}_S{}", (ab.round() as i64 + 90), (sb * 100.0).round() as i64), card)
+            (format!("COMP_A{}_S{}", angle_key(ab), (sb / SHARE_BIN).round() as i64), card)
         }
         ElementMaterial::Laminate { phi, theta, q } => {
-            // bins of 0.05 in share and 2 degrees in direction (the first element's values)
-            let ang = (theta.to_degrees() / 2.0).round() as i64 * 2;
-            let ang = (ang + 90).rem_euclid(180) - 90;
-            (format!("LAM_A{}_P{}", ang + 90, (phi / 0.05).round() as i64 * 5), aniso_card(&solid_of_plane_stress(q)))
+            // the same bins in share and direction (the first element's values)
+            let ang = bin(theta.to_degrees(), ANGLE_BIN_DEG);
+            (format!("LAM_A{}_P{}", angle_key(ang), (phi / SHARE_BIN).round() as i64), aniso_card(&shell_solid(q)))
         }
     }
 }
 
-/// A 3-D stiffness whose plane-stress reduction is exactly `q`: the through-thickness coupling
-/// and stiffness of an isotropic solid with `nu = 0.4` and the in-plane modulus of `q`, the
-/// transverse shears `q`'s in-plane shear.
-fn solid_of_plane_stress(q: &crate::material::Q3) -> crate::material::Voigt6 {
-    let nu = 0.4;
-    let e = 0.5 * (q[0][0] + q[1][1]) * (1.0 - nu * nu);
-    let f = e / ((1.0 + nu) * (1.0 - 2.0 * nu));
-    let (c33, c13) = (f * (1.0 - nu), f * nu);
+/// Width of the deck's bins of the fibre direction, degrees.
+const ANGLE_BIN_DEG: f64 = 0.01;
+/// Width of the deck's bins of the alignment and the stiff share.
+const SHARE_BIN: f64 = 0.001;
+
+/// `x` rounded to its bin's centre.
+fn bin(x: f64, width: f64) -> f64 {
+    (x / width).round() * width
+}
+
+/// A direction's key in a material name: hundredths of a degree above -90, in 0..18000.
+fn angle_key(deg: f64) -> i64 {
+    (((deg + 90.0) / ANGLE_BIN_DEG).round() as i64).rem_euclid(18000)
+}
+
+/// The solid CalculiX's expanded shells are given for a plane-stress law `q`: `q` itself in the
+/// plane, uncoupled from the thickness strain (`C13 = C23 = C36 = 0`), a through-thickness
+/// stiffness `C33` of the largest in-plane modulus, and the transverse shears (23 and 13) of an
+/// isotropic solid of that modulus, `max(C1111, C2222) / 2.6`. Its plane-stress reduction is `q`
+/// exactly.
+///
+/// fspa's shells are Kirchhoff-Love plane-stress shells: no transverse shear deformation, and
+/// the thickness free to change as the in-plane strains ask. CalculiX expands S6 into solids,
+/// which shear by the material's own transverse moduli and whose thickness strain is that of one
+/// element through the thickness. Both differences showed in the half pillows of fibres across
+/// the width at 0.5 kPa (BENCHMARKS.md, "Code verification in bending"): the eq 7 composite's
+/// transverse shear (6.7 MPa against 3343 MPa along the fibres, a ratio of 500) made the pillow
+/// 2.2 % higher (2.194 against 2.147 mm at h = 1.25 mm), and its through-thickness Poisson
+/// coupling (C1133 = 13.0, C2233 = 19.3 against C3333 = 26.4 MPa) stretched the long middle by
+/// 1.74e-4 instead of the 1.13e-4 that the statics and fspa give, 9-15 % less shortening. With
+/// this solid CalculiX's expanded shells solve the equations fspa's shells do; the remaining
+/// difference of a solid, the transverse shear, is of order `(t / W)^2`, below 0.1 % for the
+/// pillows fspa models.
+fn shell_solid(q: &crate::material::Q3) -> crate::material::Voigt6 {
+    let e = q[0][0].max(q[1][1]);
     // our Voigt order (11, 22, 33, 23, 13, 12); plane-stress components (11, 22, 12) -> (0, 1, 5)
     let idx = [0usize, 1, 5];
-    let couple = [c13, c13, 0.0];
     let mut c = [[0.0; 6]; 6];
     for (a, &i) in idx.iter().enumerate() {
         for (b, &j) in idx.iter().enumerate() {
-            c[i][j] = q[a][b] + couple[a] * couple[b] / c33;
-        }
-        c[i][2] = couple[a];
-        c[2][i] = couple[a];
-    }
-    c[2][2] = c33;
-    c[3][3] = q[2][2];
-    c[4][4] = q[2][2];
-    c
-}
-
-/// `c` with the transverse shears (23 and 13) of an isotropic solid of its largest in-plane
-/// modulus, `max(C1111, C2222) / 2.6`, uncoupled, and its plane-stress reduction unchanged.
-///
-/// fspa's shells are Kirchhoff-Love: no transverse shear deformation. CalculiX expands S6 into
-/// solids, which shear through the thickness by the material's own transverse moduli; the eq 7
-/// composite's (6.7 MPa across 3343 MPa along the fibres, a sandwich-like ratio of 500) made the
-/// half pillow of fibres across the width at 0.5 kPa 2.2 % higher than with these (2.194 against
-/// 2.147 mm at h = 1.25 mm, BENCHMARKS.md "Code verification in bending"), the difference
-/// between the two codes' equations. With shears of the in-plane modulus the correction is of
-/// order `(t / W)^2`, below 0.1 % for the pillows fspa models.
-fn kirchhoff_shears(c: &crate::material::Voigt6) -> crate::material::Voigt6 {
-    let mut c = *c;
-    let g = c[0][0].max(c[1][1]) / 2.6;
-    for i in 0..6 {
-        for j in [3, 4] {
-            if i != j {
-                c[i][j] = 0.0;
-                c[j][i] = 0.0;
-            }
+            c[i][j] = q[a][b];
         }
     }
-    c[3][3] = g;
-    c[4][4] = g;
+    c[2][2] = e;
+    c[3][3] = e / 2.6;
+    c[4][4] = e / 2.6;
     c
 }
 
 /// An `*ELASTIC, TYPE=ANISO` card of a 3-D stiffness in our Voigt order.
 fn aniso_card(c: &crate::material::Voigt6) -> String {
-    let c = &kirchhoff_shears(c);
     // Voigt index of (i, j) in our order (11, 22, 33, 23, 13, 12)
     let v = |i: usize, j: usize| match (i.min(j), i.max(j)) {
         (0, 0) => 0,
@@ -238,9 +246,13 @@ pub fn write(m: &InpModel) -> Vec<u8> {
     for (e, n, _) in &elements {
         s += &format!("{e}, {}, {}, {}, {}, {}, {}\n", n[0], n[1], n[2], n[3], n[4], n[5]);
     }
-    for name in cards.keys() {
+    // the elements of each material, in one pass (a textured deck has a material per few elements)
+    let mut sets: BTreeMap<&str, Vec<String>> = BTreeMap::new();
+    for (e, _, name) in &elements {
+        sets.entry(name.as_str()).or_default().push(e.to_string());
+    }
+    for (name, ids) in &sets {
         s += &format!("*ELSET, ELSET=E_{name}\n");
-        let ids: Vec<String> = elements.iter().filter(|e| &e.2 == name).map(|e| e.0.to_string()).collect();
         for chunk in ids.chunks(16) {
             s += &chunk.join(", ");
             s += "\n";
@@ -348,7 +360,7 @@ mod tests {
     #[test]
     fn a_laminate_card_reduces_to_its_plane_stress_stiffness() {
         let q = laminate_q(&isotropic_q(3500.0, 0.3), &isotropic_q(10.0, 0.49), 0.3, 0.7);
-        let c = solid_of_plane_stress(&q);
+        let c = shell_solid(&q);
         let back = plane_stress(&c);
         for i in 0..3 {
             for j in 0..3 {
@@ -359,18 +371,18 @@ mod tests {
         let m = nalgebra::Matrix6::from_fn(|i, j| c[i][j]);
         assert!(m.symmetric_eigenvalues().iter().all(|&l| l > 0.0));
         let (name, card) = material_card(&ElementMaterial::Laminate { phi: 0.3, theta: 0.7, q });
-        assert_eq!(name, "LAM_A130_P30");
+        assert_eq!(name, "LAM_A13011_P300");
         assert!(card.starts_with("*ELASTIC, TYPE=ANISO\n") && card.lines().count() == 4, "{card}");
     }
 
     #[test]
-    fn the_composite_card_shears_as_little_through_the_thickness_as_a_kirchhoff_shell() {
+    fn the_composite_card_is_the_plane_stress_shell_law_uncoupled_from_the_thickness() {
         let b =
             crate::material::composite(6676.7, 0.49, 10.0, 0.49, 0.5, crate::material::Micromechanics::RuleOfMixtures)
                 .coefficients();
         let t = crate::field::Tensor2::from_angle(1.1, 1.0);
         let c = rotated(&b, &crate::material::in_plane(&t));
-        let k = kirchhoff_shears(&c);
+        let k = shell_solid(&plane_stress(&c));
         // the membrane law is the model's
         let (q, qk) = (plane_stress(&c), plane_stress(&k));
         for i in 0..3 {
@@ -378,11 +390,20 @@ mod tests {
                 assert!((q[i][j] - qk[i][j]).abs() < 1e-9 * q[0][0], "{i} {j}");
             }
         }
-        // the material's own transverse shear is soft (about 7 MPa against 3300 along the
-        // fibres); the deck's is that of an isotropic solid of the stiffest in-plane modulus
-        assert!(c[3][3].max(c[4][4]) < 10.0 && c[0][0].max(c[1][1]) > 2000.0, "{c:?}");
-        assert!((k[3][3] - c[0][0].max(c[1][1]) / 2.6).abs() < 1e-9 && k[4][4] == k[3][3] && k[3][4] == 0.0);
+        // the material's own solid couples the thickness strain to the in-plane ones (about
+        // half its through-thickness stiffness) and shears softly (about 7 MPa against 3300
+        // along the fibres); the deck's solid does neither
+        assert!(c[0][2].abs().max(c[1][2].abs()) > 0.4 * c[2][2] && c[3][3].max(c[4][4]) < 10.0, "{c:?}");
+        for i in [0, 1, 3, 4, 5] {
+            assert_eq!(k[i][2], 0.0, "{i}");
+        }
+        assert!((k[3][3] - q[0][0].max(q[1][1]) / 2.6).abs() < 1e-9 * k[3][3] && k[4][4] == k[3][3] && k[3][4] == 0.0);
         let m = nalgebra::Matrix6::from_fn(|i, j| k[i][j]);
         assert!(m.symmetric_eigenvalues().iter().all(|&l| l > 0.0));
+        // and a material bin per 0.01 degree: 45 degrees stays 45 (2-degree bins made it 46)
+        let law = crate::material::CompositeLaw::Eq7(b);
+        let a = crate::field::Tensor2::from_angle(45f64.to_radians(), 1.0);
+        let (name, _) = material_card(&ElementMaterial::Composite { law, a, vf: 0.5 });
+        assert_eq!(name, "COMP_A13500_S1000");
     }
 }
