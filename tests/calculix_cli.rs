@@ -63,8 +63,8 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elasti
     assert!((hf - hc).abs() / hc < 0.005, "one-face height {}", rows[0]);
     assert!((hc - reference).abs() / reference < 0.005, "CalculiX {hc} mm against the elastica's {reference} mm");
     assert!((hf - reference).abs() / reference < 0.005, "fspa {hf} mm against the elastica's {reference} mm");
-    // the free end's centre: fspa 0.2549 mm, CalculiX 0.2503 mm (both within 2.5 % of their
-    // values at 1.25 mm)
+    // the free end's centre: fspa 0.2549 mm, CalculiX 0.2503 mm (0.2634 / 0.2637 mm at
+    // 0.625 mm, where each code changes by 1 % from 1.25 mm)
     let (sf, sc) = at(0, "shortening");
     assert!(sf > 0.2 && (sf - sc).abs() / sc < 0.025, "shortening {}", rows[0]);
     // the mirror-symmetric pillow does not shift sideways

@@ -137,6 +137,14 @@ fn the_calculix_deck_holds_the_model() {
     assert!(nodes > elements / 2, "{nodes} nodes");
     assert!(deck.matches("*MATERIAL").count() >= 3, "stripes at +45 and -45 and the soft base");
     assert!(deck.contains("TYPE=ANISO") && deck.contains("*BOUNDARY") && deck.contains("*SHELL SECTION"));
+    // every material is a plane-stress law with nothing coupled to the thickness strain
+    // (CalculiX's expanded solids feel D1133, D2233 and D3312; fspa's shells do not)
+    assert!(!deck.contains("*ELASTIC\n"), "isotropic materials as plane-stress cards too");
+    for card in deck.split("*ELASTIC, TYPE=ANISO\n").skip(1) {
+        let d: Vec<f64> = card.lines().take(3).flat_map(|l| l.split(',')).filter_map(|v| v.trim().parse().ok()).collect();
+        assert_eq!(d.len(), 21, "{card}");
+        assert!(d[3] == 0.0 && d[4] == 0.0 && d[8] == 0.0 && d[0] > 0.0 && d[5] > 0.0, "{d:?}");
+    }
     assert_eq!(deck.matches("*STEP, NLGEOM").count(), 3);
     assert!(deck.contains("EALL, P, 6.200000000e-2"), "62 kPa as 0.062 MPa along the outward normal");
     // the default quasi-static procedure: implicit dynamics, one pressure amplitude over the
