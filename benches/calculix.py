@@ -3,10 +3,11 @@ by two independent codes on half pillows.
 
 usage: python3 benches/calculix.py [--cases bare,0,45,90] [--meshes 10,5] [--procedure quasi-static|static]
                                   [--length 300] [--width 40] [--pressure 20]
-                                  [--boundary clamped-start|free]
+                                  [--boundary clamped-start|free] [--seal 0.1]
                                   [--ccx ccx] [--threads N] [--keep DIR] [--json FILE]
 
-Each case is a pillow of --length x --width mm (default 300 x 40), seal band 0.1 mm, no valve,
+Each case is a pillow of --length x --width mm (default 300 x 40), seal band --seal mm (default
+0.1; a band below a quarter of the mesh size is not meshed: the faces meet at the outline), no valve,
 start end clamped (or free on a 3-2-1 support), at --pressure kPa (default 20; a case written
 `90@0.5` has its own pressure), both faces of one continuous material: bare TPU, or the
 Dyneema/TPU composite of eq 7 at one fibre angle on both faces (mirror-symmetric about the
@@ -39,6 +40,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 FSPA = ROOT / "target" / "release" / "fspa"
 L, W, P = 300.0, 40.0, 20.0
+SEAL = 0.1
 BOUNDARY = "clamped-start"
 PROCEDURE = "quasi-static"
 
@@ -57,7 +59,7 @@ name = "{name(case, h, p)}"
 [sheet]
 length_mm = {L}
 width_mm = {W}
-seal_band_mm = 0.1
+seal_band_mm = {SEAL}
 [sheet.valve]
 end = "none"
 [orientation.top]
@@ -186,8 +188,10 @@ def main():
     ap.add_argument("--width", type=float, default=W)
     ap.add_argument("--pressure", type=float, default=P, help="kPa")
     ap.add_argument("--boundary", default=BOUNDARY, choices=["clamped-start", "free"])
+    ap.add_argument("--seal", type=float, default=SEAL,
+                    help="seal band, mm (below a quarter of the mesh size the faces meet at the outline)")
     a = ap.parse_args()
-    globals().update(L=a.length, W=a.width, P=a.pressure, BOUNDARY=a.boundary)
+    globals().update(L=a.length, W=a.width, P=a.pressure, BOUNDARY=a.boundary, SEAL=a.seal)
     globals()["FSPA"] = pathlib.Path(a.fspa)
     globals()["PROCEDURE"] = a.procedure
     if shutil.which(a.ccx) is None:

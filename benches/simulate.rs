@@ -61,6 +61,7 @@ fn main() {
                 boundary: case.boundary,
                 bending: true,
                 model: fspa::fem::pillow::ShellModel::Fabric,
+                membrane: None,
                 texture_edge_mm: None,
                 outline: None,
             };
@@ -139,6 +140,7 @@ fn load_steps(materials: &MaterialPair) {
         boundary: Boundary::ClampedStart { length_mm: 5.0 },
         bending: true,
         model: fspa::fem::pillow::ShellModel::Fabric,
+        membrane: None,
         texture_edge_mm: None,
         outline: None,
     };

@@ -59,3 +59,55 @@ fn a_pillow_inflating_by_bending_has_the_elastica_s_height_at_mid_length() {
     assert!(err(fine) < 0.002, "h = 1.25 mm: {fine} mm against the elastica's {reference} mm");
     assert!(err(fine) < err(coarse), "converging: {coarse} -> {fine} mm, elastica {reference} mm");
 }
+
+/// One-face height at mid length of a free 80 x 40 mm shell pillow with its fibres at 45
+/// degrees on both faces, at 0.1 kPa, and the fibre treatment the report names.
+fn oblique(dir: &std::path::Path, h: f64, membrane: &str) -> (f64, String) {
+    let scene = write_scene(
+        dir,
+        &format!("oblique-{h}-{membrane}.toml"),
+        &format!(
+            r#"version = 1
+name = "oblique"
+[sheet]
+length_mm = 80
+width_mm = 40
+seal_band_mm = 0.1
+[sheet.valve]
+end = "none"
+[orientation.top]
+kind = "uniform"
+angle_deg = 45
+[orientation.bottom]
+kind = "same-as-top"
+[simulation]
+model = "shell"
+mesh_size_mm = {h}
+pressures_kpa = [0.1]
+{membrane}
+"#
+        ),
+    );
+    let out = dir.join(format!("out-oblique-{h}-{}", membrane.len()));
+    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let sim = json(&out.join("simulate/simulation.json"));
+    let fibres = sim["model"]["fibres"].as_str().unwrap_or("").to_string();
+    (0.5 * sim["measures"][0]["inflation_height_mm"].as_f64().unwrap(), fibres)
+}
+
+#[test]
+fn fibres_crossing_the_mesh_lines_do_not_lock_the_shell_model() {
+    // CalculiX's quadratic shells on the same pillow: 1.444 / 1.528 / 1.550 mm at 2.5 / 1.25 /
+    // 0.625 mm (BENCHMARKS.md, "Code verification in bending"); fspa with the fibres averaged
+    // at the nodes 1.515 / 1.534 / 1.542 mm, with each triangle's whole law 1.245 / 1.399 /
+    // 1.495 mm (half the union jack's triangles have no edge along the fibres, and there each
+    // triangle's fibre stretch is a constraint on the bent surface)
+    let reference = 1.550;
+    let tmp = TempDir::new("oblique");
+    let (nodal, fibres) = oblique(tmp.path(), 1.25, "");
+    assert_eq!(fibres, "nodal-fibres", "the shell model's default");
+    assert!((nodal - reference).abs() / reference < 0.02, "{nodal} mm against CalculiX's {reference} mm");
+    let (locked, fibres) = oblique(tmp.path(), 1.25, "membrane = \"triangles\"");
+    assert_eq!(fibres, "triangles");
+    assert!(locked < 0.93 * reference, "{locked} mm: the triangles no longer lock?");
+}

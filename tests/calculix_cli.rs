@@ -4,9 +4,10 @@
 //! The decks `fspa export --format inp --half --procedure static` writes must run to completion in
 //! CalculiX (Debian's calculix-ccx, installed by tests/run.sh); at 90 degrees both codes'
 //! one-face heights must agree with each other and with the cross-section's elastica within
-//! 0.5 % and their shortenings within 2.5 % (15 % apart before the deck's solid was the
-//! plane-stress law), at 45 degrees the heights within 1 % (6 % apart when the deck binned the
-//! fibre angle by 2 degrees). The converged comparison is the benchmark
+//! 0.5 %, and fspa's shortening at this mesh must lie within 1.5 % of CalculiX's at 0.625 mm
+//! (0.26369 mm, a number of the benchmark: CalculiX's quadratic shells are still 5 % short of it
+//! at 2.5 mm, and that is asserted too); at 45 degrees the heights within 1 % (6 % apart when
+//! the deck binned the fibre angle by 2 degrees). The converged comparison is the benchmark
 //! `python3 benches/calculix.py` (BENCHMARKS.md, "Code verification in bending").
 
 mod common;
@@ -63,14 +64,17 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elasti
     assert!((hf - hc).abs() / hc < 0.005, "one-face height {}", rows[0]);
     assert!((hc - reference).abs() / reference < 0.005, "CalculiX {hc} mm against the elastica's {reference} mm");
     assert!((hf - reference).abs() / reference < 0.005, "fspa {hf} mm against the elastica's {reference} mm");
-    // the free end's centre: fspa 0.2549 mm, CalculiX 0.2503 mm (0.2634 / 0.2637 mm at
-    // 0.625 mm, where each code changes by 1 % from 1.25 mm)
+    // the free end's centre at 2.5 mm: fspa 0.2630 mm (nodal fibres; 0.2549 with the membrane
+    // of triangles), CalculiX 0.2503 mm; at 0.625 mm fspa 0.2652, CalculiX 0.26369, each code's
+    // last change 0.3 / 1.0 %
+    let converged = 0.26369;
     let (sf, sc) = at(0, "shortening");
-    assert!(sf > 0.2 && (sf - sc).abs() / sc < 0.025, "shortening {}", rows[0]);
+    assert!((sf - converged).abs() / converged < 0.015, "fspa's shortening {sf} mm at 2.5 mm: {}", rows[0]);
+    assert!((sc - converged).abs() / converged < 0.06, "CalculiX's shortening {sc} mm at 2.5 mm: {}", rows[0]);
     // the mirror-symmetric pillow does not shift sideways
     let (yf, yc) = at(0, "sideways");
     assert!(yf.abs() < 1e-6 && yc.abs() < 1e-6, "{}", rows[0]);
-    // 45 degrees: fspa 1.708 mm, CalculiX 1.698 mm
+    // 45 degrees: fspa 1.705 mm (1.708 with the membrane of triangles), CalculiX 1.698 mm
     let (hf, hc) = at(1, "height");
     assert!(hf > 1.6 && (hf - hc).abs() / hc < 0.01, "one-face height at 45 degrees {}", rows[1]);
 }

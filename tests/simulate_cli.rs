@@ -141,7 +141,8 @@ fn the_calculix_deck_holds_the_model() {
     // (CalculiX's expanded solids feel D1133, D2233 and D3312; fspa's shells do not)
     assert!(!deck.contains("*ELASTIC\n"), "isotropic materials as plane-stress cards too");
     for card in deck.split("*ELASTIC, TYPE=ANISO\n").skip(1) {
-        let d: Vec<f64> = card.lines().take(3).flat_map(|l| l.split(',')).filter_map(|v| v.trim().parse().ok()).collect();
+        let d: Vec<f64> =
+            card.lines().take(3).flat_map(|l| l.split(',')).filter_map(|v| v.trim().parse().ok()).collect();
         assert_eq!(d.len(), 21, "{card}");
         assert!(d[3] == 0.0 && d[4] == 0.0 && d[8] == 0.0 && d[0] > 0.0 && d[5] > 0.0, "{d:?}");
     }
@@ -337,4 +338,8 @@ fn a_continuous_pillow_starts_from_the_coarser_mesh_and_reaches_the_flat_starts_
     let (o, _) = run("start = \"warm\"");
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("start") && stderr(&o).contains("coarse"), "{}", stderr(&o));
+    // so is an unknown membrane
+    let (o, _) = run("membrane = \"quadratic\"");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("membrane") && stderr(&o).contains("nodal-fibres"), "{}", stderr(&o));
 }

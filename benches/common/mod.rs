@@ -61,6 +61,7 @@ impl Faces {
             boundary,
             bending: true,
             model: ShellModel::Fabric,
+            membrane: None,
             texture_edge_mm: edge,
             outline: None,
         };

@@ -93,6 +93,7 @@ impl Model {
         };
         sums.run(self.tris.len(), |r| self.membrane_part(r, x, p, hessian));
         sums.run(self.patches.len(), |r| self.bending_part(r, x, hessian));
+        sums.run(self.fibres.len(), |r| self.fibre_part(r, x, hessian));
         debug_assert!(!hessian || sums.next == self.slot.len());
         let fref = sums.pforce.iter().map(|v| v * v).sum::<f64>().sqrt();
         (sums.energy, sums.grad, sums.vals, fref)
@@ -120,7 +121,7 @@ impl Model {
                 }
             }
             let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
-            let (wd, s, tangent) = tension::membrane(&t.section.q, &e, self.relax, self.residual);
+            let (wd, s, tangent) = tension::membrane(&t.qm, &e, self.relax, self.residual);
             let q = &tangent;
             let w = t.area * t.section.thickness;
             out.energy.push(w * wd);
@@ -185,6 +186,88 @@ impl Model {
                                 v += w * bs[a][r][i] * qb;
                             }
                             v -= p * ph[i][j] / 6.0;
+                            out.hess.push(v);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The fibres' node averages `range` ([`super::fibre`]): `1/2 K eps^2` with `eps` the
+    /// weighted mean of the triangles' fibre strains `v^T e` (in the tension-field model a
+    /// negative mean keeps the residual share).
+    fn fibre_part(&self, range: std::ops::Range<usize>, x: &[[f64; 3]], hessian: bool) -> Part {
+        let mut out = Part::default();
+        let free = &self.free;
+        let mut grad: Vec<[f64; 3]> = Vec::new();
+        let mut geo: Vec<f64> = Vec::new();
+        for nf in &self.fibres[range] {
+            let m = nf.nodes.len();
+            grad.clear();
+            grad.resize(m, [0.0; 3]);
+            geo.clear();
+            if hessian {
+                geo.resize(m * m, 0.0);
+            }
+            let mut eps = 0.0;
+            for &(ti, w, places) in &nf.tris {
+                let t = &self.tris[ti];
+                let Some(fib) = t.fib else { continue };
+                let v = fib.v;
+                let xs = t.n.map(|k| x[k]);
+                let mut f1 = [0.0; 3];
+                let mut f2 = [0.0; 3];
+                for a in 0..3 {
+                    for i in 0..3 {
+                        f1[i] += xs[a][i] * t.g[a][0];
+                        f2[i] += xs[a][i] * t.g[a][1];
+                    }
+                }
+                let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+                eps += w * (v[0] * e[0] + v[1] * e[1] + v[2] * e[2]);
+                for a in 0..3 {
+                    let (g1, g2) = (t.g[a][0], t.g[a][1]);
+                    let ga = &mut grad[places[a]];
+                    for i in 0..3 {
+                        ga[i] += w * (v[0] * g1 * f1[i] + v[1] * g2 * f2[i] + v[2] * (g1 * f2[i] + g2 * f1[i]));
+                    }
+                    if hessian {
+                        for b in 0..3 {
+                            let (h1, h2) = (t.g[b][0], t.g[b][1]);
+                            geo[places[a] * m + places[b]] +=
+                                w * (v[0] * g1 * h1 + v[1] * g2 * h2 + v[2] * (g1 * h2 + g2 * h1));
+                        }
+                    }
+                }
+            }
+            let k = nf.stiff * if self.relax && eps < 0.0 { self.residual } else { 1.0 };
+            out.energy.push(0.5 * k * eps * eps);
+            for (j, &node) in nf.nodes.iter().enumerate() {
+                for c in 0..3 {
+                    if let Some(r) = free[3 * node + c] {
+                        out.grad.push((r, k * eps * grad[j][c]));
+                    }
+                }
+            }
+            if !hessian {
+                continue;
+            }
+            for (j, &nj) in nf.nodes.iter().enumerate() {
+                for c in 0..3 {
+                    if free[3 * nj + c].is_none() {
+                        continue;
+                    }
+                    for (l, &nl) in nf.nodes.iter().enumerate() {
+                        for c2 in 0..3 {
+                            if free[3 * nl + c2].is_none() {
+                                continue;
+                            }
+                            let mut v = k * grad[j][c] * grad[l][c2];
+                            if c == c2 {
+                                v += k * eps * geo[j * m + l];
+                            }
                             out.hess.push(v);
                         }
                     }

@@ -7,7 +7,9 @@
 //!
 //! * **membrane** `U_m`: linear triangles, Total Lagrangian, Green-Lagrange strain from the
 //!   deformation gradient of the flat reference, St. Venant-Kirchhoff with each triangle's
-//!   plane-stress stiffness `Q` ([`crate::material`]) and thickness;
+//!   plane-stress stiffness `Q` ([`crate::material`]) and thickness; optionally (the shell
+//!   model's default) the fibre part of each anisotropic law averaged at the nodes instead, so
+//!   that stiff fibres crossing the mesh lines do not lock the triangles ([`fibre`]);
 //! * **bending** `U_b`: Kirchhoff-Love bending of each face, `1/2 A_T kappa^T D_T kappa` per
 //!   triangle with the curvature of its quadratic patch and the triangle's 3 x 3 bending stiffness
 //!   `D_T` (N mm; [`bending`] explains the element and the hinged seam). `D_T` comes with the
@@ -61,6 +63,7 @@
 
 mod assemble;
 pub mod bending;
+pub mod fibre;
 mod hinge;
 pub mod levels;
 pub mod limits;
@@ -131,6 +134,11 @@ struct TriRef {
     /// Gradients of the linear shape functions in the reference plane.
     g: [[f64; 2]; 3],
     section: Section,
+    /// The law the triangle's own membrane energy uses: the section's, or its rest after the
+    /// fibre part went to the nodes ([`fibre`]).
+    qm: Q3,
+    /// The fibre part averaged at the nodes.
+    fib: Option<fibre::Fibre>,
     /// Part of the closed surface the pressure acts on (not a welded seal band).
     pressurised: bool,
 }
@@ -143,6 +151,9 @@ pub struct Model {
     /// hinge modes condensed out and the map that takes sensitivities back through that.
     patches: Vec<bending::Patch>,
     bend: Vec<(Q3, Q3)>,
+    /// The fibres' stretch averaged at the nodes ([`fibre`]); empty with per-triangle fibres.
+    fibres: Vec<fibre::NodeFibre>,
+    nodal_fibres: bool,
     /// Free index of each dof (3 per node), or None when fixed.
     free: Vec<Option<usize>>,
     nfree: usize,
@@ -180,10 +191,40 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Splits every triangle's law into its fibre part and the rest ([`fibre::split`]) and returns
+/// the node averages of the fibre parts.
+fn node_fibres(mesh: &Mesh, tris: &mut [TriRef]) -> Vec<fibre::NodeFibre> {
+    let mut parts = Vec::with_capacity(tris.len());
+    for t in tris.iter_mut() {
+        match fibre::split(&t.section.q) {
+            Some((f, rest)) => {
+                t.qm = rest;
+                t.fib = Some(f);
+            }
+            None => {
+                t.qm = t.section.q;
+                t.fib = None;
+            }
+        }
+        parts.push(t.fib);
+    }
+    let at: Vec<f64> = tris.iter().map(|t| t.area * t.section.thickness).collect();
+    let group = |t: usize| {
+        let tr = &mesh.tris[t];
+        u8::from(tr.face == crate::field::Face::Top) + 2 * u8::from(tr.zone == crate::mesh::Zone::Seal)
+    };
+    fibre::averages(mesh, &parts, &at, group)
+}
+
 /// The per-entry layout of the assembled matrix: for each triangle its 9 x 9 block, for each
 /// bending stencil its block, then the diagonal (so that every dof has one), restricted to free
 /// dofs.
-fn pattern(mesh: &Mesh, patches: &[bending::Patch], free: &[Option<usize>]) -> Vec<Pair<usize, usize>> {
+fn pattern(
+    mesh: &Mesh,
+    patches: &[bending::Patch],
+    fibres: &[fibre::NodeFibre],
+    free: &[Option<usize>],
+) -> Vec<Pair<usize, usize>> {
     let mut pairs = Vec::new();
     let mut block = |nodes: &[usize]| {
         for &a in nodes {
@@ -205,6 +246,9 @@ fn pattern(mesh: &Mesh, patches: &[bending::Patch], free: &[Option<usize>]) -> V
     for p in patches {
         block(&p.nodes);
     }
+    for f in fibres {
+        block(&f.nodes);
+    }
     let n = free.iter().flatten().count();
     for i in 0..n {
         pairs.push(Pair { row: i, col: i });
@@ -222,6 +266,19 @@ impl Model {
         fixed_dofs: &[(usize, usize)],
         bending: bool,
     ) -> Result<Model, SolveError> {
+        Model::with_membrane(mesh, sections, fixed_nodes, fixed_dofs, bending, false)
+    }
+
+    /// As [`Model::new`], with the fibre part of every anisotropic law averaged at the nodes
+    /// when `nodal_fibres` ([`fibre`]).
+    pub fn with_membrane(
+        mesh: Mesh,
+        sections: &[Section],
+        fixed_nodes: &[usize],
+        fixed_dofs: &[(usize, usize)],
+        bending: bool,
+        nodal_fibres: bool,
+    ) -> Result<Model, SolveError> {
         let mut tris = Vec::with_capacity(mesh.tris.len());
         for (t, s) in mesh.tris.iter().zip(sections) {
             let [a, b, c] = t.n.map(|k| mesh.nodes[k]);
@@ -238,6 +295,8 @@ impl Model {
                 area: 0.5 * det.abs(),
                 g: [g1, g2, g3],
                 section: *s,
+                qm: s.q,
+                fib: None,
                 pressurised: t.zone != crate::mesh::Zone::Seal,
             });
         }
@@ -260,7 +319,8 @@ impl Model {
                 k += 1;
             }
         }
-        let pairs = pattern(&mesh, &patches, &free);
+        let fibres = if nodal_fibres { node_fibres(&mesh, &mut tris) } else { Vec::new() };
+        let pairs = pattern(&mesh, &patches, &fibres, &free);
         let (symbolic, _) = SymbolicSparseColMat::try_new_from_indices(k, k, &pairs)
             .map_err(|e| SolveError::Linear(format!("{e:?}")))?;
         if symbolic.compute_nnz() > u32::MAX as usize {
@@ -296,6 +356,8 @@ impl Model {
             tris,
             patches,
             bend,
+            fibres,
+            nodal_fibres,
             free,
             nfree: k,
             symbolic,
@@ -326,6 +388,15 @@ impl Model {
     pub fn set_sections(&mut self, sections: &[Section]) {
         for (t, s) in self.tris.iter_mut().zip(sections) {
             t.section = *s;
+            t.qm = s.q;
+            t.fib = None;
+        }
+        if self.nodal_fibres {
+            let fresh = node_fibres(&self.mesh, &mut self.tris);
+            // the same stencils (every triangle of a surface around a node), new weights
+            for (f, n) in self.fibres.iter_mut().zip(fresh) {
+                *f = n;
+            }
         }
         for (p, b) in self.patches.iter().zip(self.bend.iter_mut()) {
             *b = bending::condensed(&self.tris[p.tri].section.d, &p.free);
@@ -367,7 +438,7 @@ impl Model {
             }
             let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
             let b = [dot(f1, d1), dot(f2, d2), dot(f1, d2) + dot(f2, d1)];
-            let q = &t.section.q;
+            let q = &t.qm;
             let w = t.area * t.section.thickness;
             let mut g = [[0.0; 3]; 3];
             let mut add = |u: &[f64; 3], v: &[f64; 3], k: f64| {
@@ -390,6 +461,9 @@ impl Model {
                 add(&b, &e, w);
             }
             g_mem.push(g);
+        }
+        if !self.fibres.is_empty() {
+            self.fibre_sensitivity(x, &lam, &mut g_mem);
         }
         let mut g_bend = vec![[[0.0; 3]; 3]; self.tris.len()];
         for (p, (_, pm)) in self.patches.iter().zip(&self.bend) {
@@ -415,6 +489,58 @@ impl Model {
             }
         }
         (g_mem, g_bend)
+    }
+
+    /// Adds the node averages' share to the membrane sensitivities `g` (which hold
+    /// `d(lambda^T R)/dQ_rest` of every triangle): `d/dk` and `d/dv` of each node's
+    /// `f N^2 / (2 K)`, `N = sum_T s_T k_T eps_T`, `K = sum_T s_T k_T`, chained through each
+    /// triangle's split ([`fibre::sensitivity`]).
+    fn fibre_sensitivity(&self, x: &[[f64; 3]], lam: &dyn Fn(usize, usize) -> f64, g: &mut [[[f64; 3]; 3]]) {
+        let mut l_k = vec![0.0; self.tris.len()];
+        let mut l_v = vec![[0.0; 3]; self.tris.len()];
+        for nf in &self.fibres {
+            // per triangle: its share s k, its strain e, the strain's derivative b along lambda
+            let mut rows = Vec::with_capacity(nf.tris.len());
+            let (mut n, mut m) = (0.0, 0.0);
+            for &(ti, _, _) in &nf.tris {
+                let t = &self.tris[ti];
+                let Some(fib) = t.fib else { continue };
+                let xs = t.n.map(|k| x[k]);
+                let (mut f1, mut f2, mut d1, mut d2) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+                for a in 0..3 {
+                    for i in 0..3 {
+                        f1[i] += xs[a][i] * t.g[a][0];
+                        f2[i] += xs[a][i] * t.g[a][1];
+                        d1[i] += lam(t.n[a], i) * t.g[a][0];
+                        d2[i] += lam(t.n[a], i) * t.g[a][1];
+                    }
+                }
+                let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+                let b = [dot(f1, d1), dot(f2, d2), dot(f1, d2) + dot(f2, d1)];
+                let s = t.area * t.section.thickness / 3.0;
+                let (ve, vb) = (dot(fib.v, e), dot(fib.v, b));
+                n += s * fib.k * ve;
+                m += s * fib.k * vb;
+                rows.push((ti, s, fib, e, b, ve, vb));
+            }
+            let kk = nf.stiff;
+            if !(kk > 0.0) {
+                continue;
+            }
+            let f = if self.relax && n < 0.0 { self.residual } else { 1.0 };
+            // lambda^T R_n = f N M / K
+            for (ti, s, fib, e, b, ve, vb) in rows {
+                l_k[ti] += f * (s * ve * m / kk + n * s * vb / kk - n * m * s / (kk * kk));
+                for c in 0..3 {
+                    l_v[ti][c] += f * s * fib.k * (e[c] * m + n * b[c]) / kk;
+                }
+            }
+        }
+        for (t, (gt, (lk, lv))) in self.tris.iter().zip(g.iter_mut().zip(l_k.into_iter().zip(l_v))) {
+            if let Some(fib) = &t.fib {
+                *gt = fibre::sensitivity(&t.section.q, fib, gt, lk, lv);
+            }
+        }
     }
 
     /// Chooses the membrane law: tension-field relaxed (the default) or plain St. Venant-Kirchhoff.

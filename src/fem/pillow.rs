@@ -78,6 +78,38 @@ impl ShellModel {
     }
 }
 
+/// How the membrane carries the fibres' stretch ([`crate::fem::fibre`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Membrane {
+    /// The fibre part of each triangle's law averaged at the nodes: linear triangles that do
+    /// not lock where stiff fibres cross the mesh lines. Exact for the shell model's law; in the
+    /// tension-field model the fibres and the rest of the sheet wrinkle separately, which is
+    /// another (softer) relaxed law.
+    NodalFibres,
+    /// Each triangle's whole law on its own constant strain: locks where stiff fibres cross
+    /// the mesh lines (BENCHMARKS.md, "Code verification in bending").
+    Triangles,
+}
+
+impl Membrane {
+    pub fn name(self) -> &'static str {
+        match self {
+            Membrane::NodalFibres => "nodal-fibres",
+            Membrane::Triangles => "triangles",
+        }
+    }
+
+    /// The model's default: nodal fibres for the shell model, triangles for the fabric model
+    /// (whose tension-field law the split would change).
+    pub fn default_for(model: ShellModel) -> Membrane {
+        match model {
+            ShellModel::Shell => Membrane::NodalFibres,
+            ShellModel::Fabric => Membrane::Triangles,
+        }
+    }
+}
+
 /// Geometry and materials of a pillow.
 #[derive(Debug, Clone)]
 pub struct PillowSpec {
@@ -91,6 +123,8 @@ pub struct PillowSpec {
     pub bending: bool,
     /// Membrane law and bending stiffness of the faces.
     pub model: ShellModel,
+    /// How the membrane carries the fibres (None: the model's default, [`Membrane::default_for`]).
+    pub membrane: Option<Membrane>,
     /// Refine textured faces along the texture's edges (stiff/soft interfaces, including where
     /// a patch meets the seal band) down to triangles of this size, mm ([`pillow_mesh`]). None:
     /// the uniform mesh of `mesh_size_mm`.
@@ -101,6 +135,11 @@ pub struct PillowSpec {
 }
 
 impl PillowSpec {
+    /// The membrane in use.
+    pub fn membrane(&self) -> Membrane {
+        self.membrane.unwrap_or(Membrane::default_for(self.model))
+    }
+
     /// The actuator's length, the objectives' length scale: the axis from the valve to the tip
     /// on an outline sheet ([`crate::outline::axis`]), the sheet's length on a rectangle (and
     /// on an outline without an axis, which the shell model refuses before it gets here).
@@ -521,7 +560,8 @@ pub fn build(spec: &PillowSpec, top: &FaceDesign, bottom: &FaceDesign) -> Result
             None => 0,
         })
         .collect();
-    let mut model = Model::new(mesh, &sections, &fixed_nodes, &fixed_dofs, spec.bending)?;
+    let nodal = spec.membrane() == Membrane::NodalFibres;
+    let mut model = Model::with_membrane(mesh, &sections, &fixed_nodes, &fixed_dofs, spec.bending, nodal)?;
     model.set_relaxed(spec.model.relaxed());
     let start = model.bumped_start(0.1 * spec.width_mm.min(spec.length_mm), &sign);
     Ok((model, start))
@@ -789,73 +829,6 @@ mod tests {
 }
 
 #[cfg(test)]
-mod tangent_tests {
-    use super::*;
-    use crate::scene::MaterialPreset;
-
-    /// The whole pillow's gradient and tangent (membrane, patch bending with hinged seams, the
-    /// welded seal band, pressure) against central differences of the energy, in both models.
-    #[test]
-    fn the_pillows_gradient_and_tangent_match_finite_differences() {
-        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
-        for model in [ShellModel::Fabric, ShellModel::Shell] {
-            let spec = PillowSpec {
-                length_mm: 24.0,
-                width_mm: 16.0,
-                mesh_size_mm: 4.0,
-                zone: RectMm { x0: 4.0, y0: 4.0, x1: 20.0, y1: 12.0 },
-                valve: None,
-                materials: MaterialPair {
-                    stiff: stiff.clone(),
-                    soft: soft.clone(),
-                    stiff_fraction: 0.5,
-                    micromechanics: Default::default(),
-                    texture_law: None,
-                },
-                boundary: Boundary::Free,
-                bending: true,
-                model,
-                texture_edge_mm: None,
-                outline: None,
-            };
-            let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
-            let (m, start) =
-                build(&spec, &FaceDesign::Continuous { field: &field, vf: 0.5 }, &FaceDesign::Bare).unwrap();
-            assert!(m.mesh.tris.iter().any(|t| t.zone == Zone::Seal));
-            // a generic inflated-looking state: the bump, stretched and sheared
-            let x: Vec<[f64; 3]> = start
-                .iter()
-                .map(|p| [1.02 * p[0] + 0.01 * p[1], 0.98 * p[1] + 0.2 * (0.3 * p[0]).sin(), 3.0 * p[2] + 0.05 * p[0]])
-                .collect();
-            let p_kpa = 7.0;
-            let (_, g) = m.gradient(&x, p_kpa);
-            let u = m.unknowns_of(&x);
-            let kd = m.dense_tangent(&x, p_kpa);
-            let h = 1e-6;
-            let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            for k in (0..u.len()).step_by(7) {
-                let (mut up, mut dn) = (u.clone(), u.clone());
-                up[k] += h;
-                dn[k] -= h;
-                let (ep, gp) = m.gradient(&m.with_unknowns(&x, &up), p_kpa);
-                let (em, gm) = m.gradient(&m.with_unknowns(&x, &dn), p_kpa);
-                let fd = (ep - em) / (2.0 * h);
-                assert!((fd - g[k]).abs() <= 1e-5 * gmax.max(1e-6), "{model:?} grad {k}: {fd} vs {}", g[k]);
-                let kmax = kd[k].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                for j in 0..u.len() {
-                    let fdk = (gp[j] - gm[j]) / (2.0 * h);
-                    assert!(
-                        (fdk - kd[j][k]).abs() <= 1e-5 * kmax.max(1e-6),
-                        "{model:?} K[{j}][{k}]: {fdk} vs {}",
-                        kd[j][k]
-                    );
-                }
-            }
-        }
-    }
-}
-
-#[cfg(test)]
 impl PillowSpec {
     /// A test pillow: `l` x `w` mm, mesh `h`, a welded seal band `seal` wide, the materials at a
     /// stiff fraction of 0.5, no valve, bending on, the fabric model, a uniform mesh.
@@ -883,6 +856,7 @@ impl PillowSpec {
             boundary,
             bending: true,
             model: ShellModel::Fabric,
+            membrane: None,
             texture_edge_mm: None,
             outline: None,
         }

@@ -15,8 +15,8 @@ use super::{Cache, FaceOutcome, Plan, Provenance, Warning, key_of};
 
 /// Version of the simulation; part of its cache key (and the optimiser's and verification's).
 /// 8: the union jack's diagonals run away from the sheet's centre; 9: the bending curvature in
-/// divergence form.
-pub const SIMULATION_ALGORITHM: u32 = 9;
+/// divergence form; 10: the shell model's fibres averaged at the nodes.
+pub const SIMULATION_ALGORITHM: u32 = 10;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;
@@ -98,6 +98,7 @@ pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate
         },
         bending: sim.bending,
         model: sim.model,
+        membrane: sim.membrane,
         texture_edge_mm: sim.texture_edge_mm,
         outline: plan.shape.rect.is_none().then(|| std::sync::Arc::new(plan.shape.clone())),
     }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::fem::pillow::ShellModel;
+use crate::fem::pillow::{Membrane, ShellModel};
 use crate::material::{Material, Micromechanics};
 use crate::pattern::PatternSettings;
 
@@ -385,6 +385,11 @@ pub struct SimulationSettings {
     /// rigidities) or `shell` (the thin shells CalculiX solves: full membrane stiffness in
     /// compression, plate bending `t^3/12 Q` of the rotated material). Default `fabric`.
     pub model: ShellModel,
+    /// How the membrane carries the fibres: `nodal-fibres` (the fibre part of the law averaged
+    /// at the nodes, which does not lock) or `triangles` (each triangle's whole law on its own
+    /// strain). Default: `nodal-fibres` for the shell model, `triangles` for the fabric model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub membrane: Option<Membrane>,
     /// Include the bending energy. Default true.
     pub bending: bool,
     /// Relative residual tolerance. Default 1e-8.
@@ -410,6 +415,7 @@ impl Default for SimulationSettings {
             design: SimDesign::Continuous,
             texture_edge_mm: None,
             model: ShellModel::Fabric,
+            membrane: None,
             bending: true,
             tolerance: 1e-8,
             initial_step_kpa: 1.0,

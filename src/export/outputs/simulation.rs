@@ -111,6 +111,13 @@ pub fn model(plan: &Plan) -> serde_json::Value {
     use crate::fem::pillow::ShellModel;
     use crate::material::laminate_rigidity;
     let m = plan.scene.simulation.as_ref().map(|s| s.model).unwrap_or_default();
+    let membrane = plan
+        .scene
+        .simulation
+        .as_ref()
+        .and_then(|s| s.membrane)
+        .unwrap_or(crate::fem::pillow::Membrane::default_for(m))
+        .name();
     let pair = plan.scene.materials.resolve();
     let source = |x: &crate::material::Material| {
         if x.bending_rigidity_nmm.is_some() { "bending_rigidity_nmm" } else { "plate value E t^3 / (12 (1 - nu^2))" }
@@ -119,6 +126,7 @@ pub fn model(plan: &Plan) -> serde_json::Value {
         ShellModel::Fabric => json!({
             "name": m.name(),
             "membrane": "tension field",
+            "fibres": membrane,
             "bending_rigidity_nmm": {
                 "stiff": pair.stiff.rigidity(),
                 "stiff_source": source(&pair.stiff),
@@ -131,6 +139,7 @@ pub fn model(plan: &Plan) -> serde_json::Value {
         ShellModel::Shell => json!({
             "name": m.name(),
             "membrane": "full (compression loads the sheet)",
+            "fibres": membrane,
             "bending": "plate, t^3 / 12 Q of each triangle's material",
         }),
     }
