@@ -11,35 +11,57 @@ mod common;
 use common::elastica::{elastica_height, fibre_modulus};
 use common::*;
 
-fn height(dir: &std::path::Path, h: f64) -> f64 {
-    let scene = write_scene(
-        dir,
-        &format!("across-{h}.toml"),
-        &format!(
-            r#"version = 1
-name = "across"
+/// `fspa simulate` of a free or start-clamped shell pillow, both faces of the composite at one
+/// fibre angle, and its simulation.json.
+struct Pillow<'a> {
+    length_mm: f64,
+    angle_deg: f64,
+    mesh_mm: f64,
+    kpa: f64,
+    boundary: &'a str,
+    /// further `[simulation]` lines
+    extra: &'a str,
+}
+
+impl Pillow<'_> {
+    fn simulate(&self, dir: &std::path::Path, tag: &str) -> serde_json::Value {
+        let Pillow { length_mm, angle_deg, mesh_mm, kpa, boundary, extra } = self;
+        let scene = write_scene(
+            dir,
+            &format!("{tag}.toml"),
+            &format!(
+                r#"version = 1
+name = "pillow"
 [sheet]
-length_mm = 300
+length_mm = {length_mm}
 width_mm = 40
 seal_band_mm = 0.1
 [sheet.valve]
 end = "none"
 [orientation.top]
 kind = "uniform"
-angle_deg = 90
+angle_deg = {angle_deg}
 [orientation.bottom]
 kind = "same-as-top"
 [simulation]
 model = "shell"
-mesh_size_mm = {h}
-pressures_kpa = [0.5]
-boundary = "clamped-start"
+mesh_size_mm = {mesh_mm}
+pressures_kpa = [{kpa}]
+boundary = "{boundary}"
+{extra}
 "#
-        ),
-    );
-    let out = dir.join(format!("out-{h}"));
-    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
-    let sim = json(&out.join("simulate/simulation.json"));
+            ),
+        );
+        let out = dir.join(format!("out-{tag}"));
+        ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        json(&out.join("simulate/simulation.json"))
+    }
+}
+
+fn height(dir: &std::path::Path, h: f64) -> f64 {
+    let pillow =
+        Pillow { length_mm: 300.0, angle_deg: 90.0, mesh_mm: h, kpa: 0.5, boundary: "clamped-start", extra: "" };
+    let sim = pillow.simulate(dir, &format!("across-{h}"));
     // both faces' separation at mid length: twice one face's height (mirror-symmetric pillow)
     0.5 * sim["measures"][0]["inflation_height_mm"].as_f64().unwrap()
 }
@@ -63,34 +85,8 @@ fn a_pillow_inflating_by_bending_has_the_elastica_s_height_at_mid_length() {
 /// One-face height at mid length of a free 80 x 40 mm shell pillow with its fibres at 45
 /// degrees on both faces, at 0.1 kPa, and the fibre treatment the report names.
 fn oblique(dir: &std::path::Path, h: f64, membrane: &str) -> (f64, String) {
-    let scene = write_scene(
-        dir,
-        &format!("oblique-{h}-{membrane}.toml"),
-        &format!(
-            r#"version = 1
-name = "oblique"
-[sheet]
-length_mm = 80
-width_mm = 40
-seal_band_mm = 0.1
-[sheet.valve]
-end = "none"
-[orientation.top]
-kind = "uniform"
-angle_deg = 45
-[orientation.bottom]
-kind = "same-as-top"
-[simulation]
-model = "shell"
-mesh_size_mm = {h}
-pressures_kpa = [0.1]
-{membrane}
-"#
-        ),
-    );
-    let out = dir.join(format!("out-oblique-{h}-{}", membrane.len()));
-    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
-    let sim = json(&out.join("simulate/simulation.json"));
+    let pillow = Pillow { length_mm: 80.0, angle_deg: 45.0, mesh_mm: h, kpa: 0.1, boundary: "free", extra: membrane };
+    let sim = pillow.simulate(dir, &format!("oblique-{h}-{}", membrane.len()));
     let fibres = sim["model"]["fibres"].as_str().unwrap_or("").to_string();
     (0.5 * sim["measures"][0]["inflation_height_mm"].as_f64().unwrap(), fibres)
 }

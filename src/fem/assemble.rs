@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 
-use super::{Model, bending, cross, dot, tension};
+use super::{Model, bending, cross, dot, green, tension};
 
 /// Elements per parallel task.
 const TASK: usize = 256;
@@ -112,15 +112,8 @@ impl Model {
         for t in &self.tris[range] {
             let xs = t.n.map(|k| x[k]);
             // deformation gradient columns F1 = sum x_a g_a1, F2 = sum x_a g_a2
-            let mut f1 = [0.0; 3];
-            let mut f2 = [0.0; 3];
-            for a in 0..3 {
-                for i in 0..3 {
-                    f1[i] += xs[a][i] * t.g[a][0];
-                    f2[i] += xs[a][i] * t.g[a][1];
-                }
-            }
-            let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+            let (f1, f2) = t.columns(|k, i| x[k][i]);
+            let e = green(f1, f2);
             let (wd, s, tangent) = tension::membrane(&t.qm, &e, self.relax, self.residual);
             let q = &tangent;
             let w = t.area * t.section.thickness;
@@ -216,16 +209,8 @@ impl Model {
                 let t = &self.tris[ti];
                 let Some(fib) = t.fib else { continue };
                 let v = fib.v;
-                let xs = t.n.map(|k| x[k]);
-                let mut f1 = [0.0; 3];
-                let mut f2 = [0.0; 3];
-                for a in 0..3 {
-                    for i in 0..3 {
-                        f1[i] += xs[a][i] * t.g[a][0];
-                        f2[i] += xs[a][i] * t.g[a][1];
-                    }
-                }
-                let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+                let (f1, f2) = t.columns(|k, i| x[k][i]);
+                let e = green(f1, f2);
                 eps += w * (v[0] * e[0] + v[1] * e[1] + v[2] * e[2]);
                 for a in 0..3 {
                     let (g1, g2) = (t.g[a][0], t.g[a][1]);

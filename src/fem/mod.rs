@@ -143,6 +143,27 @@ struct TriRef {
     pressurised: bool,
 }
 
+impl TriRef {
+    /// The columns `sum_a v_a g_a1` and `sum_a v_a g_a2` of a nodal vector field's gradient in
+    /// the reference plane (`value(node, component)`): the deformation gradient for positions.
+    fn columns(&self, value: impl Fn(usize, usize) -> f64) -> ([f64; 3], [f64; 3]) {
+        let (mut c1, mut c2) = ([0.0; 3], [0.0; 3]);
+        for a in 0..3 {
+            for i in 0..3 {
+                let v = value(self.n[a], i);
+                c1[i] += v * self.g[a][0];
+                c2[i] += v * self.g[a][1];
+            }
+        }
+        (c1, c2)
+    }
+}
+
+/// Green-Lagrange membrane strain `[e11, e22, 2 e12]` from the deformation gradient's columns.
+fn green(f1: [f64; 3], f2: [f64; 3]) -> [f64; 3] {
+    [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)]
+}
+
 /// The discretised model: mesh, sections, constraints.
 pub struct Model {
     pub mesh: Mesh,
@@ -423,20 +444,9 @@ impl Model {
         let lam = |node: usize, i: usize| self.free[3 * node + i].map(|k| lambda[k]).unwrap_or(0.0);
         let mut g_mem = Vec::with_capacity(self.tris.len());
         for t in &self.tris {
-            let xs = t.n.map(|k| x[k]);
-            let mut f1 = [0.0; 3];
-            let mut f2 = [0.0; 3];
-            let mut d1 = [0.0; 3];
-            let mut d2 = [0.0; 3];
-            for a in 0..3 {
-                for i in 0..3 {
-                    f1[i] += xs[a][i] * t.g[a][0];
-                    f2[i] += xs[a][i] * t.g[a][1];
-                    d1[i] += lam(t.n[a], i) * t.g[a][0];
-                    d2[i] += lam(t.n[a], i) * t.g[a][1];
-                }
-            }
-            let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+            let (f1, f2) = t.columns(|k, i| x[k][i]);
+            let (d1, d2) = t.columns(&lam);
+            let e = green(f1, f2);
             let b = [dot(f1, d1), dot(f2, d2), dot(f1, d2) + dot(f2, d1)];
             let q = &t.qm;
             let w = t.area * t.section.thickness;
@@ -505,17 +515,9 @@ impl Model {
             for &(ti, _, _) in &nf.tris {
                 let t = &self.tris[ti];
                 let Some(fib) = t.fib else { continue };
-                let xs = t.n.map(|k| x[k]);
-                let (mut f1, mut f2, mut d1, mut d2) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
-                for a in 0..3 {
-                    for i in 0..3 {
-                        f1[i] += xs[a][i] * t.g[a][0];
-                        f2[i] += xs[a][i] * t.g[a][1];
-                        d1[i] += lam(t.n[a], i) * t.g[a][0];
-                        d2[i] += lam(t.n[a], i) * t.g[a][1];
-                    }
-                }
-                let e = [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)];
+                let (f1, f2) = t.columns(|k, i| x[k][i]);
+                let (d1, d2) = t.columns(&lam);
+                let e = green(f1, f2);
                 let b = [dot(f1, d1), dot(f2, d2), dot(f1, d2) + dot(f2, d1)];
                 let s = t.area * t.section.thickness / 3.0;
                 let (ve, vb) = (dot(fib.v, e), dot(fib.v, b));
