@@ -5,6 +5,10 @@
 //! `t^3 / 12` times the composite's plane-stress modulus along the fibres. The elastica is solved
 //! by shooting, independently of fspa (tests/common/elastica.rs; BENCHMARKS.md, "Code
 //! verification in bending": fspa, CalculiX and this reference agree within 0.1 % at 1.25 mm).
+//! And the membrane's fibres where they cross the mesh lines: a short pillow at 45 degrees
+//! against CalculiX's height, and an outline mesh against the structured one, each with the
+//! fibres averaged at the nodes (the shell model's default) and with each triangle's whole law,
+//! which locks.
 
 mod common;
 
@@ -14,6 +18,9 @@ use common::*;
 /// `fspa simulate` of a free or start-clamped shell pillow, both faces of the composite at one
 /// fibre angle, and its simulation.json.
 struct Pillow<'a> {
+    /// the sheet: `length_mm` x 40 mm, or with `outline` the constrained Delaunay mesh of that
+    /// rectangle drawn in an SVG (its tip given, so that the outline is meshed)
+    outline: bool,
     length_mm: f64,
     angle_deg: f64,
     mesh_mm: f64,
@@ -25,7 +32,20 @@ struct Pillow<'a> {
 
 impl Pillow<'_> {
     fn simulate(&self, dir: &std::path::Path, tag: &str) -> serde_json::Value {
-        let Pillow { length_mm, angle_deg, mesh_mm, kpa, boundary, extra } = self;
+        let Pillow { outline, length_mm, angle_deg, mesh_mm, kpa, boundary, extra } = self;
+        let sheet = if *outline {
+            std::fs::write(
+                dir.join("rect.svg"),
+                format!(
+                    "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{length_mm}mm\" height=\"40mm\" \
+                     viewBox=\"0 0 {length_mm} 40\"><path d=\"M 0,0 L {length_mm},0 L {length_mm},40 L 0,40 Z\"/></svg>\n"
+                ),
+            )
+            .unwrap();
+            format!("outline = \"rect.svg\"\nassembly = \"two-sheets\"\ntip_mm = [{length_mm}, 20]")
+        } else {
+            format!("length_mm = {length_mm}\nwidth_mm = 40")
+        };
         let scene = write_scene(
             dir,
             &format!("{tag}.toml"),
@@ -33,8 +53,7 @@ impl Pillow<'_> {
                 r#"version = 1
 name = "pillow"
 [sheet]
-length_mm = {length_mm}
-width_mm = 40
+{sheet}
 seal_band_mm = 0.1
 [sheet.valve]
 end = "none"
@@ -59,8 +78,15 @@ boundary = "{boundary}"
 }
 
 fn height(dir: &std::path::Path, h: f64) -> f64 {
-    let pillow =
-        Pillow { length_mm: 300.0, angle_deg: 90.0, mesh_mm: h, kpa: 0.5, boundary: "clamped-start", extra: "" };
+    let pillow = Pillow {
+        outline: false,
+        length_mm: 300.0,
+        angle_deg: 90.0,
+        mesh_mm: h,
+        kpa: 0.5,
+        boundary: "clamped-start",
+        extra: "",
+    };
     let sim = pillow.simulate(dir, &format!("across-{h}"));
     // both faces' separation at mid length: twice one face's height (mirror-symmetric pillow)
     0.5 * sim["measures"][0]["inflation_height_mm"].as_f64().unwrap()
@@ -85,7 +111,15 @@ fn a_pillow_inflating_by_bending_has_the_elastica_s_height_at_mid_length() {
 /// One-face height at mid length of a free 80 x 40 mm shell pillow with its fibres at 45
 /// degrees on both faces, at 0.1 kPa, and the fibre treatment the report names.
 fn oblique(dir: &std::path::Path, h: f64, membrane: &str) -> (f64, String) {
-    let pillow = Pillow { length_mm: 80.0, angle_deg: 45.0, mesh_mm: h, kpa: 0.1, boundary: "free", extra: membrane };
+    let pillow = Pillow {
+        outline: false,
+        length_mm: 80.0,
+        angle_deg: 45.0,
+        mesh_mm: h,
+        kpa: 0.1,
+        boundary: "free",
+        extra: membrane,
+    };
     let sim = pillow.simulate(dir, &format!("oblique-{h}-{}", membrane.len()));
     let fibres = sim["model"]["fibres"].as_str().unwrap_or("").to_string();
     (0.5 * sim["measures"][0]["inflation_height_mm"].as_f64().unwrap(), fibres)
@@ -106,4 +140,28 @@ fn fibres_crossing_the_mesh_lines_do_not_lock_the_shell_model() {
     let (locked, fibres) = oblique(tmp.path(), 1.25, "membrane = \"triangles\"");
     assert_eq!(fibres, "triangles");
     assert!(locked < 0.93 * reference, "{locked} mm: the triangles no longer lock?");
+}
+
+#[test]
+fn nodal_fibres_keep_an_outline_mesh_from_locking() {
+    // The 80 x 40 mm pillow with its fibres across, free, at 0.5 kPa, 1.25 mm: on the outline
+    // mesh the fibres cross nearly every triangle's edges, and with each triangle's whole law its
+    // shortening (fspa's own measure) was 8.8 % below the union jack's (0.17882 against 0.19608
+    // mm); with the fibres averaged at the nodes 0.44 % (0.19521). BENCHMARKS.md, "On an outline
+    // mesh" (there with CalculiX's measure: 0.28633 against CalculiX's 0.2900 mm at 0.625 mm).
+    let tmp = TempDir::new("outline-locking");
+    let run = |outline: bool, extra: &str, tag: &str| {
+        let pillow =
+            Pillow { outline, length_mm: 80.0, angle_deg: 90.0, mesh_mm: 1.25, kpa: 0.5, boundary: "free", extra };
+        let sim = pillow.simulate(tmp.path(), tag);
+        sim["measures"][0]["axial_shortening_mm"].as_f64().unwrap()
+    };
+    let structured = run(false, "", "structured");
+    let nodal = run(true, "", "outline-nodal");
+    let locked = run(true, "membrane = \"triangles\"", "outline-triangles");
+    assert!(
+        (nodal - structured).abs() / structured < 0.015,
+        "outline {nodal} mm against the union jack's {structured} mm"
+    );
+    assert!(locked < 0.95 * structured, "{locked} mm: the outline mesh's triangles no longer lock?");
 }
