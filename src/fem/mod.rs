@@ -445,7 +445,7 @@ impl Model {
         let mut g_mem = Vec::with_capacity(self.tris.len());
         for t in &self.tris {
             let (f1, f2) = t.columns(|k, i| x[k][i]);
-            let (d1, d2) = t.columns(&lam);
+            let (d1, d2) = t.columns(lam);
             let e = green(f1, f2);
             let b = [dot(f1, d1), dot(f2, d2), dot(f1, d2) + dot(f2, d1)];
             let q = &t.qm;
@@ -516,7 +516,7 @@ impl Model {
                 let t = &self.tris[ti];
                 let Some(fib) = t.fib else { continue };
                 let (f1, f2) = t.columns(|k, i| x[k][i]);
-                let (d1, d2) = t.columns(&lam);
+                let (d1, d2) = t.columns(lam);
                 let e = green(f1, f2);
                 let b = [dot(f1, d1), dot(f2, d2), dot(f1, d2) + dot(f2, d1)];
                 let s = t.area * t.section.thickness / 3.0;
