@@ -2,8 +2,7 @@
 //! `src/`, shared vocabulary below its users, and the solver independent of the scene schema.
 //!
 //! A module's imports are the `crate::<module>` paths in its files, `use crate::{a, b::c}`
-//! groups included, outside `#[cfg(test)] mod tests` blocks and `tests.rs` files (tests may use
-//! anything; a `tests.rs` must be declared `#[cfg(test)] mod tests;`, which is checked) and
+//! groups included, outside `#[cfg(test)] mod tests` blocks (tests may use anything) and
 //! comments. The graph's strongly connected components (Tarjan) must all be single modules.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -90,15 +89,6 @@ fn graph() -> BTreeMap<String, BTreeSet<String>> {
         let rel = f.strip_prefix(&src).unwrap();
         let module = rel.components().next().unwrap().as_os_str().to_string_lossy().trim_end_matches(".rs").to_string();
         if !modules.contains(&module) {
-            continue;
-        }
-        if f.file_name().is_some_and(|n| n == "tests.rs") {
-            let parent = std::fs::read_to_string(f.with_file_name("mod.rs")).unwrap_or_default();
-            assert!(
-                parent.contains("#[cfg(test)]\nmod tests;"),
-                "{} is skipped as test code, but its mod.rs does not declare it `#[cfg(test)] mod tests;`",
-                f.display()
-            );
             continue;
         }
         let code = code_of(&std::fs::read_to_string(&f).unwrap());

@@ -319,8 +319,11 @@ impl Model {
 
 #[cfg(test)]
 mod tests {
-    use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
+    use crate::fem::pillow::{Boundary, FaceDesign, Membrane, PillowSpec, ShellModel, build};
     use crate::field::{FaceField, Tensor2};
+    use crate::geom::RectMm;
+    use crate::material::MaterialPair;
+    use crate::mesh::Zone;
     use crate::scene::MaterialPreset;
 
     #[test]
@@ -346,5 +349,73 @@ mod tests {
         assert!(one.1.iter().zip(&many.1).all(|(a, b)| a.to_bits() == b.to_bits()));
         assert!(one.2.iter().zip(&many.2).all(|(a, b)| a.to_bits() == b.to_bits()));
         assert!(one.2.iter().any(|v| *v != 0.0) && one.1.iter().all(|v| v.is_finite()));
+    }
+
+    /// The whole pillow's gradient and tangent (membrane, patch bending with hinged seams, the
+    /// welded seal band, pressure) against central differences of the energy, in both models.
+    #[test]
+    fn the_pillows_gradient_and_tangent_match_finite_differences() {
+        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+        let models = [ShellModel::Fabric, ShellModel::Shell];
+        for (model, membrane) in models.into_iter().flat_map(|m| [(m, Membrane::Triangles), (m, Membrane::NodalFibres)])
+        {
+            let spec = PillowSpec {
+                length_mm: 24.0,
+                width_mm: 16.0,
+                mesh_size_mm: 4.0,
+                zone: RectMm { x0: 4.0, y0: 4.0, x1: 20.0, y1: 12.0 },
+                valve: None,
+                materials: MaterialPair {
+                    stiff: stiff.clone(),
+                    soft: soft.clone(),
+                    stiff_fraction: 0.5,
+                    micromechanics: Default::default(),
+                    texture_law: None,
+                },
+                boundary: Boundary::Free,
+                bending: true,
+                model,
+                membrane: Some(membrane),
+                texture_edge_mm: None,
+                outline: None,
+            };
+            let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
+            let (m, start) =
+                build(&spec, &FaceDesign::Continuous { field: &field, vf: 0.5 }, &FaceDesign::Bare).unwrap();
+            assert!(m.mesh.tris.iter().any(|t| t.zone == Zone::Seal));
+            // a generic inflated-looking state: the bump, stretched and sheared
+            let x: Vec<[f64; 3]> = start
+                .iter()
+                .map(|p| [1.02 * p[0] + 0.01 * p[1], 0.98 * p[1] + 0.2 * (0.3 * p[0]).sin(), 3.0 * p[2] + 0.05 * p[0]])
+                .collect();
+            let p_kpa = 7.0;
+            let (_, g) = m.gradient(&x, p_kpa);
+            let u = m.unknowns_of(&x);
+            let kd = m.dense_tangent(&x, p_kpa);
+            let h = 1e-6;
+            let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for k in (0..u.len()).step_by(7) {
+                let (mut up, mut dn) = (u.clone(), u.clone());
+                up[k] += h;
+                dn[k] -= h;
+                let (ep, gp) = m.gradient(&m.with_unknowns(&x, &up), p_kpa);
+                let (em, gm) = m.gradient(&m.with_unknowns(&x, &dn), p_kpa);
+                let fd = (ep - em) / (2.0 * h);
+                assert!(
+                    (fd - g[k]).abs() <= 1e-5 * gmax.max(1e-6),
+                    "{model:?} {membrane:?} grad {k}: {fd} vs {}",
+                    g[k]
+                );
+                let kmax = kd[k].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                for j in 0..u.len() {
+                    let fdk = (gp[j] - gm[j]) / (2.0 * h);
+                    assert!(
+                        (fdk - kd[j][k]).abs() <= 1e-5 * kmax.max(1e-6),
+                        "{model:?} {membrane:?} K[{j}][{k}]: {fdk} vs {}",
+                        kd[j][k]
+                    );
+                }
+            }
+        }
     }
 }
