@@ -274,6 +274,7 @@ impl Model {
         };
         let free = &self.free;
         let mut k = bending::Kinematics::default();
+        let (mut gb, mut cols, mut row) = (Vec::new(), Vec::new(), Vec::new());
         for (p, (dc, _)) in self.patches[range.clone()].iter().zip(&self.bend[range]) {
             bending::kinematics_into(p, x, hessian, &mut k);
             let m: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dc[i][j] * k.kappa[j]).sum());
@@ -287,6 +288,18 @@ impl Model {
             }
             let Some(hs) = k.hess.as_ref().filter(|_| hessian) else { continue };
             let n = p.nodes.len();
+            let w3 = 3 * n;
+            // the curvature gradients by component, each over the stencil's dofs (3 l + c2), and
+            // the free ones among those: a row of the block is then one pass over them
+            gb.clear();
+            gb.resize(3 * w3, 0.0);
+            for (l, g) in k.grad.iter().enumerate() {
+                for b in 0..3 {
+                    gb[b * w3 + 3 * l..b * w3 + 3 * l + 3].copy_from_slice(&g[b]);
+                }
+            }
+            cols.clear();
+            cols.extend((0..w3).filter(|&d| free[3 * p.nodes[d / 3] + d % 3].is_some()));
             for (j, &nj) in p.nodes.iter().enumerate() {
                 for c in 0..3 {
                     if free[3 * nj + c].is_none() {
@@ -294,21 +307,28 @@ impl Model {
                     }
                     // D' J_l for this row's J_j: sum_ab D'_ab J[j][a][c] J[l][b][c2]
                     let dj: [f64; 3] = std::array::from_fn(|b| (0..3).map(|a| dc[a][b] * k.grad[j][a][c]).sum());
-                    for (l, &nl) in p.nodes.iter().enumerate() {
-                        for c2 in 0..3 {
-                            if free[3 * nl + c2].is_none() {
-                                continue;
-                            }
-                            let mut v: f64 = (0..3).map(|b| dj[b] * k.grad[l][b][c2]).sum();
-                            // the curvature's second derivative vanishes between two stencil
-                            // nodes beyond the triangle's own three (they enter it linearly)
-                            if j < 3 || l < 3 {
-                                for (i, hi) in hs.iter().enumerate() {
-                                    v += m[i] * hi[j * n + l][(c, c2)];
-                                }
-                            }
-                            out.hess.push(p.area * v);
+                    row.clear();
+                    row.extend((0..w3).map(|d| {
+                        let mut v = dj[0] * gb[d];
+                        v += dj[1] * gb[w3 + d];
+                        v += dj[2] * gb[2 * w3 + d];
+                        v
+                    }));
+                    // the curvature's second derivative vanishes between two stencil nodes
+                    // beyond the triangle's own three (they enter it linearly)
+                    let ls = if j < 3 { n } else { 3 };
+                    for (i, hi) in hs.iter().enumerate() {
+                        for (blk, r) in hi[j * n..j * n + ls].iter().zip(row.chunks_exact_mut(3)) {
+                            let h = blk.as_slice();
+                            r[0] += m[i] * h[c];
+                            r[1] += m[i] * h[3 + c];
+                            r[2] += m[i] * h[6 + c];
                         }
+                    }
+                    if cols.len() == w3 {
+                        out.hess.extend(row.iter().map(|v| p.area * v));
+                    } else {
+                        out.hess.extend(cols.iter().map(|&d| p.area * row[d]));
                     }
                 }
             }

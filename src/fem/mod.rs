@@ -77,7 +77,7 @@ pub mod tension;
 pub use report::{SolveReport, SolverSettings, StepReport};
 
 use faer::sparse::linalg::solvers::SymbolicLu;
-use faer::sparse::{Pair, SymbolicSparseColMat};
+use faer::sparse::SymbolicSparseColMat;
 
 use crate::material::Q3;
 use crate::mesh::Mesh;
@@ -237,44 +237,108 @@ fn node_fibres(mesh: &Mesh, tris: &mut [TriRef]) -> Vec<fibre::NodeFibre> {
     fibre::averages(mesh, &parts, &at, group)
 }
 
-/// The per-entry layout of the assembled matrix: for each triangle its 9 x 9 block, for each
-/// bending stencil its block, then the diagonal (so that every dof has one), restricted to free
-/// dofs.
+/// The tangent's sparsity and where each assembled entry goes in it. Every two nodes that share
+/// a triangle, a bending stencil or a nodal fibre couple all their free dofs, so the pattern is
+/// built from the nodes' couplings (each node's sorted neighbours, and per neighbour the count of
+/// free dofs before it) and the CSC position of an entry is found once per pair of nodes, not
+/// once per entry: no list of all assembled entries is sorted, which on verify's finest textured
+/// meshes (some 50 million entries) cost seconds and most of the solve's peak memory.
+///
+/// Returns the CSC pattern (full, rows sorted), the position of every assembled entry in the
+/// assembly's order (triangles, then bending stencils, then fibres; per element the rows and
+/// columns of its free dofs, node by node) and the position of every diagonal entry.
 fn pattern(
+    nodes: usize,
     mesh: &Mesh,
     patches: &[bending::Patch],
     fibres: &[fibre::NodeFibre],
     free: &[Option<usize>],
-) -> Vec<Pair<usize, usize>> {
-    let mut pairs = Vec::new();
-    let mut block = |nodes: &[usize]| {
-        for &a in nodes {
+    k: usize,
+) -> Result<(SymbolicSparseColMat<usize>, Vec<u32>, Vec<usize>), SolveError> {
+    let elements = || {
+        mesh.tris
+            .iter()
+            .map(|t| &t.n[..])
+            .chain(patches.iter().map(|p| &p.nodes[..]))
+            .chain(fibres.iter().map(|f| &f.nodes[..]))
+    };
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); nodes];
+    for (a, list) in adj.iter_mut().enumerate() {
+        list.push(a as u32);
+    }
+    for e in elements() {
+        for &a in e {
+            adj[a].extend(e.iter().map(|&b| b as u32));
+        }
+    }
+    let nfree = |n: usize| (0..3).filter(|&i| free[3 * n + i].is_some()).count();
+    // per node, its neighbours' running count of free dofs (the offset of each in a column)
+    let mut before: Vec<Vec<u32>> = Vec::with_capacity(nodes);
+    for list in adj.iter_mut() {
+        list.sort_unstable();
+        list.dedup();
+        let mut acc = 0u32;
+        before.push(
+            list.iter()
+                .map(|&b| {
+                    let o = acc;
+                    acc += nfree(b as usize) as u32;
+                    o
+                })
+                .collect(),
+        );
+    }
+    // columns in free-dof order: the dofs' free indices rise with (node, component)
+    let mut col_ptr = Vec::with_capacity(k + 1);
+    col_ptr.push(0usize);
+    let mut row_idx = Vec::new();
+    for (d, f) in free.iter().enumerate() {
+        if f.is_none() {
+            continue;
+        }
+        let b = d / 3;
+        for &a in &adj[b] {
+            row_idx.extend((0..3).filter_map(|i| free[3 * a as usize + i]));
+        }
+        col_ptr.push(row_idx.len());
+    }
+    if row_idx.len() > u32::MAX as usize {
+        return Err(SolveError::Linear(format!("the tangent has {} entries, more than 2^32", row_idx.len())));
+    }
+    let symbolic = SymbolicSparseColMat::new_checked(k, k, col_ptr, None, row_idx);
+    let (cp, ri) = (symbolic.col_ptr(), symbolic.row_idx());
+    // the position of row dof (a, i) in the column of free dof c (at node b)
+    let rank = |a: usize, i: usize| (0..i).filter(|&q| free[3 * a + q].is_some()).count();
+    let mut slot = Vec::new();
+    for e in elements() {
+        for &a in e {
             for i in 0..3 {
-                let Some(r) = free[3 * a + i] else { continue };
-                for &b in nodes {
+                if free[3 * a + i].is_none() {
+                    continue;
+                }
+                let ra = rank(a, i) as u32;
+                for &b in e {
+                    // a is b's neighbour by construction
+                    let q = adj[b].binary_search(&(a as u32)).map_err(|_| {
+                        SolveError::Linear(format!("nodes {a} and {b} share an element but not the pattern"))
+                    })?;
+                    let off = before[b][q] + ra;
                     for j in 0..3 {
                         if let Some(c) = free[3 * b + j] {
-                            pairs.push(Pair { row: r, col: c });
+                            slot.push((cp[c] as u32) + off);
                         }
                     }
                 }
             }
         }
-    };
-    for t in &mesh.tris {
-        block(&t.n);
     }
-    for p in patches {
-        block(&p.nodes);
-    }
-    for f in fibres {
-        block(&f.nodes);
-    }
-    let n = free.iter().flatten().count();
-    for i in 0..n {
-        pairs.push(Pair { row: i, col: i });
-    }
-    pairs
+    let diag_slot = (0..k)
+        .map(|c| {
+            let (lo, hi) = (cp[c], cp[c + 1]);
+            ri[lo..hi].binary_search(&c).map(|q| lo + q).map_err(|_| SolveError::Linear(format!("no diagonal entry at dof {c}")))
+        })
+        .collect::<Result<Vec<usize>, SolveError>>()?;
+    Ok((symbolic, slot, diag_slot))
 }
 
 impl Model {
@@ -341,22 +405,7 @@ impl Model {
             }
         }
         let fibres = if nodal_fibres { node_fibres(&mesh, &mut tris) } else { Vec::new() };
-        let pairs = pattern(&mesh, &patches, &fibres, &free);
-        let (symbolic, _) = SymbolicSparseColMat::try_new_from_indices(k, k, &pairs)
-            .map_err(|e| SolveError::Linear(format!("{e:?}")))?;
-        if symbolic.compute_nnz() > u32::MAX as usize {
-            return Err(SolveError::Linear(format!(
-                "the tangent has {} entries, more than 2^32",
-                symbolic.compute_nnz()
-            )));
-        }
-        let at = |row: usize, col: usize| -> usize {
-            let (cp, ri) = (symbolic.col_ptr(), symbolic.row_idx());
-            let (lo, hi) = (cp[col], cp[col + 1]);
-            lo + ri[lo..hi].binary_search(&row).expect("every assembled entry is in the pattern")
-        };
-        let slot: Vec<u32> = pairs[..pairs.len() - k].iter().map(|p| at(p.row, p.col) as u32).collect();
-        let diag_slot: Vec<usize> = (0..k).map(|i| at(i, i)).collect();
+        let (symbolic, slot, diag_slot) = pattern(mesh.nodes.len(), &mesh, &patches, &fibres, &free, k)?;
         let corners: Vec<[usize; 3]> = mesh.tris.iter().map(|t| t.n).collect();
         let hinge = hinge::Hinge::detect(&corners, &mesh.nodes, &free);
         let mut reach = vec![0.0; k];

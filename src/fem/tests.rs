@@ -184,3 +184,47 @@ fn the_damping_is_floored_at_the_pressures_load_stiffness() {
         assert!((lhs + g[i]).abs() <= 1e-9 * gmax, "row {i}: {lhs} against {}", -g[i]);
     }
 }
+
+#[test]
+fn the_tangents_pattern_from_the_node_couplings_is_every_assembled_entry_once() {
+    // a graded plate (stencils of 3 to 12 nodes), one node held wholly and single components of
+    // two others: the pattern built from the nodes' couplings against the sorted list of every
+    // entry the assembly adds, and each entry's position against its row and column
+    let mesh = Mesh::plate(10.0, 6.0, 6, 4);
+    let marked: Vec<bool> = (0..mesh.tris.len()).map(|t| t % 3 == 0).collect();
+    let mesh = mesh.bisect(&marked);
+    let n = mesh.tris.len();
+    let m = Model::new(mesh, &vec![iso(10.0, 0.3); n], &[0], &[(5, 2), (9, 0)], true).unwrap();
+    let mut entries = Vec::new();
+    let elements =
+        m.mesh.tris.iter().map(|t| t.n.to_vec()).chain(m.patches.iter().map(|p| p.nodes.clone())).collect::<Vec<_>>();
+    assert!(elements.iter().any(|e| e.len() > 9), "some large stencils");
+    for e in &elements {
+        for &a in e {
+            for i in 0..3 {
+                let Some(r) = m.free[3 * a + i] else { continue };
+                for &b in e {
+                    for j in 0..3 {
+                        if let Some(c) = m.free[3 * b + j] {
+                            entries.push((r, c));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(entries.len(), m.slot.len());
+    let (cp, ri) = (m.symbolic.col_ptr(), m.symbolic.row_idx());
+    for (&(r, c), &s) in entries.iter().zip(&m.slot) {
+        let s = s as usize;
+        assert!(cp[c] <= s && s < cp[c + 1] && ri[s] == r, "entry ({r}, {c}) at {s}");
+    }
+    let mut unique: Vec<(usize, usize)> = entries.clone();
+    unique.extend((0..m.nfree).map(|d| (d, d)));
+    unique.sort_by_key(|&(r, c)| (c, r));
+    unique.dedup();
+    assert_eq!(unique.len(), ri.len(), "no entry the assembly never adds");
+    for (d, &s) in m.diag_slot.iter().enumerate() {
+        assert!(cp[d] <= s && s < cp[d + 1] && ri[s] == d);
+    }
+}
