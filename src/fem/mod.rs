@@ -49,7 +49,10 @@
 //! as a straight move ([`hinge`]): only the faces' bending resists that turn, and straight steps
 //! along it stretch the sheet, so they were cut to a tenth by the line search and crept about the
 //! hinge for thousands of iterations on textured pillows.
-//! The sparse pattern is fixed, so faer's symbolic factorisation is computed once, and every
+//! The sparse pattern is fixed, built once from the nodes' couplings (every two nodes that share
+//! a triangle, a bending stencil or a nodal fibre couple all their free dofs; `pattern`), with
+//! the place of every entry the assembly adds, so the assembly scatters into the matrix directly.
+//! faer's symbolic factorisation is computed once, and every
 //! iteration reuses it with the factor's storage and workspace (allocating them afresh cost a
 //! sixth of a large solve's time). Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
 //! energy norm `|R . dx|` is at round-off. Every evaluation is checked for non-finite values; a
