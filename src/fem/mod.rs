@@ -251,7 +251,6 @@ fn node_fibres(mesh: &Mesh, tris: &mut [TriRef]) -> Vec<fibre::NodeFibre> {
 /// assembly's order (triangles, then bending stencils, then fibres; per element the rows and
 /// columns of its free dofs, node by node) and the position of every diagonal entry.
 fn pattern(
-    nodes: usize,
     mesh: &Mesh,
     patches: &[bending::Patch],
     fibres: &[fibre::NodeFibre],
@@ -265,6 +264,7 @@ fn pattern(
             .chain(patches.iter().map(|p| &p.nodes[..]))
             .chain(fibres.iter().map(|f| &f.nodes[..]))
     };
+    let nodes = mesh.nodes.len();
     let mut adj: Vec<Vec<u32>> = vec![Vec::new(); nodes];
     for (a, list) in adj.iter_mut().enumerate() {
         list.push(a as u32);
@@ -408,7 +408,7 @@ impl Model {
             }
         }
         let fibres = if nodal_fibres { node_fibres(&mesh, &mut tris) } else { Vec::new() };
-        let (symbolic, slot, diag_slot) = pattern(mesh.nodes.len(), &mesh, &patches, &fibres, &free, k)?;
+        let (symbolic, slot, diag_slot) = pattern(&mesh, &patches, &fibres, &free, k)?;
         let corners: Vec<[usize; 3]> = mesh.tris.iter().map(|t| t.n).collect();
         let hinge = hinge::Hinge::detect(&corners, &mesh.nodes, &free);
         let mut reach = vec![0.0; k];
