@@ -79,8 +79,8 @@ pub mod tension;
 
 pub use report::{SolveReport, SolverSettings, StepReport};
 
-use faer::sparse::linalg::solvers::SymbolicLu;
 use faer::sparse::SymbolicSparseColMat;
+use faer::sparse::linalg::solvers::SymbolicLu;
 
 use crate::material::Q3;
 use crate::mesh::Mesh;
@@ -338,7 +338,10 @@ fn pattern(
     let diag_slot = (0..k)
         .map(|c| {
             let (lo, hi) = (cp[c], cp[c + 1]);
-            ri[lo..hi].binary_search(&c).map(|q| lo + q).map_err(|_| SolveError::Linear(format!("no diagonal entry at dof {c}")))
+            ri[lo..hi]
+                .binary_search(&c)
+                .map(|q| lo + q)
+                .map_err(|_| SolveError::Linear(format!("no diagonal entry at dof {c}")))
         })
         .collect::<Result<Vec<usize>, SolveError>>()?;
     Ok((symbolic, slot, diag_slot))
