@@ -98,6 +98,19 @@ fn no_convergence(p_kpa: f64, step_kpa: f64, report: &SolveReport, step: &StepRe
     }
 }
 
+/// The report of one Newton solve at pressure `p` (MPa).
+fn step_report(
+    p: f64,
+    converged: bool,
+    iterations: usize,
+    rejected_steps: usize,
+    residual: f64,
+    reference: f64,
+    final_mu: f64,
+) -> StepReport {
+    StepReport { p_kpa: p * 1e3, converged, iterations, rejected_steps, residual, reference, final_mu }
+}
+
 impl Model {
     /// Solves `(K + mu D) dx = -r` where `k` holds K's CSC values and D is diagonal: at each dof
     /// the largest of K's absolute diagonal, 1e-6 of its largest entry and the scale of the
@@ -207,18 +220,7 @@ impl Model {
                 break;
             }
             if res <= s.tol * reference {
-                return (
-                    Some(x),
-                    StepReport {
-                        p_kpa: p * 1e3,
-                        converged: true,
-                        iterations: it,
-                        rejected_steps: rejected,
-                        residual: res,
-                        reference,
-                        final_mu: mu,
-                    },
-                );
+                return (Some(x), step_report(p, true, it, rejected, res, reference, mu));
             }
             if stale {
                 let t1 = Instant::now();
@@ -319,18 +321,7 @@ impl Model {
                     report.backtracks += 1;
                 }
                 if energy_norm < 1e-20 * scale.max(1.0) && resn <= 1e3 * s.tol * fref.max(1e-12) {
-                    return (
-                        Some(x),
-                        StepReport {
-                            p_kpa: p * 1e3,
-                            converged: true,
-                            iterations: it,
-                            rejected_steps: rejected,
-                            residual: resn,
-                            reference: fref,
-                            final_mu: mu,
-                        },
-                    );
+                    return (Some(x), step_report(p, true, it, rejected, resn, fref, mu));
                 }
             } else {
                 mu = (mu * 4.0).max(1e-8);
@@ -340,18 +331,7 @@ impl Model {
                 }
             }
         }
-        (
-            None,
-            StepReport {
-                p_kpa: p * 1e3,
-                converged: false,
-                iterations: it,
-                rejected_steps: rejected,
-                residual: last_res,
-                reference: fref,
-                final_mu: mu,
-            },
-        )
+        (None, step_report(p, false, it, rejected, last_res, fref, mu))
     }
 
     /// Inflates from the reference state through every pressure in `targets_kpa` (ascending),
