@@ -152,6 +152,38 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     assert!(json(&again.join("report.json"))["stages"]["verify"]["case_seconds"][1].as_f64().unwrap() > 0.0);
 }
 
+/// `verify.start = "nested"` and `"design"`: every textured case is started from the one before
+/// (coarsest first, the stripes from the finest texture), the coarsest from the flat sheet or
+/// from the continuous design's equilibrium; every case reaches every pressure, and the
+/// continuous case is the same either way.
+#[test]
+fn nested_and_design_starts_chain_the_cases_from_the_flat_sheet_or_the_design() {
+    let tmp = TempDir::new("verify-start");
+    let mut continuous = Vec::new();
+    for (mode, from_design) in [("nested", false), ("design", true)] {
+        let scene = write_scene(tmp.path(), &format!("{mode}.toml"), &twist_scene(&format!("start = \"{mode}\"")));
+        let out = tmp.path().join(mode);
+        ok(fspa(&["-q", "verify", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let v = json(&out.join("verify/verification.json"));
+        let cases = v["cases"].as_array().unwrap();
+        let case = |kind: &str| cases.iter().find(|c| c["kind"] == kind).unwrap_or_else(|| panic!("{kind}: {v}"));
+        let label = |kind: &str| case(kind)["label"].as_str().map(str::to_string);
+        let from = |kind: &str| case(kind)["started_from"].as_str().map(str::to_string);
+        assert_eq!(from("continuous"), None, "{mode}");
+        assert_eq!(from("texture-coarser"), if from_design { label("continuous") } else { None }, "{mode}");
+        assert_eq!(from("texture-coarse"), label("texture-coarser"), "{mode}");
+        assert_eq!(from("texture"), label("texture-coarse"), "{mode}");
+        assert_eq!(from("stripes"), label("texture"), "{mode}");
+        for c in cases {
+            assert!(c["failure"].is_null(), "{mode}: {c}");
+            let p: Vec<f64> = c["performance"].as_array().unwrap().iter().map(f).collect();
+            assert!(p.len() == 2 && p.iter().all(|x| x.is_finite()), "{mode}: {c}");
+        }
+        continuous.push(case("continuous")["measures"].clone());
+    }
+    assert_eq!(continuous[0], continuous[1]);
+}
+
 /// Transverse stripes on the top face, a bare bottom: the classical C-bend, `length_mm` long,
 /// verified at 20 kPa with `verify_extra` in its `[verify]` section.
 fn stripes_scene(length_mm: u32, verify_extra: &str) -> String {

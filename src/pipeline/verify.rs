@@ -35,7 +35,8 @@
 //! three to five times slower per factorisation on the 2-core machine the benchmarks run on:
 //! BENCHMARKS.md), so a second case keeps the other core busy. Each case's arithmetic is the
 //! same on any number of threads, so are the outputs. With `verify.start = "nested"` every
-//! case starts from the one before and they run in turn.
+//! case starts from the one before and they run in turn; with `"design"` the chain begins at the
+//! continuous design's equilibrium.
 
 use std::time::Instant;
 
@@ -132,7 +133,7 @@ pub struct Case {
     pub stiff_area_share: Option<f64>,
     pub newton_iterations: usize,
     /// The case whose solution, carried onto this mesh, started each pressure's Newton solve
-    /// (`verify.start = "nested"`); None: load-stepped from the flat sheet.
+    /// (`verify.start = "nested"` or `"design"`); None: load-stepped from the flat sheet.
     #[serde(default)]
     pub started_from: Option<String>,
     /// Wall time (kept out of the output files, which must not depend on the machine; report.json has it).
@@ -586,9 +587,11 @@ pub fn verify(
         });
     }
     let mut solved: Vec<Option<Case>> = vec![None; specs.len()];
-    if s.verify_settings().start == VerifyStart::Nested {
-        // the textured meshes coarsest first, each started from the one before, the stripes
-        // from the texture on the finest mesh
+    let start = s.verify_settings().start;
+    if start != VerifyStart::Flat {
+        // the textured meshes coarsest first, each started from the one before (the coarsest
+        // from the flat sheet, or from the continuous design's equilibrium), the stripes from
+        // the texture on the finest mesh
         let rank = |k: CaseKind| match k {
             CaseKind::Continuous => 0,
             CaseKind::TextureCoarser => 1,
@@ -603,7 +606,7 @@ pub fn verify(
             let c = &specs[i];
             let from = if c.kind != CaseKind::Continuous { last.as_ref() } else { None };
             let (case, sol) = run_case(plan, c, &spec, &solver, &pressures, performance, from, progress)?;
-            if c.kind != CaseKind::Continuous {
+            if c.kind != CaseKind::Continuous || start == VerifyStart::Design {
                 last = Some(sol);
             }
             solved[i] = Some(case);

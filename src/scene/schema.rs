@@ -86,6 +86,12 @@ pub enum VerifyStart {
     /// not converge from there. Faster where it converges, but a textured pillow has several
     /// equilibria and the one reached this way need not be the load path's (BENCHMARKS.md).
     Nested,
+    /// As `Nested`, with the coarsest texture started from the continuous design's equilibrium:
+    /// whether the texture holds the shape its design inflates to. Where the load path from the
+    /// flat sheet crawls or stops (samples/trefoil.toml's texture), this one can reach the
+    /// pressures, but it answers another question and can reach another equilibrium
+    /// (BENCHMARKS.md, "Newton on the textured trefoil").
+    Design,
     /// Every case load-stepped from the flat sheet, as the actuator is inflated.
     #[default]
     Flat,
