@@ -343,3 +343,40 @@ fn a_continuous_pillow_starts_from_the_coarser_mesh_and_reaches_the_flat_starts_
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("membrane") && stderr(&o).contains("nodal-fibres"), "{}", stderr(&o));
 }
+
+#[test]
+fn nonlinear_elimination_on_a_textured_pillow_reaches_the_plain_newtons_state() {
+    // samples/twist-stripes-small.toml's +-45 degree stripes as cut on a 6 mm mesh refined to
+    // 2 mm at their edges, at 20 and 30 kPa: where a full Newton step raises the energy, the
+    // default solver relaxes the nodes that step moves most on their own before cutting it back
+    // (BENCHMARKS.md, "Nonlinear elimination"). It must reach the plain Newton's equilibria; the
+    // continuous design keeps the plain Newton.
+    let tmp = TempDir::new("sim-elimination");
+    let text = std::fs::read_to_string(root().join("samples/twist-stripes-small.toml")).unwrap();
+    let run = |name: &str, extra: &str| {
+        let scene = write_scene(
+            tmp.path(),
+            &format!("{name}.toml"),
+            &text.replace("mesh_size_mm = 4\n", &format!("mesh_size_mm = 6\npressures_kpa = [20, 30]\n{extra}")),
+        );
+        let out = tmp.path().join(name);
+        ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+        let solve = json(&out.join("simulate/simulation.json"))["solve"].clone();
+        let m = Csv::read(&out.join("simulate/measures.csv"));
+        (solve, m.numbers("inflation_height_mm"), m.numbers("twist_deg"))
+    };
+    let texture = "design = \"texture\"\ntexture_edge_mm = 2\n";
+    let (plain, h0, t0) = run("plain", &format!("{texture}solver = \"no-elimination\"\n"));
+    let (elim, h1, t1) = run("default", texture);
+    assert_eq!(plain["local_solves"].as_u64(), Some(0), "{plain}");
+    assert!(elim["local_solves"].as_u64().unwrap() > 0 && elim["local_iterations"].as_u64().unwrap() > 0, "{elim}");
+    assert!(h0.iter().all(|h| *h > 5.0) && t0[1] > t0[0] && t0[0] > 2.0, "{h0:?} {t0:?}");
+    for i in 0..2 {
+        assert!(
+            (h1[i] - h0[i]).abs() < 1e-4 * h0[i] && (t1[i] - t0[i]).abs() < 1e-3,
+            "{h1:?} {t1:?} against {h0:?} {t0:?}"
+        );
+    }
+    let (continuous, _, _) = run("continuous", "");
+    assert_eq!(continuous["local_solves"].as_u64(), Some(0), "{continuous}");
+}

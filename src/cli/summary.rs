@@ -250,6 +250,12 @@ fn simulation(say: &Say, sim: &SimOutcome) {
             r.coarse_dofs, r.coarse_newton_iterations
         ));
     }
+    if r.local_solves > 0 {
+        say.info(format!(
+            "         nonlinear elimination: {} local solves, {} Newton iterations on them",
+            r.local_solves, r.local_iterations
+        ));
+    }
     for m in &sim.measures {
         say.info(format!(
             "         {:6.1} kPa: end distance {:7.2} mm, twist {:+7.2} deg, inflection angle {}, height {:6.2} mm",

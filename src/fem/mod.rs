@@ -49,6 +49,13 @@
 //! as a straight move ([`hinge`]): only the faces' bending resists that turn, and straight steps
 //! along it stretch the sheet, so they were cut to a tenth by the line search and crept about the
 //! hinge for thousands of iterations on textured pillows.
+//! On textured pillows a full step that raises `Pi` is not cut back at once: the nodes it moves
+//! most (at most a tenth of them, with two rings of neighbours) are first relaxed on their own at
+//! the trial point, the rest held, by the same Newton on the sub-model of the elements around
+//! them ([`eliminate`]: nonlinear elimination). A thin soft flap turning through a large angle
+//! (the welded band outside a seam, a bare valve zone) is where Newton's quadratic model fails,
+//! and the local solve follows its turn that the straight global step cannot; the relaxed point
+//! is taken when its potential is below the last iterate's.
 //! The sparse pattern is fixed, built once from the nodes' couplings (every two nodes that share
 //! a triangle, a bending stencil or a nodal fibre couple all their free dofs; `pattern`), with
 //! the place of every entry the assembly adds, so the assembly scatters into the matrix directly.
@@ -66,6 +73,7 @@
 
 mod assemble;
 pub mod bending;
+mod eliminate;
 pub mod fibre;
 mod hinge;
 pub mod levels;

@@ -63,6 +63,11 @@ pub struct SolverSettings {
     /// Floor the damping at each dof at the scale of the pressure's load stiffness there
     /// ([`super::Model`]'s damped solve); off: the tangent's diagonal alone.
     pub pressure_damping: bool,
+    /// Nonlinear elimination: where a full Newton step raises the energy, relax the nodes it
+    /// moves most on their own at the trial point before cutting the step back
+    /// ([`super::eliminate`]); off (the default here): backtracking only. The pipeline turns it
+    /// on for textured pillows.
+    pub elimination: bool,
 }
 
 impl Default for SolverSettings {
@@ -87,6 +92,7 @@ impl Default for SolverSettings {
             direct: true,
             hinge: true,
             pressure_damping: true,
+            elimination: false,
         }
     }
 }
@@ -105,8 +111,14 @@ impl SolverSettings {
             direct: false,
             hinge: false,
             pressure_damping: false,
+            elimination: false,
             ..self
         }
+    }
+
+    /// With nonlinear elimination.
+    pub fn with_elimination(self) -> Self {
+        Self { elimination: true, ..self }
     }
 
     /// The load path of fixed small increments (`initial_step_kpa`, grown to at most
@@ -157,6 +169,15 @@ pub struct SolveReport {
     pub coarse_dofs: usize,
     #[serde(default)]
     pub coarse_newton_iterations: usize,
+    /// Local solves of nonlinear elimination ([`super::eliminate`]) and their Newton iterations
+    /// (on the sub-models, not counted in `newton_iterations`).
+    #[serde(default)]
+    pub local_solves: usize,
+    #[serde(default)]
+    pub local_iterations: usize,
+    /// Wall time of those local solves.
+    #[serde(skip)]
+    pub local_seconds: f64,
     /// Wall time of those coarser solves (part of `total_seconds`).
     #[serde(skip)]
     pub coarse_seconds: f64,

@@ -86,6 +86,13 @@ struct Path {
     mu: f64,
 }
 
+/// Nonlinear elimination's nodes ([`super::eliminate`]): those a failed full step moves at
+/// least this share of its largest move, at most this share of the nodes (the largest moves),
+/// and this many rings of their neighbours.
+const ELIMINATE_SHARE: f64 = 0.3;
+const ELIMINATE_NODES: f64 = 0.1;
+const ELIMINATE_RINGS: usize = 2;
+
 /// The load path's failure at `p_kpa` with the last attempt's residual.
 fn no_convergence(p_kpa: f64, step_kpa: f64, report: &SolveReport, step: &StepReport, why: String) -> SolveError {
     SolveError::NoConvergence {
@@ -196,6 +203,20 @@ impl Model {
         s: &SolverSettings,
         report: &mut SolveReport,
     ) -> (Option<Vec<[f64; 3]>>, StepReport) {
+        let (x, step) = self.descend(x0, p, mu0, s, report);
+        (step.converged.then_some(x), step)
+    }
+
+    /// [`Model::newton`]'s descent: the last iterate (converged or not, of no higher energy
+    /// than `x0`) and the report.
+    pub(super) fn descend(
+        &mut self,
+        x0: &[[f64; 3]],
+        p: f64,
+        mu0: f64,
+        s: &SolverSettings,
+        report: &mut SolveReport,
+    ) -> (Vec<[f64; 3]>, StepReport) {
         let mut u = self.unknowns(x0);
         let mut x = x0.to_vec();
         let mut mu = mu0;
@@ -220,7 +241,7 @@ impl Model {
                 break;
             }
             if res <= s.tol * reference {
-                return (Some(x), step_report(p, true, it, rejected, res, reference, mu));
+                return (x, step_report(p, true, it, rejected, res, reference, mu));
             }
             if stale {
                 let t1 = Instant::now();
@@ -265,6 +286,11 @@ impl Model {
                 }
                 None => slope,
             };
+            // the step's straight part, the nodes it moves most relaxed on their own after a cut
+            let straight: Option<Vec<f64>> = s.elimination.then(|| match &turn {
+                Some((_, _, t, theta)) => dx.iter().zip(t).map(|(d, t)| d - theta * t).collect(),
+                None => dx.clone(),
+            });
             for attempt in 0..=s.line_search {
                 let un: Vec<f64> = match &turn {
                     Some((h, a, t, theta)) => {
@@ -294,6 +320,20 @@ impl Model {
                     accepted = Some((un, xn, en, gn, fn_, resn));
                     break;
                 }
+                // the full step raised the energy: relax the nodes it moves most at the trial
+                // point before cutting it ([`super::eliminate`])
+                if let Some(dxs) = straight.as_ref().filter(|_| attempt == 0 && en.is_finite()) {
+                    let marked = self.largest_moves(dxs, ELIMINATE_SHARE, ELIMINATE_NODES, ELIMINATE_RINGS);
+                    if let Some(xl) = self.eliminate(&xn, p, &marked, 1e-2 * res, s, report) {
+                        let (el, gl, _, fl) = self.evaluate(&xl, p, false);
+                        report.trial_points += 1;
+                        let resl = gl.iter().map(|g| g * g).sum::<f64>().sqrt();
+                        if el.is_finite() && resl.is_finite() && el < energy - 1e-15 * scale {
+                            accepted = Some((self.unknowns(&xl), xl, el, gl, fl, resl));
+                            break;
+                        }
+                    }
+                }
                 if attempt == s.line_search || !en.is_finite() || slope >= 0.0 {
                     break;
                 }
@@ -321,7 +361,7 @@ impl Model {
                     report.backtracks += 1;
                 }
                 if energy_norm < 1e-20 * scale.max(1.0) && resn <= 1e3 * s.tol * fref.max(1e-12) {
-                    return (Some(x), step_report(p, true, it, rejected, resn, fref, mu));
+                    return (x, step_report(p, true, it, rejected, resn, fref, mu));
                 }
             } else {
                 mu = (mu * 4.0).max(1e-8);
@@ -331,7 +371,7 @@ impl Model {
                 }
             }
         }
-        (None, step_report(p, false, it, rejected, last_res, fref, mu))
+        (x, step_report(p, false, it, rejected, last_res, fref, mu))
     }
 
     /// Inflates from the reference state through every pressure in `targets_kpa` (ascending),

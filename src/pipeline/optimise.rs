@@ -132,7 +132,8 @@ pub fn run_optimisation(
         // space mapping solves the grown texture: the pattern settings are its inputs too
         "pattern": (settings.space_mapping_rounds > 0).then_some(&s.pattern),
     }));
-    let solver = solver_settings(&sim);
+    // the optimiser's solves (its space mapping's textured ones too) keep the plain Newton
+    let solver = crate::fem::SolverSettings { elimination: false, ..solver_settings(&sim) };
     let problem = OptimisationProblem {
         pillow: pillow.clone(),
         solver,

@@ -15,8 +15,9 @@ use super::{Cache, FaceOutcome, Plan, Provenance, Warning, key_of};
 
 /// Version of the simulation; part of its cache key (and the optimiser's and verification's).
 /// 8: the union jack's diagonals run away from the sheet's centre; 9: the bending curvature in
-/// divergence form; 10: the shell model's fibres averaged at the nodes.
-pub const SIMULATION_ALGORITHM: u32 = 10;
+/// divergence form; 10: the shell model's fibres averaged at the nodes; 11: nonlinear elimination
+/// on textured pillows.
+pub const SIMULATION_ALGORITHM: u32 = 11;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;
@@ -53,8 +54,13 @@ pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::So
         bending: sim.bending,
         ..Default::default()
     };
+    // nonlinear elimination on textured pillows: their thin soft flaps stall Newton's line
+    // search; continuous designs keep the plain Newton (BENCHMARKS.md, "Nonlinear elimination")
+    let textured = sim.design == crate::scene::SimDesign::Texture;
     match sim.solver {
-        crate::scene::SolverStrategy::Default => s,
+        crate::scene::SolverStrategy::Default if textured => s.with_elimination(),
+        crate::scene::SolverStrategy::Stepped if textured => s.stepped().with_elimination(),
+        crate::scene::SolverStrategy::Default | crate::scene::SolverStrategy::NoElimination => s,
         crate::scene::SolverStrategy::Stepped => s.stepped(),
         crate::scene::SolverStrategy::Previous => s.previous(),
     }

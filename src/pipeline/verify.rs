@@ -401,6 +401,7 @@ fn run_case(
     progress: &dyn Progress,
 ) -> Result<(Case, Solved)> {
     let t0 = Instant::now();
+    let solver = &SolverSettings { elimination: solver.elimination && c.kind != CaseKind::Continuous, ..*solver };
     let spec = PillowSpec { mesh_size_mm: c.mesh_mm, texture_edge_mm: c.edge_mm, ..spec.clone() };
     let (mut model, start) = build(&spec, &c.designs[0], &c.designs[1]).map_err(crate::error::Error::Simulation)?;
     let dofs = model.dofs();
@@ -532,7 +533,8 @@ pub fn verify(
     pressures.sort_by(f64::total_cmp);
     pressures.dedup();
     let (sim, spec) = super::optimisation_pillow(plan);
-    let solver = super::solver_settings(&sim);
+    // the textured cases' solver (the continuous case's drops nonlinear elimination: run_case)
+    let solver = super::solver_settings(&SimulationSettings { design: SimDesign::Texture, ..sim.clone() });
     let continuous = SimulationSettings { design: SimDesign::Continuous, ..sim.clone() };
     let owned: Vec<OwnedDesign> = face_designs(plan, None, &continuous);
     let textured = SimulationSettings { design: SimDesign::Texture, ..sim.clone() };

@@ -342,6 +342,9 @@ pub enum SolverStrategy {
     /// The solver before the line search and the damping hold (damping only, small
     /// increments), for comparison (BENCHMARKS.md).
     Previous,
+    /// The default without nonlinear elimination (a full step that raises the energy is only
+    /// cut back), for comparison (BENCHMARKS.md).
+    NoElimination,
 }
 
 /// Where the inflation's Newton solves start.
@@ -406,7 +409,8 @@ pub struct SimulationSettings {
     pub max_step_kpa: f64,
     /// Newton iterations per increment before it is cut back. Default 200.
     pub max_iterations: usize,
-    /// The Newton solver's strategy: `default` or `previous`. Default `default`.
+    /// The Newton solver's strategy: `default`, `stepped`, `previous` or `no-elimination`.
+    /// Default `default`.
     pub solver: SolverStrategy,
     /// Where the solves start: `auto`, `flat` or `coarse`. Default `auto`.
     pub start: SimStart,

@@ -102,8 +102,9 @@ pub fn stage(sim: &SimOutcome) -> serde_json::Value {
     let r = &sim.state.report;
     json!({"provenance": sim.provenance, "measures": sim.measures, "dofs": r.dofs, "newton_iterations": r.newton_iterations,
         "solver": {"factorizations": r.factorizations, "trial_points": r.trial_points, "backtracks": r.backtracks, "cutbacks": r.cutbacks, "increments": r.steps.len(),
-            "coarse_dofs": r.coarse_dofs, "coarse_newton_iterations": r.coarse_newton_iterations},
-        "seconds": {"assemble": r.assemble_seconds, "trial_points": r.trial_seconds, "symbolic": r.symbolic_seconds, "factor": r.factor_seconds, "failed_factor": r.failed_factor_seconds, "solve": r.solve_seconds, "coarse": r.coarse_seconds, "total": r.total_seconds}})
+            "coarse_dofs": r.coarse_dofs, "coarse_newton_iterations": r.coarse_newton_iterations,
+            "local_solves": r.local_solves, "local_newton_iterations": r.local_iterations},
+        "seconds": {"assemble": r.assemble_seconds, "trial_points": r.trial_seconds, "symbolic": r.symbolic_seconds, "factor": r.factor_seconds, "failed_factor": r.failed_factor_seconds, "solve": r.solve_seconds, "coarse": r.coarse_seconds, "local": r.local_seconds, "total": r.total_seconds}})
 }
 
 /// The shell model and the bending rigidities it used (N mm), each with where it came from.
