@@ -11,7 +11,7 @@
 //! by a constant, so every accepted local step lowers the global potential too. The global
 //! Newton step is then taken from the relaxed state (Cai and Li's nonlinear elimination, 2011).
 
-use super::{Model, SolveError, SolveReport, SolverSettings, TriRef, hinge, pattern};
+use super::{Model, Parts, SolveError, SolveReport, SolverSettings, TriRef};
 use crate::mesh::Mesh;
 
 /// Newton iterations a local solve may take.
@@ -67,14 +67,13 @@ impl Model {
         }
         let mesh =
             Mesh { nodes: self.mesh.nodes.clone(), tris: mesh_tris, sets: Default::default(), cells: self.mesh.cells };
-        let (symbolic, slot, diag_slot) = pattern(&mesh, &patches, &fibres, &free, k)?;
         let mut reach = vec![0.0; k];
         for (d, f) in free.iter().enumerate() {
             if let (Some(l), Some(g)) = (f, self.free[d]) {
                 reach[*l] = self.reach[g];
             }
         }
-        Ok(Model {
+        let mut sub = Model::from_parts(Parts {
             mesh,
             tris,
             patches,
@@ -83,17 +82,12 @@ impl Model {
             nodal_fibres: self.nodal_fibres,
             free,
             nfree: k,
-            symbolic,
-            slot,
-            diag_slot,
-            symbolic_lu: None,
-            llt: None,
-            reuse_factor: true,
-            relax: self.relax,
-            residual: self.residual,
-            hinge: None::<hinge::Hinge>,
+            hinge: None,
             reach,
-        })
+        })?;
+        sub.relax = self.relax;
+        sub.residual = self.residual;
+        Ok(sub)
     }
 
     /// The nodes whose step `dx` (over the free dofs) moves them at least `share` of the largest

@@ -175,6 +175,20 @@ fn green(f1: [f64; 3], f2: [f64; 3]) -> [f64; 3] {
     [0.5 * (dot(f1, f1) - 1.0), 0.5 * (dot(f2, f2) - 1.0), dot(f1, f2)]
 }
 
+/// What a [`Model`] is built from (its elements, supports and the clamp's hinge).
+struct Parts {
+    mesh: Mesh,
+    tris: Vec<TriRef>,
+    patches: Vec<bending::Patch>,
+    bend: Vec<(Q3, Q3)>,
+    fibres: Vec<fibre::NodeFibre>,
+    nodal_fibres: bool,
+    free: Vec<Option<usize>>,
+    nfree: usize,
+    hinge: Option<hinge::Hinge>,
+    reach: Vec<f64>,
+}
+
 /// The discretised model: mesh, sections, constraints.
 pub struct Model {
     pub mesh: Mesh,
@@ -419,7 +433,6 @@ impl Model {
             }
         }
         let fibres = if nodal_fibres { node_fibres(&mesh, &mut tris) } else { Vec::new() };
-        let (symbolic, slot, diag_slot) = pattern(&mesh, &patches, &fibres, &free, k)?;
         let corners: Vec<[usize; 3]> = mesh.tris.iter().map(|t| t.n).collect();
         let hinge = hinge::Hinge::detect(&corners, &mesh.nodes, &free);
         let mut reach = vec![0.0; k];
@@ -435,15 +448,22 @@ impl Model {
                 }
             }
         }
+        Model::from_parts(Parts { mesh, tris, patches, bend, fibres, nodal_fibres, free, nfree: k, hinge, reach })
+    }
+
+    /// The model of its elements and supports: the tangent's pattern built, no factor yet, the
+    /// tension-field membrane.
+    fn from_parts(p: Parts) -> Result<Model, SolveError> {
+        let (symbolic, slot, diag_slot) = pattern(&p.mesh, &p.patches, &p.fibres, &p.free, p.nfree)?;
         Ok(Model {
-            mesh,
-            tris,
-            patches,
-            bend,
-            fibres,
-            nodal_fibres,
-            free,
-            nfree: k,
+            mesh: p.mesh,
+            tris: p.tris,
+            patches: p.patches,
+            bend: p.bend,
+            fibres: p.fibres,
+            nodal_fibres: p.nodal_fibres,
+            free: p.free,
+            nfree: p.nfree,
             symbolic,
             slot,
             diag_slot,
@@ -452,8 +472,8 @@ impl Model {
             reuse_factor: true,
             relax: true,
             residual: tension::RESIDUAL,
-            hinge,
-            reach,
+            hinge: p.hinge,
+            reach: p.reach,
         })
     }
 
