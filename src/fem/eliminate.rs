@@ -4,12 +4,16 @@
 //! seam, the bare valve zone, a crushed soft gap) turns through a large angle with little to
 //! resist it, and the line search cuts every global step to a tenth because the flap's energy is
 //! far from quadratic along it, while the rest of the sheet would take the full step
-//! (BENCHMARKS.md, "Newton's steps on the finest textured meshes"). After such a cut step the
-//! nodes whose step was largest, with two rings of neighbours, are relaxed to their own
-//! equilibrium with every other node held where it is: a Newton descent on the sub-model of the
-//! elements that touch them ([`Model::local`]), whose potential differs from the whole pillow's
-//! by a constant, so every accepted local step lowers the global potential too. The global
-//! Newton step is then taken from the relaxed state (Cai and Li's nonlinear elimination, 2011).
+//! (BENCHMARKS.md, "Newton's steps on the finest textured meshes"). So where a full step raises
+//! the potential, the nodes that step moves most ([`Model::largest_moves`]: at least a share of
+//! the largest move, at most a tenth of the nodes, with two rings of neighbours) are first relaxed
+//! at the trial point with every other node held where it is: a Newton descent on the sub-model
+//! of the elements that touch them ([`Model::local`]), whose potential differs from the whole
+//! pillow's by a constant, so every accepted local step lowers the global potential too. The
+//! relaxed point is the next iterate when its potential is below the last one's; otherwise the
+//! step is cut back as before (Cai and Li's nonlinear elimination, 2011). The pipeline uses it on
+//! textured pillows only (BENCHMARKS.md, "Nonlinear elimination": on continuous designs it led
+//! to other equilibria).
 
 use super::{Model, Parts, SolveError, SolveReport, SolverSettings, TriRef};
 use crate::mesh::Mesh;
