@@ -106,10 +106,12 @@ impl Model {
             }
         }
         let max = len.iter().fold(0.0f64, |a, &b| a.max(b));
-        let mut sorted = len.clone();
-        sorted.sort_unstable_by(|a, b| b.total_cmp(a));
-        let cut = (share * share * max).max(sorted.get((most * nodes as f64) as usize).copied().unwrap_or(0.0));
-        let mut marked: Vec<bool> = len.iter().map(|&l| max > 0.0 && l >= cut && l > 0.0).collect();
+        // the move of the node ranked `most * nodes` from the largest (a selection, not a sort)
+        let rank = (most * nodes as f64) as usize;
+        let mut moves = len.clone();
+        let ranked = if rank < nodes { *moves.select_nth_unstable_by(rank, |a, b| b.total_cmp(a)).1 } else { 0.0 };
+        let cut = (share * share * max).max(ranked);
+        let mut marked: Vec<bool> = len.iter().map(|&l| l > 0.0 && l >= cut).collect();
         for _ in 0..rings {
             let before = marked.clone();
             for t in &self.mesh.tris {
