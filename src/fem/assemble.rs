@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 
-use super::{Model, bending, cross, dot, green, tension};
+use super::{Model, bending, cross, dot, green, is_lower, tension};
 
 /// Elements per parallel task.
 const TASK: usize = 256;
@@ -149,9 +149,7 @@ impl Model {
             let skew = |v: [f64; 3]| [[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]];
             for a in 0..3 {
                 for i in 0..3 {
-                    if free[3 * t.n[a] + i].is_none() {
-                        continue;
-                    }
+                    let Some(row) = free[3 * t.n[a] + i] else { continue };
                     for bb in 0..3 {
                         // pressure Hessian block d2V/dx_a dx_b = sign * [x_c]x / 6
                         let ph: [[f64; 3]; 3] = if a == bb {
@@ -170,8 +168,9 @@ impl Model {
                             * (t.g[a][0] * (s[0] * t.g[bb][0] + s[2] * t.g[bb][1])
                                 + t.g[a][1] * (s[2] * t.g[bb][0] + s[1] * t.g[bb][1]));
                         for j in 0..3 {
-                            if free[3 * t.n[bb] + j].is_none() {
-                                continue;
+                            match free[3 * t.n[bb] + j] {
+                                Some(col) if is_lower(row, col) => {}
+                                _ => continue,
                             }
                             let mut v = if i == j { geo } else { 0.0 };
                             for r in 0..3 {
@@ -241,13 +240,12 @@ impl Model {
             }
             for (j, &nj) in nf.nodes.iter().enumerate() {
                 for c in 0..3 {
-                    if free[3 * nj + c].is_none() {
-                        continue;
-                    }
+                    let Some(row) = free[3 * nj + c] else { continue };
                     for (l, &nl) in nf.nodes.iter().enumerate() {
                         for c2 in 0..3 {
-                            if free[3 * nl + c2].is_none() {
-                                continue;
+                            match free[3 * nl + c2] {
+                                Some(col) if is_lower(row, col) => {}
+                                _ => continue,
                             }
                             let mut v = k * grad[j][c] * grad[l][c2];
                             if c == c2 {
@@ -288,49 +286,50 @@ impl Model {
             }
             let Some(hs) = k.hess.as_ref().filter(|_| hessian) else { continue };
             let n = p.nodes.len();
-            let w3 = 3 * n;
-            // the curvature gradients by component, each over the stencil's dofs (3 l + c2), and
-            // the free ones among those: a row of the block is then one pass over them
+            // the stencil's free dofs in the tangent's order (position in the block, free
+            // index), and the curvature gradients by component over them: the lower side of a
+            // row is then a prefix of them, and one pass over it
+            cols.clear();
+            for &l in &p.order {
+                cols.extend((0..3).filter_map(|c| free[3 * p.nodes[l] + c].map(|f| (3 * l + c, f))));
+            }
+            let w = cols.len();
             gb.clear();
-            gb.resize(3 * w3, 0.0);
-            for (l, g) in k.grad.iter().enumerate() {
+            gb.resize(3 * w, 0.0);
+            for (q, &(d, _)) in cols.iter().enumerate() {
                 for b in 0..3 {
-                    gb[b * w3 + 3 * l..b * w3 + 3 * l + 3].copy_from_slice(&g[b]);
+                    gb[b * w + q] = k.grad[d / 3][b][d % 3];
                 }
             }
-            cols.clear();
-            cols.extend((0..w3).filter(|&d| free[3 * p.nodes[d / 3] + d % 3].is_some()));
-            for (j, &nj) in p.nodes.iter().enumerate() {
-                for c in 0..3 {
-                    if free[3 * nj + c].is_none() {
-                        continue;
-                    }
-                    // D' J_l for this row's J_j: sum_ab D'_ab J[j][a][c] J[l][b][c2]
-                    let dj: [f64; 3] = std::array::from_fn(|b| (0..3).map(|a| dc[a][b] * k.grad[j][a][c]).sum());
-                    row.clear();
-                    row.extend((0..w3).map(|d| {
-                        let mut v = dj[0] * gb[d];
-                        v += dj[1] * gb[w3 + d];
-                        v += dj[2] * gb[2 * w3 + d];
-                        v
-                    }));
-                    // the curvature's second derivative vanishes between two stencil nodes
-                    // beyond the triangle's own three (they enter it linearly)
-                    let ls = if j < 3 { n } else { 3 };
-                    for (i, hi) in hs.iter().enumerate() {
-                        for (blk, r) in hi[j * n..j * n + ls].iter().zip(row.chunks_exact_mut(3)) {
-                            let h = blk.as_slice();
-                            r[0] += m[i] * h[c];
-                            r[1] += m[i] * h[3 + c];
-                            r[2] += m[i] * h[6 + c];
+            for &(dr, fr) in &cols {
+                let (j, c) = (dr / 3, dr % 3);
+                // D' J_l for this row's J_j: sum_ab D'_ab J[j][a][c] J[l][b][c2]
+                let dj: [f64; 3] = std::array::from_fn(|b| (0..3).map(|a| dc[a][b] * k.grad[j][a][c]).sum());
+                // the lower side of the tangent only (the row's own dof and those before it)
+                let len = cols.partition_point(|&(_, f)| is_lower(fr, f));
+                row.clear();
+                row.extend((0..len).map(|q| {
+                    let mut v = dj[0] * gb[q];
+                    v += dj[1] * gb[w + q];
+                    v += dj[2] * gb[2 * w + q];
+                    v
+                }));
+                // the curvature's second derivative vanishes between two stencil nodes beyond
+                // the triangle's own three (they enter it linearly), and a row beyond them reads
+                // the own rows' blocks transposed ([`bending::Kinematics::second`])
+                for (v, &(d, _)) in row.iter_mut().zip(&cols) {
+                    let (l, c2) = (d / 3, d % 3);
+                    if j < 3 {
+                        for (mi, hi) in m.iter().zip(hs) {
+                            *v += mi * hi[j * n + l].as_slice()[3 * c2 + c];
+                        }
+                    } else if l < 3 {
+                        for (mi, hi) in m.iter().zip(hs) {
+                            *v += mi * hi[l * n + j].as_slice()[3 * c + c2];
                         }
                     }
-                    if cols.len() == w3 {
-                        out.hess.extend(row.iter().map(|v| p.area * v));
-                    } else {
-                        out.hess.extend(cols.iter().map(|&d| p.area * row[d]));
-                    }
                 }
+                out.hess.extend(row.iter().map(|v| p.area * v));
             }
         }
         out

@@ -71,6 +71,10 @@ pub struct Patch {
     pub free: Vec<[f64; 3]>,
     /// Reference area, mm^2.
     pub area: f64,
+    /// The stencil positions in the order of their nodes' indices (the tangent's order of dofs):
+    /// the block of the stencil is assembled row by row in this order, so that the part of each
+    /// row on the tangent's lower side is a prefix ([`crate::fem`]'s assembly).
+    pub order: Vec<usize>,
 }
 
 /// The patch of every triangle of the mesh; Err with the triangle when its six patch points
@@ -169,7 +173,14 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
     let mut out = Vec::with_capacity(mesh.tris.len());
     for (t, tr) in mesh.tris.iter().enumerate() {
         let f = &fits[t];
-        let mut patch = Patch { tri: t, nodes: tr.n.to_vec(), w: vec![[0.0; 3]; 3], free: Vec::new(), area: f.area };
+        let mut patch = Patch {
+            tri: t,
+            nodes: tr.n.to_vec(),
+            w: vec![[0.0; 3]; 3],
+            free: Vec::new(),
+            area: f.area,
+            order: Vec::new(),
+        };
         // adds `w` to the weights of the positions `who` stands for (a ghost: a free direction)
         let add = |patch: &mut Patch, who: &[(usize, f64)], w: [f64; 3], ghost: &mut Option<usize>| {
             if who.is_empty() {
@@ -224,6 +235,8 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
                 }
             }
         }
+        patch.order = (0..patch.nodes.len()).collect();
+        patch.order.sort_by_key(|&q| patch.nodes[q]);
         out.push(patch);
     }
     Ok(out)
@@ -304,12 +317,29 @@ pub struct Kinematics {
     pub kappa: [f64; 3],
     /// `d kappa_i / d x_(node j)`, per stencil node.
     pub grad: Vec<[[f64; 3]; 3]>,
-    /// `d^2 kappa_i / d x_j d x_l` as 3 x 3 blocks, row-major over the stencil nodes (j, l); set
-    /// by a call that asked for it (a call without leaves it as it was). Only blocks with
-    /// `j < 3` or `l < 3` can be nonzero: the other stencil nodes enter the curvature linearly.
+    /// `d^2 kappa_i / d x_j d x_l` as 3 x 3 blocks for the triangle's own nodes `j < 3`, row-major
+    /// (`j * m + l` over the `m` stencil nodes `l`); set by a call that asked for it (a call
+    /// without leaves it as it was). The other blocks follow: the Hessian is symmetric, so block
+    /// (l, j) is block (j, l) transposed, and the blocks with `j, l >= 3` vanish, the other
+    /// stencil nodes entering the curvature linearly ([`Kinematics::second`]).
     pub hess: Option<[Vec<Matrix3<f64>>; 3]>,
     /// The stencil nodes' positions.
     xs: Vec<[f64; 3]>,
+}
+
+impl Kinematics {
+    /// The block `d^2 kappa_i / d x_j d x_l` of any two stencil nodes (zero without the Hessian).
+    pub fn second(&self, i: usize, j: usize, l: usize) -> Matrix3<f64> {
+        let Some(h) = self.hess.as_ref() else { return Matrix3::zeros() };
+        let m = self.grad.len();
+        if j < 3 {
+            h[i][j * m + l]
+        } else if l < 3 {
+            h[i][l * m + j].transpose()
+        } else {
+            Matrix3::zeros()
+        }
+    }
 }
 
 /// The curvature of `patch` at positions `x` (see the module documentation), with its first and,
@@ -343,7 +373,7 @@ pub fn kinematics_into(patch: &Patch, x: &[[f64; 3]], hessian: bool, out: &mut K
         let h = out.hess.get_or_insert_with(Default::default);
         for hi in h.iter_mut() {
             hi.clear();
-            hi.resize(m * m, Matrix3::zeros());
+            hi.resize(3 * m, Matrix3::zeros());
         }
         Some(h)
     } else {
@@ -368,11 +398,14 @@ pub fn kinematics_into(patch: &Patch, x: &[[f64; 3]], hessian: bool, out: &mut K
         if let Some(h) = hess.as_mut() {
             let h = &mut h[i];
             // 2 dn . dv
+            // (the rows of the own three nodes only: the rest are their transposes)
             for j in 0..3 {
                 for l in 0..m {
                     let wl = patch.w[l][i];
                     h[j * m + l] += a[j].transpose() * wl;
-                    h[l * m + j] += a[j] * wl;
+                    if l < 3 {
+                        h[l * m + j] += a[j] * wl;
+                    }
                 }
             }
             // d^2 n . v = dN^T M dN + (P v / |N|) . d^2 N
@@ -471,7 +504,7 @@ mod tests {
                     h.iter().flatten().flatten().flat_map(|b| b.iter().map(|v| v.to_bits())).collect()
                 };
                 assert_eq!(hbits(&k.hess), hbits(&fresh.hess));
-                assert_eq!(k.hess.as_ref().map(|h| h[0].len()), Some(pt.nodes.len().pow(2)));
+                assert_eq!(k.hess.as_ref().map(|h| h[0].len()), Some(3 * pt.nodes.len()));
             }
         }
     }
@@ -540,8 +573,6 @@ mod tests {
         let h = 1e-6;
         for pt in ps.iter().step_by(5) {
             let k0 = kinematics(pt, &x, true);
-            let hs = k0.hess.as_ref().unwrap();
-            let m = pt.nodes.len();
             for (jl, &node) in pt.nodes.iter().enumerate() {
                 for c in 0..3 {
                     let mut xp = x.clone();
@@ -559,7 +590,7 @@ mod tests {
                         for (j2, _) in pt.nodes.iter().enumerate() {
                             for c2 in 0..3 {
                                 let fdh = (kp.grad[j2][i][c2] - km.grad[j2][i][c2]) / (2.0 * h);
-                                let an = hs[i][j2 * m + jl][(c2, c)];
+                                let an = k0.second(i, j2, jl)[(c2, c)];
                                 assert!((fdh - an).abs() < 1e-5 * (1.0 + fdh.abs()), "hess {fdh} vs {an}");
                             }
                         }

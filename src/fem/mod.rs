@@ -59,7 +59,11 @@
 //! The sparse pattern is fixed, built once from the nodes' couplings (every two nodes that share
 //! a triangle, a bending stencil or a nodal fibre couple all their free dofs; `pattern`), with
 //! the place of every entry the assembly adds, so the assembly scatters into the matrix directly.
-//! faer's symbolic factorisation is computed once, and every
+//! The tangent is symmetric and its Cholesky factorisation reads one side, so only the lower side
+//! and the diagonal are stored and assembled: half of every element's block is computed (a
+//! bending stencil's rows run in the order of its nodes' dofs, so each row's lower part is a
+//! prefix), the factor is the same bit for bit, and the rare LU solve of an indefinite adjoint
+//! mirrors it. faer's symbolic factorisation is computed once, and every
 //! iteration reuses it with the factor's storage and workspace (allocating them afresh cost a
 //! sixth of a large solve's time). Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
 //! energy norm `|R . dx|` is at round-off. Every evaluation is checked for non-finite values; a
@@ -204,7 +208,7 @@ pub struct Model {
     free: Vec<Option<usize>>,
     nfree: usize,
     /// Fixed positions (for fixed dofs the reference, possibly displaced).
-    /// The tangent's sparsity (CSC, full), built once.
+    /// The tangent's sparsity (CSC, its lower side and the diagonal), built once.
     symbolic: SymbolicSparseColMat<usize>,
     /// Per assembled entry (triangle blocks, then bending stencils, in `pattern` order) its
     /// position among the CSC values: assembly scatters into the matrix directly.
@@ -262,6 +266,15 @@ fn node_fibres(mesh: &Mesh, tris: &mut [TriRef]) -> Vec<fibre::NodeFibre> {
     fibre::averages(mesh, &parts, &at, group)
 }
 
+/// Whether the tangent's entry in row `r` and column `c` (free indices) is assembled: the lower
+/// side and the diagonal of the symmetric tangent, all that its Cholesky factorisation reads.
+/// Half the entries of each element's block are computed and added (BENCHMARKS.md, "The
+/// tangent's lower side").
+#[inline]
+pub(super) fn is_lower(r: usize, c: usize) -> bool {
+    r >= c
+}
+
 /// The tangent's sparsity and where each assembled entry goes in it. Every two nodes that share
 /// a triangle, a bending stencil or a nodal fibre couple all their free dofs, so the pattern is
 /// built from the nodes' couplings (each node's sorted neighbours, and per neighbour the count of
@@ -269,9 +282,11 @@ fn node_fibres(mesh: &Mesh, tris: &mut [TriRef]) -> Vec<fibre::NodeFibre> {
 /// once per entry: no list of all assembled entries is sorted, which on verify's finest textured
 /// meshes (some 50 million entries) cost seconds and most of the solve's peak memory.
 ///
-/// Returns the CSC pattern (full, rows sorted), the position of every assembled entry in the
-/// assembly's order (triangles, then bending stencils, then fibres; per element the rows and
-/// columns of its free dofs, node by node) and the position of every diagonal entry.
+/// Returns the CSC pattern (the lower side with the diagonal, rows sorted), the position of
+/// every assembled entry in the assembly's order (triangles, then bending stencils, then fibres;
+/// per element the rows and columns of its free dofs, node by node, of each pair of dofs the one
+/// whose row lies on or below the diagonal: [`is_lower`]) and the position of every diagonal
+/// entry.
 fn pattern(
     mesh: &Mesh,
     patches: &[bending::Patch],
@@ -279,11 +294,13 @@ fn pattern(
     free: &[Option<usize>],
     k: usize,
 ) -> Result<(SymbolicSparseColMat<usize>, Vec<u32>, Vec<usize>), SolveError> {
+    // (a stencil's nodes in its assembly order, [`bending::Patch::order`])
+    let sorted: Vec<Vec<usize>> = patches.iter().map(|p| p.order.iter().map(|&q| p.nodes[q]).collect()).collect();
     let elements = || {
         mesh.tris
             .iter()
             .map(|t| &t.n[..])
-            .chain(patches.iter().map(|p| &p.nodes[..]))
+            .chain(sorted.iter().map(|n| &n[..]))
             .chain(fibres.iter().map(|f| &f.nodes[..]))
     };
     let nodes = mesh.nodes.len();
@@ -313,18 +330,27 @@ fn pattern(
                 .collect(),
         );
     }
-    // columns in free-dof order: the dofs' free indices rise with (node, component)
+    // columns in free-dof order: the dofs' free indices rise with (node, component). The
+    // tangent is symmetric and the factorisation reads its lower side only, so a column holds
+    // the rows from its own dof down: `skip[c]`, the rows of column c's full list above it
     let mut col_ptr = Vec::with_capacity(k + 1);
     col_ptr.push(0usize);
     let mut row_idx = Vec::new();
+    let mut skip = Vec::with_capacity(k);
     for (d, f) in free.iter().enumerate() {
-        if f.is_none() {
-            continue;
-        }
+        let Some(c) = *f else { continue };
         let b = d / 3;
+        let mut above = 0u32;
         for &a in &adj[b] {
-            row_idx.extend((0..3).filter_map(|i| free[3 * a as usize + i]));
+            for r in (0..3).filter_map(|i| free[3 * a as usize + i]) {
+                if r >= c {
+                    row_idx.push(r);
+                } else {
+                    above += 1;
+                }
+            }
         }
+        skip.push(above);
         col_ptr.push(row_idx.len());
     }
     if row_idx.len() > u32::MAX as usize {
@@ -350,7 +376,10 @@ fn pattern(
                     let off = before[b][q] + ra;
                     for j in 0..3 {
                         if let Some(c) = free[3 * b + j] {
-                            slot.push((cp[c] as u32) + off);
+                            // the upper side's entries are not assembled
+                            if off >= skip[c] {
+                                slot.push((cp[c] as u32) + off - skip[c]);
+                            }
                         }
                     }
                 }
@@ -359,6 +388,7 @@ fn pattern(
     }
     let diag_slot = (0..k)
         .map(|c| {
+            // (the first entry of its column)
             let (lo, hi) = (cp[c], cp[c + 1]);
             ri[lo..hi]
                 .binary_search(&c)
@@ -665,11 +695,19 @@ impl Model {
 
     /// Re-solves at pressure `p_kpa` by Newton from a nearby state (a warm start after a small
     /// change of design). Returns the equilibrium (`None` when Newton does not converge from
-    /// there) and the Newton iterations spent.
-    pub fn resolve(&mut self, x0: &[[f64; 3]], p_kpa: f64, s: &SolverSettings) -> (Option<Vec<[f64; 3]>>, usize) {
-        let mut report = SolveReport::default();
-        let (x, step) = self.newton(x0, p_kpa * 1e-3, 1e-8, s, &mut report);
-        (x, step.iterations)
+    /// there); the work (iterations, factorisations, trial points and their times) is added to
+    /// `report`.
+    pub fn resolve(
+        &mut self,
+        x0: &[[f64; 3]],
+        p_kpa: f64,
+        s: &SolverSettings,
+        report: &mut SolveReport,
+    ) -> Option<Vec<[f64; 3]>> {
+        let t0 = std::time::Instant::now();
+        let (x, _) = self.newton(x0, p_kpa * 1e-3, 1e-8, s, report);
+        report.total_seconds += t0.elapsed().as_secs_f64();
+        x
     }
 
     /// The index among the unknowns of component `comp` of `node` (None when it is supported).
@@ -715,6 +753,9 @@ impl Model {
         for col in 0..n {
             for e in cp[col]..cp[col + 1] {
                 k[ri[e]][col] += vals[e];
+                if ri[e] != col {
+                    k[col][ri[e]] += vals[e];
+                }
             }
         }
         k

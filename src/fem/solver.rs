@@ -8,7 +8,7 @@ use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky};
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef, Triplet};
 use faer::{Conj, Mat, MatMut, Par, Side};
 
 use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, StepReport, hinge};
@@ -74,6 +74,21 @@ impl Factor {
             MemStack::new(&mut self.stack),
         );
     }
+}
+
+/// The symmetric matrix whose lower side (and diagonal) `lower` holds, both sides stored.
+fn full_matrix(lower: SparseColMatRef<'_, usize, f64>) -> Result<SparseColMat<usize, f64>, String> {
+    let (cp, ri, v) = (lower.symbolic().col_ptr(), lower.symbolic().row_idx(), lower.val());
+    let mut entries = Vec::with_capacity(2 * v.len());
+    for c in 0..lower.ncols() {
+        for e in cp[c]..cp[c + 1] {
+            entries.push(Triplet::new(ri[e], c, v[e]));
+            if ri[e] != c {
+                entries.push(Triplet::new(c, ri[e], v[e]));
+            }
+        }
+    }
+    SparseColMat::try_new_from_triplets(lower.nrows(), lower.ncols(), &entries).map_err(|e| format!("{e:?}"))
 }
 
 /// The state of a load path: the last equilibrium and the one before it (for the secant
@@ -172,14 +187,16 @@ impl Model {
             f.solve_in_place(rhs.as_mut());
             report.solve_seconds += t1.elapsed().as_secs_f64();
         } else {
+            // LU reads the whole matrix: the lower side mirrored
+            let full = full_matrix(mat)?;
             let sym = match &self.symbolic_lu {
                 Some(sym) => sym.clone(),
                 None => {
-                    let sym = SymbolicLu::try_new(mat.symbolic()).map_err(|e| format!("{e:?}"))?;
+                    let sym = SymbolicLu::try_new(full.symbolic()).map_err(|e| format!("{e:?}"))?;
                     self.symbolic_lu.insert(sym).clone()
                 }
             };
-            let lu = Lu::try_new_with_symbolic(sym, mat).map_err(|e| format!("singular tangent ({e:?})"))?;
+            let lu = Lu::try_new_with_symbolic(sym, full.as_ref()).map_err(|e| format!("singular tangent ({e:?})"))?;
             report.factorizations += 1;
             report.factor_seconds += t0.elapsed().as_secs_f64();
             let t1 = Instant::now();

@@ -196,8 +196,13 @@ fn the_tangents_pattern_from_the_node_couplings_is_every_assembled_entry_once() 
     let n = mesh.tris.len();
     let m = Model::new(mesh, &vec![iso(10.0, 0.3); n], &[0], &[(5, 2), (9, 0)], true).unwrap();
     let mut entries = Vec::new();
-    let elements =
-        m.mesh.tris.iter().map(|t| t.n.to_vec()).chain(m.patches.iter().map(|p| p.nodes.clone())).collect::<Vec<_>>();
+    let elements = m
+        .mesh
+        .tris
+        .iter()
+        .map(|t| t.n.to_vec())
+        .chain(m.patches.iter().map(|p| p.order.iter().map(|&q| p.nodes[q]).collect()))
+        .collect::<Vec<_>>();
     assert!(elements.iter().any(|e| e.len() > 9), "some large stencils");
     for e in &elements {
         for &a in e {
@@ -205,7 +210,7 @@ fn the_tangents_pattern_from_the_node_couplings_is_every_assembled_entry_once() 
                 let Some(r) = m.free[3 * a + i] else { continue };
                 for &b in e {
                     for j in 0..3 {
-                        if let Some(c) = m.free[3 * b + j] {
+                        if let Some(c) = m.free[3 * b + j].filter(|&c| super::is_lower(r, c)) {
                             entries.push((r, c));
                         }
                     }

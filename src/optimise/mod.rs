@@ -39,7 +39,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::fem::measures::{Measures, measure};
 use crate::fem::pillow::{FaceDesign, PillowSpec, ShellModel, build, sections};
-use crate::fem::{Model, Section, SolveError, SolverSettings, plate_bending};
+use crate::fem::{Model, Section, SolveError, SolveReport, SolverSettings, plate_bending};
 use crate::field::{Face, FaceField, GridField, Tensor2};
 use crate::material::{CompositeLaw, Q3};
 use crate::mesh::Zone;
@@ -186,6 +186,13 @@ pub struct OptimisationReport {
     pub adjoint_seconds: f64,
     #[serde(skip)]
     pub total_seconds: f64,
+    /// Where the forward solves' work went, every evaluation counted (the halved steps' too):
+    /// the warm-started re-solves and the solves from the flat sheet (the starts, the optimum's
+    /// check and any warm start that failed).
+    #[serde(skip)]
+    pub warm: SolveReport,
+    #[serde(skip)]
+    pub cold: SolveReport,
 }
 
 /// A uniform starting design: the fibre angle of each face and the alignment strength.
@@ -278,6 +285,10 @@ pub struct Evaluator {
     solver: SolverSettings,
     /// Equilibria of the last evaluated design (warm starts).
     warm: Option<Vec<Vec<[f64; 3]>>>,
+    /// The work of every forward solve so far: warm-started re-solves, and solves from the flat
+    /// sheet (only counts and wall times are kept: `steps` stays empty).
+    pub warm_work: SolveReport,
+    pub cold_work: SolveReport,
 }
 
 fn ddot(a: &Q3, b: &Q3) -> f64 {
@@ -349,6 +360,8 @@ impl Evaluator {
             pressures,
             solver: problem.solver,
             warm: None,
+            warm_work: SolveReport::default(),
+            cold_work: SolveReport::default(),
         })
     }
 
@@ -402,8 +415,9 @@ impl Evaluator {
             let mut out = Vec::with_capacity(self.pressures.len());
             let mut iters = 0;
             for (p, x0) in self.pressures.clone().iter().zip(warm.clone()) {
-                let (x, it) = self.model.resolve(&x0, *p, &self.solver);
-                iters += it;
+                let before = self.warm_work.newton_iterations;
+                let x = self.model.resolve(&x0, *p, &self.solver, &mut self.warm_work);
+                iters += self.warm_work.newton_iterations - before;
                 match x {
                     Some(x) => out.push(x),
                     None => break,
@@ -413,8 +427,12 @@ impl Evaluator {
                 return Ok((out, iters, false));
             }
         }
-        let (eqs, report) =
-            self.model.solve(&self.pressures, &self.solver, &self.start, &Silent).map_err(|(e, _)| e)?;
+        let solved = self.model.solve(&self.pressures, &self.solver, &self.start, &Silent);
+        let report = match &solved {
+            Ok((_, r)) | Err((_, r)) => r,
+        };
+        add_work(&mut self.cold_work, report);
+        let (eqs, report) = solved.map_err(|(e, _)| e)?;
         Ok((eqs.into_iter().map(|e| e.x).collect(), report.newton_iterations, true))
     }
 
@@ -511,6 +529,20 @@ impl Evaluator {
     }
 }
 
+/// Adds the counts and wall times of `r` to `total` (its steps are not kept).
+fn add_work(total: &mut SolveReport, r: &SolveReport) {
+    total.newton_iterations += r.newton_iterations;
+    total.factorizations += r.factorizations;
+    total.trial_points += r.trial_points;
+    total.coarse_newton_iterations += r.coarse_newton_iterations;
+    total.assemble_seconds += r.assemble_seconds;
+    total.factor_seconds += r.factor_seconds;
+    total.failed_factor_seconds += r.failed_factor_seconds;
+    total.trial_seconds += r.trial_seconds;
+    total.solve_seconds += r.solve_seconds;
+    total.total_seconds += r.total_seconds;
+}
+
 /// Runs the optimisation.
 pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Result<Optimised, OptimiseError> {
     let t_all = Instant::now();
@@ -536,6 +568,8 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         forward_seconds: 0.0,
         adjoint_seconds: 0.0,
         total_seconds: 0.0,
+        warm: SolveReport::default(),
+        cold: SolveReport::default(),
     };
     let pmax = *ev.pressures().last().expect("validated: at least one pressure");
     let npress = ev.pressures().len();
@@ -726,6 +760,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
     progress.finish();
     report.final_objective = cur.objective;
     report.total_seconds = t_all.elapsed().as_secs_f64();
+    (report.warm, report.cold) = (ev.warm_work.clone(), ev.cold_work.clone());
     let fields = ev.fields(&x);
     let field_of = |face: Face| -> Option<GridField> {
         match (face, &problem.roles[0], &problem.roles[1]) {

@@ -128,6 +128,16 @@ fn a_short_c_bend_run_lowers_the_objective() {
         assert!(f.values.iter().all(|t| t.check(1e-9).is_ok()));
     }
     assert_eq!(o.history.len(), o.report.iterations + 1);
+    // the work profile counts every forward solve: the start and the optimum's check from the
+    // flat sheet, every accepted design's warm re-solve (and any halved step's)
+    let (warm, cold) = (&o.report.warm, &o.report.cold);
+    let accepted: usize = o.history.iter().skip(1).map(|h| h.newton_iterations).sum();
+    assert!(warm.newton_iterations >= accepted && accepted > 0, "{warm:?} against {accepted}");
+    assert!(cold.newton_iterations >= o.history[0].newton_iterations && cold.factorizations > 0, "{cold:?}");
+    for w in [warm, cold] {
+        let parts = w.assemble_seconds + w.factor_seconds + w.trial_seconds + w.solve_seconds;
+        assert!(parts > 0.0 && parts <= w.total_seconds * (1.0 + 1e-9), "{w:?}");
+    }
 }
 
 #[test]

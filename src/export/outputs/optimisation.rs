@@ -127,6 +127,14 @@ pub fn files(plan: &Plan, o: &OptOutcome) -> Files {
 /// The optimisation stage's summary.
 pub fn stage(o: &OptOutcome) -> serde_json::Value {
     let rep = &o.state.result.report;
+    let work = |w: &crate::fem::SolveReport| {
+        json!({"newton_iterations": w.newton_iterations, "factorizations": w.factorizations,
+            "trial_points": w.trial_points, "coarse_newton_iterations": w.coarse_newton_iterations,
+            "seconds": {"assembly": w.assemble_seconds, "factorizations": w.factor_seconds,
+                "failed_factorizations": w.failed_factor_seconds, "trial_points": w.trial_seconds,
+                "triangular_solves": w.solve_seconds, "total": w.total_seconds}})
+    };
     json!({"provenance": o.provenance, "report": rep, "measures": o.measures, "space_mapping": o.state.space_mapping,
+        "forward_work": {"warm": work(&rep.warm), "cold": work(&rep.cold)},
         "seconds": {"forward": rep.forward_seconds, "adjoint": rep.adjoint_seconds, "total": rep.total_seconds}})
 }
