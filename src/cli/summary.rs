@@ -93,7 +93,10 @@ fn optimisation(say: &Say, o: &OptOutcome) {
         "         {} forward solves ({} cold), {:.2} s forward, {:.2} s adjoint",
         rep.forward_solves, rep.cold_restarts, rep.forward_seconds, rep.adjoint_seconds
     ));
-    for (name, w) in [("warm-started", &rep.warm), ("from the flat sheet", &rep.cold)] {
+    for (name, w) in [
+        (format!("warm-started ({} from the design before the last)", rep.earlier_starts), &rep.warm),
+        ("from the flat sheet".to_string(), &rep.cold),
+    ] {
         say.detail(format!(
             "         {name}: {} Newton iterations, {:.2} s (assembly {:.2}, factorisations {:.2}, trial points {:.2})",
             w.newton_iterations, w.total_seconds, w.assemble_seconds, w.factor_seconds, w.trial_seconds

@@ -12,7 +12,9 @@
 //! 1. filters and maps the variables, sets every designed triangle's stiffness `Q(a_T)` and its
 //!    exact derivative `dQ/da` ([`crate::material::q_and_dq`]);
 //! 2. solves the inflation at each design pressure by Newton, warm-started from the previous
-//!    design's equilibrium (a full load-stepped solve from the flat sheet only when that fails);
+//!    design's equilibrium, or the one before it where the new design's residual is smaller there
+//!    (MMA often swings a mode back and forth), a full load-stepped solve from the flat sheet only
+//!    when that fails;
 //! 3. evaluates the least-squares objective ([`objective`]) and, per pressure, solves the adjoint
 //!    system `K lambda = dJ/du` with the equilibrium tangent;
 //! 4. assembles `dJ/dQ_T = -d(lambda^T R)/dQ_T` and `dJ/dD_T` (bending) per triangle
@@ -193,6 +195,10 @@ pub struct OptimisationReport {
     pub warm: SolveReport,
     #[serde(skip)]
     pub cold: SolveReport,
+    /// Warm-started solves that started from the equilibrium of the design before the last
+    /// ([`Evaluator::start_of`]).
+    #[serde(default)]
+    pub earlier_starts: usize,
 }
 
 /// A uniform starting design: the fibre angle of each face and the alignment strength.
@@ -285,6 +291,10 @@ pub struct Evaluator {
     solver: SolverSettings,
     /// Equilibria of the last evaluated design (warm starts).
     warm: Option<Vec<Vec<[f64; 3]>>>,
+    /// The equilibria of the design before it (a second candidate start), and how often a warm
+    /// start took it.
+    earlier: Option<Vec<Vec<[f64; 3]>>>,
+    pub earlier_starts: usize,
     /// The work of every forward solve so far: warm-started re-solves, and solves from the flat
     /// sheet (only counts and wall times are kept: `steps` stays empty).
     pub warm_work: SolveReport,
@@ -360,6 +370,8 @@ impl Evaluator {
             pressures,
             solver: problem.solver,
             warm: None,
+            earlier: None,
+            earlier_starts: 0,
             warm_work: SolveReport::default(),
             cold_work: SolveReport::default(),
         })
@@ -409,12 +421,14 @@ impl Evaluator {
     }
 
     /// Solves the inflation of design `x` at every pressure: warm-started Newton from the last
-    /// design's equilibria, else a load-stepped solve from the flat sheet.
+    /// design's equilibria (or the one before's, [`Evaluator::start_of`]), else a load-stepped
+    /// solve from the flat sheet.
     fn forward(&mut self) -> Result<(Vec<Vec<[f64; 3]>>, usize, bool), SolveError> {
-        if let Some(warm) = &self.warm {
+        if let Some(warm) = self.warm.clone() {
             let mut out = Vec::with_capacity(self.pressures.len());
             let mut iters = 0;
-            for (p, x0) in self.pressures.clone().iter().zip(warm.clone()) {
+            for (i, (p, x0)) in self.pressures.clone().iter().zip(warm).enumerate() {
+                let x0 = self.start_of(i, x0, *p);
                 let before = self.warm_work.newton_iterations;
                 let x = self.model.resolve(&x0, *p, &self.solver, &mut self.warm_work);
                 iters += self.warm_work.newton_iterations - before;
@@ -434,6 +448,28 @@ impl Evaluator {
         add_work(&mut self.cold_work, report);
         let (eqs, report) = solved.map_err(|(e, _)| e)?;
         Ok((eqs.into_iter().map(|e| e.x).collect(), report.newton_iterations, true))
+    }
+
+    /// The warm start at the `i`-th pressure `p_kpa`: the last design's equilibrium `last`, or
+    /// the one before's where the new design's residual is smaller there. MMA's steps often
+    /// swing a mode the objective hardly sees back and forth (the C-bend's twist changes sign
+    /// from one iteration to the next), and the design two steps back is then the nearer one:
+    /// over the samples' optimisations the warm Newton iterations fell to 0.63-0.98 of the last
+    /// equilibrium's (BENCHMARKS.md, "The optimiser's forward solves").
+    fn start_of(&mut self, i: usize, last: Vec<[f64; 3]>, p_kpa: f64) -> Vec<[f64; 3]> {
+        let Some(before) = self.earlier.as_ref().map(|e| e[i].clone()) else { return last };
+        let t0 = Instant::now();
+        let residual = |x: &[[f64; 3]]| self.model.gradient(x, p_kpa).1.iter().map(|g| g * g).sum::<f64>();
+        let nearer = residual(&before) < residual(&last);
+        self.warm_work.trial_points += 2;
+        self.warm_work.trial_seconds += t0.elapsed().as_secs_f64();
+        self.warm_work.total_seconds += t0.elapsed().as_secs_f64();
+        if nearer {
+            self.earlier_starts += 1;
+            before
+        } else {
+            last
+        }
     }
 
     /// J and dJ/dx at design `x`. On success the equilibria become the next warm start.
@@ -501,7 +537,7 @@ impl Evaluator {
             gradient[s * 2 * n..(s + 1) * 2 * n].copy_from_slice(&self.filter.apply_transpose(&gt));
         }
         let adjoint_seconds = t1.elapsed().as_secs_f64();
-        self.warm = Some(positions.clone());
+        self.earlier = self.warm.replace(positions.clone());
         Ok(Evaluated {
             objective,
             gradient,
@@ -516,11 +552,13 @@ impl Evaluator {
     /// Sets the states the next evaluation starts from.
     pub fn set_warm(&mut self, positions: Vec<Vec<[f64; 3]>>) {
         self.warm = Some(positions);
+        self.earlier = None;
     }
 
     /// The next evaluation load-steps from the flat sheet.
     pub fn clear_warm(&mut self) {
         self.warm = None;
+        self.earlier = None;
     }
 
     /// The measures of state `x` at pressure `p`.
@@ -570,6 +608,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         total_seconds: 0.0,
         warm: SolveReport::default(),
         cold: SolveReport::default(),
+        earlier_starts: 0,
     };
     let pmax = *ev.pressures().last().expect("validated: at least one pressure");
     let npress = ev.pressures().len();
@@ -761,6 +800,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
     report.final_objective = cur.objective;
     report.total_seconds = t_all.elapsed().as_secs_f64();
     (report.warm, report.cold) = (ev.warm_work.clone(), ev.cold_work.clone());
+    report.earlier_starts = ev.earlier_starts;
     let fields = ev.fields(&x);
     let field_of = |face: Face| -> Option<GridField> {
         match (face, &problem.roles[0], &problem.roles[1]) {

@@ -17,7 +17,7 @@ use super::simulate::sim_error;
 use super::{Cache, Plan, Provenance, SIMULATION_ALGORITHM, face_designs, key_of, pillow_spec, solver_settings};
 
 /// Version of the optimiser; part of its cache key.
-pub const OPTIMISATION_ALGORITHM: u32 = 7;
+pub const OPTIMISATION_ALGORITHM: u32 = 8;
 
 /// A stored optimisation result.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
