@@ -454,8 +454,9 @@ impl Evaluator {
     /// the one before's where the new design's residual is smaller there. MMA's steps often
     /// swing a mode the objective hardly sees back and forth (the C-bend's twist changes sign
     /// from one iteration to the next), and the design two steps back is then the nearer one:
-    /// over the samples' optimisations the warm Newton iterations fell to 0.63-0.98 of the last
-    /// equilibrium's (BENCHMARKS.md, "The optimiser's forward solves").
+    /// over the samples' optimisations the accepted designs' Newton iterations fell to 0.49-0.90
+    /// of the last equilibrium's alone, at the same optima (BENCHMARKS.md, "The optimiser's
+    /// forward solves").
     fn start_of(&mut self, i: usize, last: Vec<[f64; 3]>, p_kpa: f64) -> Vec<[f64; 3]> {
         let Some(before) = self.earlier.as_ref().map(|e| e[i].clone()) else { return last };
         let t0 = Instant::now();
