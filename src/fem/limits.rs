@@ -2,17 +2,17 @@
 //!
 //! The limit follows a measured memory model (benches/memory.sh, BENCHMARKS.md "Peak memory of
 //! a solve"): the peak resident set of `fspa simulate` on a 300 x 40 mm two-face pillow was
-//! 46.9, 160, 518 and 1260 MiB at 480, 1920, 7680 and 18 750 cells per face (2448 to 84 720
-//! dofs), linear in the cells above a base: about 70 KB per cell of a face (16 KB per dof), the
-//! sparse Cholesky factor's fill, the tangent's values and the map of every assembled entry
-//! (the bending stencils couple each node with two rings of neighbours) growing no faster than
-//! the size over that range. The model's constants lie above every measured point.
+//! 38.9, 116, 402 and 976 MiB at 480, 1920, 7680 and 18 750 cells per face (2448 to 84 720
+//! dofs), linear in the cells above a base: about 55 KB per cell of a face (12 KB per dof), the
+//! sparse Cholesky factor's fill, the tangent's lower side (values and the map of every
+//! assembled entry; the bending stencils couple each node with two rings of neighbours) growing
+//! no faster than the size over that range. The model's constants lie above every measured point.
 
 /// Memory of a solve apart from its mesh (the program, the texture grid), bytes.
-pub const SIM_BASE_BYTES: f64 = 35e6;
+pub const SIM_BASE_BYTES: f64 = 20e6;
 /// Memory a solve needs per cell of one face (both faces, the matrix pattern, values, factor),
 /// bytes.
-pub const SIM_BYTES_PER_CELL: f64 = 70_500.0;
+pub const SIM_BYTES_PER_CELL: f64 = 54_600.0;
 /// The memory a solve may take, bytes: 4 GB (a scene is also refused where the machine it runs
 /// on has less available, `pipeline::plan`).
 pub const SIM_MEMORY_BUDGET: f64 = 4e9;
