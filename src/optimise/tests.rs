@@ -192,3 +192,36 @@ fn an_outline_actuators_length_scale_is_its_axis_not_its_extent() {
     let j = Objective::of(&settings, &mesh, pillow.actuator_length_mm()).value(&mesh.nodes);
     assert!((j - 0.5).abs() < 0.02, "{j}");
 }
+
+#[test]
+fn a_warm_start_takes_the_design_before_the_last_where_that_is_the_nearer_equilibrium() {
+    // MMA swinging back: design a, then b, then a again. The last equilibrium is b's; a's own,
+    // from two evaluations back, is where a's re-solve must start, and it is already converged
+    let mut p = problem(ObjectiveKind::CBend, Boundary::Free, false);
+    // the optimiser's tolerance (the gradient checks' 1e-13 is round-off, which a converged
+    // state can need a few more iterations to meet again)
+    p.solver.tol = 1e-8;
+    let mut ev = Evaluator::new(&p).unwrap();
+    let a = varied(&ev);
+    let b: Vec<f64> = a.iter().map(|v| 0.8 * v).collect();
+    let first = ev.evaluate(&a).unwrap();
+    assert!(first.cold_restart);
+    let second = ev.evaluate(&b).unwrap();
+    assert!(!second.cold_restart && second.newton_iterations > 0 && ev.earlier_starts == 0);
+    let again = ev.evaluate(&a).unwrap();
+    assert_eq!(ev.earlier_starts, ev.pressures().len(), "one start per pressure from a's equilibrium");
+    // (a converged state can stop at round-off, a little above the residual test: then one
+    // Newton iteration per pressure confirms it, where b's equilibrium takes several)
+    assert!(
+        again.newton_iterations <= ev.pressures().len() && again.newton_iterations < second.newton_iterations,
+        "a's own equilibrium needs at most one iteration per pressure: {} (b's took {})",
+        again.newton_iterations,
+        second.newton_iterations
+    );
+    assert!(
+        (again.objective - first.objective).abs() <= 1e-9 * first.objective.abs(),
+        "{} against {}",
+        again.objective,
+        first.objective
+    );
+}
