@@ -343,7 +343,7 @@ fn pattern(
         let mut above = 0u32;
         for &a in &adj[b] {
             for r in (0..3).filter_map(|i| free[3 * a as usize + i]) {
-                if r >= c {
+                if is_lower(r, c) {
                     row_idx.push(r);
                 } else {
                     above += 1;
