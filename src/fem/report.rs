@@ -204,3 +204,20 @@ pub struct SolveReport {
     #[serde(skip)]
     pub total_seconds: f64,
 }
+
+impl SolveReport {
+    /// Adds the counts and wall times of `r` (a tally over several solves; the steps are not
+    /// kept).
+    pub fn add_work(&mut self, r: &SolveReport) {
+        self.newton_iterations += r.newton_iterations;
+        self.factorizations += r.factorizations;
+        self.trial_points += r.trial_points;
+        self.coarse_newton_iterations += r.coarse_newton_iterations;
+        self.assemble_seconds += r.assemble_seconds;
+        self.factor_seconds += r.factor_seconds;
+        self.failed_factor_seconds += r.failed_factor_seconds;
+        self.trial_seconds += r.trial_seconds;
+        self.solve_seconds += r.solve_seconds;
+        self.total_seconds += r.total_seconds;
+    }
+}

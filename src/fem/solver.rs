@@ -25,7 +25,7 @@ pub(super) struct Factor {
 }
 
 impl Factor {
-    /// Analyses the pattern of `a` (full, lower side read).
+    /// Analyses the pattern of `a` (the tangent's lower side and diagonal).
     fn new(a: SymbolicSparseColMatRef<'_, usize>) -> Result<Factor, String> {
         let symbolic = factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Amd, Default::default())
             .map_err(|e| format!("{e:?}"))?;

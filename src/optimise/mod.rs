@@ -445,7 +445,7 @@ impl Evaluator {
         let report = match &solved {
             Ok((_, r)) | Err((_, r)) => r,
         };
-        add_work(&mut self.cold_work, report);
+        self.cold_work.add_work(report);
         let (eqs, report) = solved.map_err(|(e, _)| e)?;
         Ok((eqs.into_iter().map(|e| e.x).collect(), report.newton_iterations, true))
     }
@@ -566,20 +566,6 @@ impl Evaluator {
     pub fn measures(&self, x: &[[f64; 3]], p: f64) -> Measures {
         measure(&self.model.mesh, x, p, self.model.volume(x))
     }
-}
-
-/// Adds the counts and wall times of `r` to `total` (its steps are not kept).
-fn add_work(total: &mut SolveReport, r: &SolveReport) {
-    total.newton_iterations += r.newton_iterations;
-    total.factorizations += r.factorizations;
-    total.trial_points += r.trial_points;
-    total.coarse_newton_iterations += r.coarse_newton_iterations;
-    total.assemble_seconds += r.assemble_seconds;
-    total.factor_seconds += r.factor_seconds;
-    total.failed_factor_seconds += r.failed_factor_seconds;
-    total.trial_seconds += r.trial_seconds;
-    total.solve_seconds += r.solve_seconds;
-    total.total_seconds += r.total_seconds;
 }
 
 /// Runs the optimisation.
