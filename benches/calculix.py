@@ -4,6 +4,7 @@ by two independent codes on half pillows.
 usage: python3 benches/calculix.py [--cases bare,0,45,90] [--meshes 10,5] [--procedure quasi-static|static]
                                   [--length 300] [--width 40] [--pressure 20]
                                   [--boundary clamped-start|free] [--seal 0.1]
+                                  [--diagonals union-jack|rising|falling] [--element s6|s8r]
                                   [--ccx ccx] [--threads N] [--keep DIR] [--json FILE]
 
 Each case is a pillow of --length x --width mm (default 300 x 40), seal band --seal mm (default
@@ -21,6 +22,12 @@ mid-plane, so the half model is exact). For each mesh size h:
     displacement of the free end's centre, the end seam at y = W/2, less that of the start's),
     tip sideways shift (its y displacement, less the start's) and twist (zero in both by the mid-plane
     symmetry; not measured).
+--diagonals sets fspa's `[simulation] diagonals` (the deck has fspa's mesh, so CalculiX's too):
+`rising` runs every cell's diagonal along +45 degree fibres. --element s8r turns the deck's S6
+triangles back into the quadratic quadrilaterals of the structured mesh's cells (each pair of
+triangles sharing a cell's diagonal, the diagonal's midside node left out), CalculiX's S8R: the
+same shell equations with reduced integration, which converges on far coarser meshes than S6
+(BENCHMARKS.md, "Code verification at 45 degrees").
 Prints a table (markdown) of every case and mesh with both codes' values, their differences and
 run times. Needs `cargo build --release` first.
 """
@@ -43,6 +50,8 @@ L, W, P = 300.0, 40.0, 20.0
 SEAL = 0.1
 BOUNDARY = "clamped-start"
 PROCEDURE = "quasi-static"
+DIAGONALS = "union-jack"
+ELEMENT = "s6"
 
 
 def name(case, h, p):
@@ -71,7 +80,58 @@ model = "shell"
 mesh_size_mm = {h}
 pressures_kpa = [{p:g}]
 boundary = "{BOUNDARY}"
+diagonals = "{DIAGONALS}"
 """
+
+
+def to_s8r(text):
+    """The deck with its S6 triangles paired into S8R quadrilaterals across each cell's diagonal
+    (the longest edge of both triangles of a structured mesh's cell)."""
+    lines = text.splitlines()
+    at = lines.index("*NODE, NSET=NALL") + 1
+    xy = {}
+    while not lines[at].startswith("*"):
+        v = lines[at].split(",")
+        xy[int(v[0])] = (float(v[1]), float(v[2]))
+        at += 1
+    head = next(n for n, l in enumerate(lines) if l.startswith("*ELEMENT, TYPE=S6"))
+    end = head + 1
+    by_diagonal = {}
+    while not lines[end].startswith("*"):
+        e = [int(v) for v in lines[end].split(",")]
+        c = e[1:4]
+        k = max(range(3), key=lambda q: (xy[c[q]][0] - xy[c[(q + 1) % 3]][0]) ** 2
+                + (xy[c[q]][1] - xy[c[(q + 1) % 3]][1]) ** 2)
+        by_diagonal.setdefault(frozenset((c[k], c[(k + 1) % 3])), []).append(e)
+        end += 1
+    quads = []
+    for diag, pair in by_diagonal.items():
+        if len(pair) != 2:
+            sys.exit(f"--element s8r: the mesh is not a structured grid (a diagonal with {len(pair)} triangles)")
+        (a, b) = pair
+        # turn a so that its diagonal is (a2, a0): the quad is a0, a1, a2 and b's third corner
+        for r in range(3):
+            ca, ma = a[1 + r:4] + a[1:1 + r], a[4 + r:7] + a[4:4 + r]
+            if frozenset((ca[2], ca[0])) == diag:
+                break
+        mid_b = {frozenset((b[1 + q], b[1 + (q + 1) % 3])): b[4 + q] for q in range(3)}
+        opp = next(v for v in b[1:4] if v not in diag)
+        quads.append([a[0], ca[0], ca[1], ca[2], opp, ma[0], ma[1],
+                      mid_b[frozenset((ca[2], opp))], mid_b[frozenset((opp, ca[0]))]])
+    kept = {q[0] for q in quads}
+    out = lines[:head] + ["*ELEMENT, TYPE=S8R, ELSET=EALL"] + [", ".join(map(str, q)) for q in quads]
+    n = end
+    while n < len(lines):
+        out.append(lines[n])
+        n += 1
+        if out[-1].startswith("*ELSET"):
+            ids = []
+            while not lines[n].startswith("*"):
+                ids += [int(v) for v in lines[n].split(",") if v.strip()]
+                n += 1
+            ids = [i for i in ids if i in kept]
+            out += [", ".join(map(str, ids[k:k + 16])) + "," for k in range(0, len(ids), 16)]
+    return "\n".join(out) + "\n"
 
 
 def measures(ref, x, top_nodes, h):
@@ -157,6 +217,9 @@ def ccx_case(d, case, h, p, ccx, threads):
     # under `cargo test` the library path points into target/ and the toolchain; CalculiX must
     # load the system's own libraries (BLAS, ARPACK, OpenMP)
     env.pop("LD_LIBRARY_PATH", None)
+    if ELEMENT == "s8r":
+        deck = exp / f"{name}.inp"
+        deck.write_text(to_s8r(deck.read_text()))
     t0 = time.time()
     r = subprocess.run([ccx, "-i", name], cwd=exp, capture_output=True, text=True, env=env)
     t = time.time() - t0
@@ -190,10 +253,13 @@ def main():
     ap.add_argument("--boundary", default=BOUNDARY, choices=["clamped-start", "free"])
     ap.add_argument("--seal", type=float, default=SEAL,
                     help="seal band, mm (below a quarter of the mesh size the faces meet at the outline)")
+    ap.add_argument("--diagonals", default=DIAGONALS, choices=["union-jack", "rising", "falling"])
+    ap.add_argument("--element", default=ELEMENT, choices=["s6", "s8r"])
     a = ap.parse_args()
     globals().update(L=a.length, W=a.width, P=a.pressure, BOUNDARY=a.boundary, SEAL=a.seal)
     globals()["FSPA"] = pathlib.Path(a.fspa)
     globals()["PROCEDURE"] = a.procedure
+    globals().update(DIAGONALS=a.diagonals, ELEMENT=a.element)
     if shutil.which(a.ccx) is None:
         sys.exit(f"{a.ccx} not found: apt-get install calculix-ccx")
     work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-ccx-"))

@@ -64,6 +64,7 @@ fn main() {
                 membrane: None,
                 texture_edge_mm: None,
                 outline: None,
+                diagonals: Default::default(),
             };
             let ft = case.top.map(|a| FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0)));
             let fb = case.bottom.map(|a| FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0)));
@@ -143,6 +144,7 @@ fn load_steps(materials: &MaterialPair) {
         membrane: None,
         texture_edge_mm: None,
         outline: None,
+        diagonals: Default::default(),
     };
     let (ft, fb) = (
         FaceField::Uniform(Tensor2::from_angle(45f64.to_radians(), 1.0)),

@@ -7,27 +7,36 @@
 //! 0.5 %, and fspa's shortening at this mesh must lie within 1.5 % of CalculiX's at 0.625 mm
 //! (0.26369 mm, a number of the benchmark: CalculiX's quadratic shells are still 5 % short of it
 //! at 2.5 mm, and that is asserted too); at 45 degrees the heights within 1 % (6 % apart when
-//! the deck binned the fibre angle by 2 degrees). The converged comparison is the benchmark
-//! `python3 benches/calculix.py` (BENCHMARKS.md, "Code verification in bending").
+//! the deck binned the fibre angle by 2 degrees). A 40 x 40 mm pillow at 45 degrees, whose ends
+//! bend in two directions, checks the other end of the comparison: fspa's mesh with its diagonals
+//! along the fibres against CalculiX's S8R. The converged comparison is the benchmark `python3
+//! benches/calculix.py` (BENCHMARKS.md, "Code verification in bending" and "Code verification at
+//! 45 degrees").
 
 mod common;
 
 use common::elastica::{elastica_height, fibre_modulus};
 use common::*;
 
+/// Whether CalculiX is there (or the suite was told to go without it, FSPA_CCX_SKIP).
+fn calculix() -> bool {
+    if std::path::Path::new("/usr/bin/ccx").exists() {
+        return true;
+    }
+    match std::env::var("FSPA_CCX_SKIP") {
+        Ok(why) => {
+            println!("SKIPPED: the CalculiX comparison: {why}");
+            eprintln!("SKIPPED: the CalculiX comparison: {why}");
+            false
+        }
+        Err(_) => panic!("/usr/bin/ccx is missing: run the suite with `sh tests/run.sh`, which installs calculix-ccx"),
+    }
+}
+
 #[test]
 fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elastica() {
-    if !std::path::Path::new("/usr/bin/ccx").exists() {
-        match std::env::var("FSPA_CCX_SKIP") {
-            Ok(why) => {
-                println!("SKIPPED: the CalculiX comparison: {why}");
-                eprintln!("SKIPPED: the CalculiX comparison: {why}");
-                return;
-            }
-            Err(_) => {
-                panic!("/usr/bin/ccx is missing: run the suite with `sh tests/run.sh`, which installs calculix-ccx")
-            }
-        }
+    if !calculix() {
+        return;
     }
     let tmp = TempDir::new("ccx");
     let out = tmp.path().join("rows.json");
@@ -77,4 +86,63 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elasti
     // 45 degrees: fspa 1.705 mm (1.708 with the membrane of triangles), CalculiX 1.698 mm
     let (hf, hc) = at(1, "height");
     assert!(hf > 1.6 && (hf - hc).abs() / hc < 0.01, "one-face height at 45 degrees {}", rows[1]);
+}
+
+/// A free 40 x 40 mm pillow of fibres at 45 degrees, 0.1 kPa: its ends, most of it, bend in two
+/// directions, where the linear triangles' membrane locks on the union jack (2.7 % low at
+/// 0.3125 mm, still rising). With the diagonals along the fibres (`diagonals = "rising"`) fspa
+/// converges from above and CalculiX's S8R (the deck's triangles paired into its cells' quadratic
+/// quadrilaterals) from below, to the same pillow. A halving short of the benchmark's finest
+/// meshes, fspa at 0.625 mm must stand above CalculiX at 1.25 mm by less than 1 % in height and
+/// 2 % in shortening (the issue's 2 %; at the finest meshes they are 0.15 and 0.26 % apart).
+#[test]
+fn at_45_degrees_fibre_aligned_triangles_and_calculix_s8r_meet_from_either_side() {
+    if !calculix() {
+        return;
+    }
+    let tmp = TempDir::new("ccx45");
+    let script = root().join("benches/calculix.py");
+    let run = |mesh: &str, ccx: &str, element: &str, tag: &str| {
+        let out = tmp.path().join(format!("{tag}.json"));
+        py_path(
+            &script,
+            &[
+                "--fspa",
+                env!("CARGO_BIN_EXE_fspa"),
+                "--cases",
+                "45@0.1",
+                "--length",
+                "40",
+                "--meshes",
+                mesh,
+                "--boundary",
+                "free",
+                "--procedure",
+                "static",
+                "--diagonals",
+                "rising",
+                "--element",
+                element,
+                "--ccx",
+                ccx,
+                "--keep",
+                tmp.path().join(tag).to_str().unwrap(),
+                "--json",
+                out.to_str().unwrap(),
+            ],
+        );
+        json(&out)[0].clone()
+    };
+    // CalculiX's S8R at 1.25 mm, fspa at 0.625 mm (each a halving short of the benchmark's
+    // finest, 28 and 6 s)
+    let c = run("1.25", "ccx", "s8r", "s8r");
+    assert_eq!(c["note"], "", "{c}");
+    let f = run("0.625", "/bin/false", "s6", "fspa");
+    let v = |r: &serde_json::Value, code: &str, m: &str| r[code][m].as_f64().unwrap();
+    // measured: fspa 0.72199 / 0.017023 mm at 0.625 mm (0.71911 / 0.016879 at 0.3125),
+    // CalculiX 0.716507 / 0.016756 at 1.25 mm (0.718045 / 0.016835 at 0.625)
+    for (m, apart) in [("height", 0.01), ("shortening", 0.02)] {
+        let (a, b) = (v(&f, "fspa", m), v(&c, "ccx", m));
+        assert!(a > b && (a - b) / b < apart, "{m}: fspa {a} above CalculiX {b} by less than {apart}: {f} {c}");
+    }
 }

@@ -334,6 +334,11 @@ fn bad_outline_scenes_are_refused_with_nothing_written() {
         (format!("{finger}\nfold_at_mm = [180, 20]\n[sheet.valve]\nat_mm = [0, 20]"), "", "no straight edge through"),
         (format!("{finger}\nfold_at_mm = [0, 20]\n[sheet.valve]\nat_mm = [0, 20]"), "", "valve on the fold edge"),
         (format!("{finger}\n[sheet.valve]\nat_mm = [nan, 20]"), "", "sheet.valve.at_mm"),
+        (
+            format!("{finger}\n[sheet.valve]\nat_mm = [0, 20]"),
+            "[simulation]\ndiagonals = \"rising\"\n",
+            "`simulation.diagonals`",
+        ),
     ] {
         let sc = write_scene(tmp.path(), "bad.toml", &base(&sheet, extra));
         let out = tmp.path().join("out-bad");

@@ -64,6 +64,7 @@ impl Faces {
             membrane: None,
             texture_edge_mm: edge,
             outline: None,
+            diagonals: Default::default(),
         };
         let fields = designs.map(|d| match d {
             Design::Uniform(a) => Some(FaceField::Uniform(Tensor2::from_angle(a.to_radians(), 1.0))),

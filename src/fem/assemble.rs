@@ -397,6 +397,7 @@ mod tests {
                 membrane: Some(membrane),
                 texture_edge_mm: None,
                 outline: None,
+                diagonals: Default::default(),
             };
             let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
             let (m, start) =

@@ -132,6 +132,8 @@ pub struct PillowSpec {
     /// A sheet of any outline (None: the rectangle of `length_mm` x `width_mm` and `zone`),
     /// meshed by [`crate::mesh::pillow_outline`].
     pub outline: Option<std::sync::Arc<SheetShape>>,
+    /// How the rectangle's structured mesh splits its cells (an outline's mesh has no cells).
+    pub diagonals: crate::mesh::Diagonals,
 }
 
 impl PillowSpec {
@@ -167,7 +169,14 @@ impl PillowSpec {
     /// The unrefined mesh of the sheet.
     pub fn base_mesh(&self) -> Result<Mesh, SolveError> {
         match &self.outline {
-            None => Ok(Mesh::pillow(self.length_mm, self.width_mm, self.mesh_size_mm, &self.zone, self.valve)),
+            None => Ok(Mesh::pillow_with(
+                self.length_mm,
+                self.width_mm,
+                self.mesh_size_mm,
+                &self.zone,
+                self.valve,
+                self.diagonals,
+            )),
             Some(s) => {
                 let chamber =
                     crate::mesh::seal_band_meshed(s.seal_band_mm, self.mesh_size_mm).then_some(&s.chamber.outer[..]);
@@ -859,6 +868,7 @@ impl PillowSpec {
             membrane: None,
             texture_edge_mm: None,
             outline: None,
+            diagonals: Default::default(),
         }
     }
 }

@@ -55,12 +55,47 @@ pub fn seal_band_meshed(seal: f64, h: f64) -> bool {
     seal >= 0.25 * h && seal > 1e-9
 }
 
-/// Whether cell (i, j) of an `nx` x `ny` union jack is split along its rising diagonal (from
-/// its corner (i, j) to (i + 1, j + 1)): the diagonals run away from the sheet's centre, except
-/// in a `corner` cell of the meshed region, whose diagonal runs from the corner (the module
-/// documentation gives both reasons).
-fn rising_diagonal(i: usize, j: usize, nx: usize, ny: usize, corner: bool) -> bool {
-    ((2 * i < nx) != (2 * j < ny)) != corner
+/// How a structured mesh splits its cells into triangles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Diagonals {
+    /// Mirror-symmetric about both centre lines, the diagonals running away from the centre
+    /// (the module documentation): the mesh of every design whose material is mirror-symmetric
+    /// too (bare, fibres along or across the sheet).
+    #[default]
+    UnionJack,
+    /// Every cell split from its lower left to its upper right corner (at 45 degrees on square
+    /// cells), but for the chamber's corner cells, whose diagonal runs from the corner: the mesh
+    /// is symmetric under a half turn, as a +45 degree fibre composite is, and every triangle has
+    /// an edge along those fibres, so the linear triangles' membrane does not lock there
+    /// (BENCHMARKS.md, "Code verification at 45 degrees").
+    Rising,
+    /// The mirror image of `Rising`: diagonals from the lower right to the upper left (-45 degrees).
+    Falling,
+}
+
+impl Diagonals {
+    pub fn name(self) -> &'static str {
+        match self {
+            Diagonals::UnionJack => "union-jack",
+            Diagonals::Rising => "rising",
+            Diagonals::Falling => "falling",
+        }
+    }
+}
+
+/// Whether cell (i, j) of an `nx` x `ny` grid is split along its rising diagonal (from its
+/// corner (i, j) to (i + 1, j + 1)). On the union jack the diagonals run away from the sheet's
+/// centre; in a `corner` cell of the meshed region the diagonal runs from the corner, whatever
+/// the rule (the module documentation gives both reasons).
+fn rising_diagonal(i: usize, j: usize, nx: usize, ny: usize, corner: bool, diagonals: Diagonals) -> bool {
+    let away = ((2 * i < nx) != (2 * j < ny)) != corner;
+    match diagonals {
+        _ if corner => away,
+        Diagonals::UnionJack => away,
+        Diagonals::Rising => true,
+        Diagonals::Falling => false,
+    }
 }
 
 /// Where a triangle lies on the sheet.
@@ -167,6 +202,11 @@ impl Mesh {
     /// the faces, not pressurised; the faces meet it at the chamber's edge. A band narrower than a
     /// quarter of a cell is no band: the faces then meet at the sheet's outline.
     pub fn pillow(l: f64, w: f64, h: f64, texture: &RectMm, valve: Option<RectMm>) -> Mesh {
+        Mesh::pillow_with(l, w, h, texture, valve, Diagonals::UnionJack)
+    }
+
+    /// [`Mesh::pillow`] with its cells split by `diagonals`.
+    pub fn pillow_with(l: f64, w: f64, h: f64, texture: &RectMm, valve: Option<RectMm>, diagonals: Diagonals) -> Mesh {
         let even = |n: f64| ((n / 2.0).round() as usize * 2).max(2);
         let seal = seal_band_mm(l, w, texture);
         let fin = seal_band_meshed(seal, h);
@@ -216,7 +256,7 @@ impl Mesh {
             // away from the centre, except in the chamber's corner cells, whose diagonal runs from
             // the corner (away from it, the corner triangle would have its three nodes on the seam,
             // shared by both faces)
-            let diag = rising_diagonal(i, j, nx, ny, edge_cell(i, nx) && edge_cell(j, ny));
+            let diag = rising_diagonal(i, j, nx, ny, edge_cell(i, nx) && edge_cell(j, ny), diagonals);
             if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] }
         };
         for face in Face::BOTH {
@@ -272,7 +312,7 @@ impl Mesh {
             for i in 0..nx {
                 let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
                 let corner = (i == 0 || i + 1 == nx) && (j == 0 || j + 1 == ny);
-                let diag = rising_diagonal(i, j, nx, ny, corner);
+                let diag = rising_diagonal(i, j, nx, ny, corner, Diagonals::UnionJack);
                 let pair = if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] };
                 for n in pair {
                     tris.push(Tri { n, face: Face::Top, zone: Zone::Texture });
@@ -469,6 +509,53 @@ impl Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rising_and_falling_diagonals_follow_the_fibres_and_keep_the_half_turn() {
+        let z = RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 25.0 };
+        for d in [Diagonals::Rising, Diagonals::Falling] {
+            let m = Mesh::pillow_with(100.0, 30.0, 5.0, &z, None, d);
+            assert_closed_and_oriented(&m);
+            assert_eq!(m.tris.len(), Mesh::pillow(100.0, 30.0, 5.0, &z, None).tris.len());
+            let seam = |k: usize| {
+                let p = m.nodes[k];
+                (p[0] - 5.0).abs() < 1e-9
+                    || (p[0] - 95.0).abs() < 1e-9
+                    || (p[1] - 5.0).abs() < 1e-9
+                    || (p[1] - 25.0).abs() < 1e-9
+            };
+            let (mut along, mut chamber) = (0, 0);
+            for t in m.tris.iter().filter(|t| t.zone != Zone::Seal) {
+                chamber += 1;
+                // no chamber triangle has its three nodes on the seam (the corner cells' rule)
+                assert!(!t.n.iter().all(|&k| seam(k)), "{d:?}: {:?}", t.n.map(|k| m.nodes[k]));
+                // the triangle's diagonal edge runs at +45 (rising) or -45 degrees (falling)
+                let sign = if d == Diagonals::Rising { 1.0 } else { -1.0 };
+                along += usize::from((0..3).any(|e| {
+                    let (a, b) = (m.nodes[t.n[e]], m.nodes[t.n[(e + 1) % 3]]);
+                    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                    dx.abs() > 1e-9 && (dy / dx - sign).abs() < 1e-9
+                }));
+            }
+            // every chamber triangle but those of the two corner cells against the diagonals
+            assert_eq!(along, chamber - 8, "{d:?}");
+            // symmetric under the half turn about the sheet's centre, as a +-45 degree composite is
+            let key = |t: &Tri, turn: bool| {
+                let mut c: Vec<(i64, i64)> =
+                    t.n.iter()
+                        .map(|&k| {
+                            let [x, y, _] = m.nodes[k];
+                            let (x, y) = if turn { (100.0 - x, 30.0 - y) } else { (x, y) };
+                            ((x * 1e6).round() as i64, (y * 1e6).round() as i64)
+                        })
+                        .collect();
+                c.sort();
+                (t.face == Face::Top, c)
+            };
+            let all: std::collections::HashSet<_> = m.tris.iter().map(|t| key(t, false)).collect();
+            assert!(m.tris.iter().all(|t| all.contains(&key(t, true))), "{d:?}: the half turn");
+        }
+    }
 
     #[test]
     fn pillow_shares_the_seam_and_is_symmetric() {

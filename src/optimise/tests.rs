@@ -182,6 +182,7 @@ fn an_outline_actuators_length_scale_is_its_axis_not_its_extent() {
         length_mm: b.width(),
         width_mm: b.height(),
         outline: Some(std::sync::Arc::new(shape)),
+        diagonals: Default::default(),
         ..PillowSpec::preset(b.width(), b.height(), 5.0, 4.0, Boundary::Free, (stiff, soft))
     };
     assert!((pillow.length_mm - 188.2).abs() < 0.1, "{}", pillow.length_mm);

@@ -107,6 +107,7 @@ pub fn pillow_spec(plan: &Plan, sim: &crate::scene::SimulationSettings) -> crate
         membrane: sim.membrane,
         texture_edge_mm: sim.texture_edge_mm,
         outline: plan.shape.rect.is_none().then(|| std::sync::Arc::new(plan.shape.clone())),
+        diagonals: sim.diagonals,
     }
 }
 

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::fem::pillow::{Membrane, ShellModel};
 use crate::material::{Material, Micromechanics};
+use crate::mesh::Diagonals;
 use crate::pattern::PatternSettings;
 
 use super::MaterialPreset;
@@ -399,6 +400,11 @@ pub struct SimulationSettings {
     /// strain). Default: `nodal-fibres` for the shell model, `triangles` for the fabric model.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub membrane: Option<Membrane>,
+    /// How a rectangle's mesh splits its cells: `union-jack` (mirror-symmetric), `rising` or
+    /// `falling` (every diagonal at +45 or -45 degrees on square cells: along the fibres of a
+    /// +-45 degree composite, whose membrane then does not lock). Default `union-jack`.
+    #[serde(skip_serializing_if = "is_union_jack")]
+    pub diagonals: Diagonals,
     /// Include the bending energy. Default true.
     pub bending: bool,
     /// Relative residual tolerance. Default 1e-8.
@@ -416,6 +422,10 @@ pub struct SimulationSettings {
     pub start: SimStart,
 }
 
+fn is_union_jack(d: &Diagonals) -> bool {
+    *d == Diagonals::UnionJack
+}
+
 impl Default for SimulationSettings {
     fn default() -> Self {
         Self {
@@ -426,6 +436,7 @@ impl Default for SimulationSettings {
             texture_edge_mm: None,
             model: ShellModel::Fabric,
             membrane: None,
+            diagonals: Diagonals::UnionJack,
             bending: true,
             tolerance: 1e-8,
             initial_step_kpa: 1.0,

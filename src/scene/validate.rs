@@ -287,6 +287,16 @@ impl Scene {
 
     fn validate_simulation(&self, s: &SimulationSettings, p: &mut Problems) {
         let small = self.sheet.length_mm.min(self.sheet.width_mm);
+        if self.sheet.outline.is_some() && s.diagonals != crate::mesh::Diagonals::UnionJack {
+            p.push(
+                "simulation.diagonals",
+                format!(
+                    "is \"{}\", but the sheet has an outline, whose mesh is a constrained Delaunay triangulation without cells",
+                    s.diagonals.name()
+                ),
+                "leave diagonals out (it splits the cells of a rectangle's mesh)",
+            );
+        }
         if let Some(e) = s.texture_edge_mm {
             if s.design != SimDesign::Texture {
                 p.push(
