@@ -23,11 +23,11 @@ mid-plane, so the half model is exact). For each mesh size h:
     tip sideways shift (its y displacement, less the start's) and twist (zero in both by the mid-plane
     symmetry; not measured).
 --diagonals sets fspa's `[simulation] diagonals` (the deck has fspa's mesh, so CalculiX's too):
-`rising` runs every cell's diagonal along +45 degree fibres. --element s8r turns the deck's S6
-triangles back into the quadratic quadrilaterals of the structured mesh's cells (each pair of
-triangles sharing a cell's diagonal, the diagonal's midside node left out), CalculiX's S8R: the
-same shell equations with reduced integration, which converges on far coarser meshes than S6
-(BENCHMARKS.md, "Code verification at 45 degrees").
+`rising` runs every cell's diagonal along +45 degree fibres. --element s8r exports the deck with
+`fspa export --element s8r`: the structured mesh's cells as CalculiX's quadratic S8R
+quadrilaterals (each pair of triangles across a cell's diagonal), the same shell equations with
+reduced integration, which converge on far coarser meshes than S6 (BENCHMARKS.md, "Code
+verification at 45 degrees").
 Prints a table (markdown) of every case and mesh with both codes' values, their differences and
 run times. Needs `cargo build --release` first.
 """
@@ -84,56 +84,6 @@ diagonals = "{DIAGONALS}"
 """
 
 
-def to_s8r(text):
-    """The deck with its S6 triangles paired into S8R quadrilaterals across each cell's diagonal
-    (the longest edge of both triangles of a structured mesh's cell)."""
-    lines = text.splitlines()
-    at = lines.index("*NODE, NSET=NALL") + 1
-    xy = {}
-    while not lines[at].startswith("*"):
-        v = lines[at].split(",")
-        xy[int(v[0])] = (float(v[1]), float(v[2]))
-        at += 1
-    head = next(n for n, l in enumerate(lines) if l.startswith("*ELEMENT, TYPE=S6"))
-    end = head + 1
-    by_diagonal = {}
-    while not lines[end].startswith("*"):
-        e = [int(v) for v in lines[end].split(",")]
-        c = e[1:4]
-        k = max(range(3), key=lambda q: (xy[c[q]][0] - xy[c[(q + 1) % 3]][0]) ** 2
-                + (xy[c[q]][1] - xy[c[(q + 1) % 3]][1]) ** 2)
-        by_diagonal.setdefault(frozenset((c[k], c[(k + 1) % 3])), []).append(e)
-        end += 1
-    quads = []
-    for diag, pair in by_diagonal.items():
-        if len(pair) != 2:
-            sys.exit(f"--element s8r: the mesh is not a structured grid (a diagonal with {len(pair)} triangles)")
-        (a, b) = pair
-        # turn a so that its diagonal is (a2, a0): the quad is a0, a1, a2 and b's third corner
-        for r in range(3):
-            ca, ma = a[1 + r:4] + a[1:1 + r], a[4 + r:7] + a[4:4 + r]
-            if frozenset((ca[2], ca[0])) == diag:
-                break
-        mid_b = {frozenset((b[1 + q], b[1 + (q + 1) % 3])): b[4 + q] for q in range(3)}
-        opp = next(v for v in b[1:4] if v not in diag)
-        quads.append([a[0], ca[0], ca[1], ca[2], opp, ma[0], ma[1],
-                      mid_b[frozenset((ca[2], opp))], mid_b[frozenset((opp, ca[0]))]])
-    kept = {q[0] for q in quads}
-    out = lines[:head] + ["*ELEMENT, TYPE=S8R, ELSET=EALL"] + [", ".join(map(str, q)) for q in quads]
-    n = end
-    while n < len(lines):
-        out.append(lines[n])
-        n += 1
-        if out[-1].startswith("*ELSET"):
-            ids = []
-            while not lines[n].startswith("*"):
-                ids += [int(v) for v in lines[n].split(",") if v.strip()]
-                n += 1
-            ids = [i for i in ids if i in kept]
-            out += [", ".join(map(str, ids[k:k + 16])) + "," for k in range(0, len(ids), 16)]
-    return "\n".join(out) + "\n"
-
-
 def measures(ref, x, top_nodes, h):
     """The measures from reference and deformed positions (n x 3).
 
@@ -177,7 +127,8 @@ def fspa_case(case, h, p, work):
     sim = json.loads((d / "out" / "simulate" / "simulation.json").read_text())
     res = measures(ref, x, top, h)
     res.update(seconds=t_fspa, dofs=sim["solve"]["dofs"], nodes=len(x))
-    r = subprocess.run([str(FSPA), "-q", "export", "--format", "inp", "--half", "--procedure", PROCEDURE, str(s),
+    r = subprocess.run([str(FSPA), "-q", "export", "--format", "inp", "--half", "--procedure", PROCEDURE,
+                        "--element", ELEMENT, str(s),
                         "--out", str(d / "out")],
                        capture_output=True, text=True)
     if r.returncode != 0:
@@ -217,9 +168,6 @@ def ccx_case(d, case, h, p, ccx, threads):
     # under `cargo test` the library path points into target/ and the toolchain; CalculiX must
     # load the system's own libraries (BLAS, ARPACK, OpenMP)
     env.pop("LD_LIBRARY_PATH", None)
-    if ELEMENT == "s8r":
-        deck = exp / f"{name}.inp"
-        deck.write_text(to_s8r(deck.read_text()))
     t0 = time.time()
     r = subprocess.run([ccx, "-i", name], cwd=exp, capture_output=True, text=True, env=env)
     t = time.time() - t0

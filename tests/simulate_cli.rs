@@ -173,6 +173,43 @@ fn the_calculix_deck_holds_the_model() {
     ok(fspa(&["-q", "export", "samples/c-bend-stripes.toml", "--half", "--out", out.to_str().unwrap()]));
     let half = std::fs::read_to_string(out.join("export/c-bend-stripes-half.inp")).unwrap();
     assert!(half.contains(", 3, 3"), "the seam is held at z = 0");
+    // a half deck of quadrilateral cells (a uniform design without a valve, so every cell is of
+    // one material): half as many elements as the triangles', eight nodes each
+    let uniform = write_scene(
+        tmp.path(),
+        "u.toml",
+        "version = 1\nname = \"u\"\n[sheet]\nlength_mm = 80\nwidth_mm = 40\nseal_band_mm = 0.1\n[sheet.valve]\nend = \"none\"\n\
+         [orientation.top]\nkind = \"uniform\"\nangle_deg = 45\n[orientation.bottom]\nkind = \"same-as-top\"\n\
+         [simulation]\nmodel = \"shell\"\nmesh_size_mm = 5\npressures_kpa = [0.1]\ndiagonals = \"rising\"\n",
+    );
+    let deck_of = |element: &str| {
+        let dir = tmp.path().join(format!("u-{element}"));
+        let (sc, d) = (uniform.to_str().unwrap(), dir.to_str().unwrap());
+        ok(fspa(&["-q", "export", sc, "--half", "--procedure", "static", "--element", element, "--out", d]));
+        std::fs::read_to_string(dir.join("export/u-half.inp")).unwrap()
+    };
+    let (half, quads) = (deck_of("s6"), deck_of("s8r"));
+    let count = |deck: &str, head: &str| {
+        deck.split(head).nth(1).unwrap().split('*').next().unwrap().lines().filter(|l| !l.trim().is_empty()).count()
+    };
+    assert_eq!(2 * count(&quads, "*ELEMENT, TYPE=S8R, ELSET=EALL\n"), count(&half, "*ELEMENT, TYPE=S6, ELSET=EALL\n"));
+    let first = quads.split("*ELEMENT, TYPE=S8R, ELSET=EALL\n").nth(1).unwrap().lines().next().unwrap();
+    assert_eq!(first.split(',').count(), 9, "{first}");
+    assert!(quads.contains("*BOUNDARY") && quads.contains("EALL, P, 1.000000000e-4"));
+    // a textured pillow's refined mesh has no cells of one material: refused, nothing written
+    let refused = tmp.path().join("refused");
+    let o = fspa(&[
+        "export",
+        "samples/twist-stripes-small.toml",
+        "--texture",
+        "--element",
+        "s8r",
+        "--out",
+        refused.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`--element s8r`") && stderr(&o).contains("--element s6"), "{}", stderr(&o));
+    assert!(!refused.join("export").exists(), "no deck written");
 }
 
 #[test]
@@ -185,6 +222,7 @@ fn bad_simulation_settings_are_refused() {
         ("pressures_kpa = []\n", "simulation.pressures_kpa"),
         ("mesh_size_mm = 0.3\n", "simulation.mesh_size_mm"),
         ("boundary = \"pinned\"\n", "boundary"),
+        ("diagonals = \"across\"\n", "diagonals"),
     ] {
         let scene = write_scene(tmp.path(), "s.toml", &format!("{base}{extra}"));
         let out = tmp.path().join("out");

@@ -133,6 +133,10 @@ pub enum Command {
         /// passes the wrinkling instabilities a static Newton stops at) or `static`.
         #[arg(long, value_enum, default_value_t = crate::export::inp::Procedure::QuasiStatic)]
         procedure: crate::export::inp::Procedure,
+        /// The deck's shells: `s6` (fspa's triangles) or `s8r` (the quadrilateral cells of a
+        /// rectangle's structured mesh, each of one material: converges on far coarser meshes).
+        #[arg(long, value_enum, default_value_t = crate::export::inp::Element::S6)]
+        element: crate::export::inp::Element,
     },
     /// Read a Tajima DST or Melco EXP stitch file (fspa's or any other) and print its statistics,
     /// or an SVG or DXF sheet outline and check it.

@@ -134,8 +134,8 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
                 inspect::inspect(file, *trim_after, *speed, cli.global.json, say)
             }
         }
-        Command::Export { run, format, half, texture, procedure } => match format {
-            ExportFormat::Inp => export_inp(run, *half, *texture, *procedure, &targets, &cli.global, say),
+        Command::Export { run, format, half, texture, procedure, element } => match format {
+            ExportFormat::Inp => export_inp(run, *half, *texture, (*procedure, *element), &targets, &cli.global, say),
         },
         Command::Run(args) => run_stages(args, &cli.global, say, "run", &targets),
         Command::Pattern(args) => run_stages(args, &cli.global, say, "pattern", &targets),
@@ -300,7 +300,7 @@ fn export_inp(
     args: &RunArgs,
     half: bool,
     texture: bool,
-    procedure: crate::export::inp::Procedure,
+    (procedure, element): (crate::export::inp::Procedure, crate::export::inp::Element),
     targets: &Targets,
     global: &GlobalArgs,
     say: &Say,
@@ -347,15 +347,27 @@ fn export_inp(
         pressures_kpa: &sim.pressures_kpa,
         half,
         procedure,
-    });
+        element,
+    })
+    .map_err(|why| {
+        crate::error::Error::Scene(crate::scene::SceneError::Invalid {
+            path: args.scene.clone(),
+            problems: crate::problem::Problems::from(crate::problem::Problem::new(
+                "--element s8r",
+                why,
+                "use --element s6 (the default); s8r takes a rectangle's sheet with a uniform continuous design or bare faces",
+            )),
+        })
+    })?;
     let rel =
         format!("export/{}{}.inp", crate::export::outputs::file_stem(&plan.name), if half { "-half" } else { "" });
     wr.put(&rel, &deck)?;
     say.info(format!(
-        "export   {}: {} nodes, {} S6 shells, pressures {:?} kPa",
+        "export   {}: {} nodes, {} {} shells, pressures {:?} kPa",
         out.join(&rel).display(),
         mesh.nodes.len(),
-        mesh.tris.len() / if half { 2 } else { 1 },
+        mesh.tris.len() / if half { 2 } else { 1 } / if element == crate::export::inp::Element::S8r { 2 } else { 1 },
+        if element == crate::export::inp::Element::S8r { "S8R" } else { "S6" },
         sim.pressures_kpa
     ));
     if global.json {

@@ -2,7 +2,11 @@
 //! independent nonlinear FE code.
 //!
 //! Shells S6 (six-node triangles: our linear triangles with a node added at each edge midpoint;
-//! CalculiX expands them to solids), thickness of the soft base. Every material is an
+//! CalculiX expands them to solids), thickness of the soft base. On a rectangle's structured
+//! mesh `Element::S8r` pairs the two triangles of each cell (they share its diagonal, the longest
+//! edge of both) into the cell's eight-node quadrilateral, CalculiX's S8R: the same shell
+//! equations with reduced integration, which converge on meshes far coarser than S6's, whose
+//! expanded wedges lock in transverse shear (BENCHMARKS.md, "Code verification at 45 degrees"). Every material is an
 //! `*ELASTIC, TYPE=ANISO` card of the solid whose plane-stress reduction is the model's law and
 //! nothing else ([`shell_solid`]): CalculiX's expanded solids then solve the equations of fspa's
 //! Kirchhoff-Love shells. The constants are in the global axes (the sheet's axes; CalculiX keeps
@@ -39,6 +43,18 @@ pub struct InpModel<'a> {
     pub pressures_kpa: &'a [f64],
     pub half: bool,
     pub procedure: Procedure,
+    pub element: Element,
+}
+
+/// The deck's shell element.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Element {
+    /// Six-node triangles on fspa's own triangles.
+    S6,
+    /// Eight-node quadrilaterals with reduced integration on the structured mesh's cells (each
+    /// pair of triangles across a cell's diagonal): a rectangle's mesh without texture
+    /// refinement, each cell of one material.
+    S8r,
 }
 
 /// How the deck loads the pillow.
@@ -184,8 +200,8 @@ fn aniso_card(c: &crate::material::Voigt6) -> String {
     format!("*ELASTIC, TYPE=ANISO\n{},\n{},\n{}\n", f(&vals[..8]), f(&vals[8..16]), f(&vals[16..]))
 }
 
-/// Writes the deck.
-pub fn write(m: &InpModel) -> Vec<u8> {
+/// Writes the deck, or says why the mesh cannot be written with the element asked for.
+pub fn write(m: &InpModel) -> Result<Vec<u8>, String> {
     let mesh = m.mesh;
     let keep = |t: &crate::mesh::Tri| !m.half || t.face == Face::Top;
     // nodes in use, numbered from 1; midside nodes after the corners
@@ -209,8 +225,9 @@ pub fn write(m: &InpModel) -> Vec<u8> {
         }
     }
     let mut mid: BTreeMap<(usize, usize), usize> = BTreeMap::new();
-    let mut midnodes = String::new();
+    let mut midnodes: Vec<(usize, [f64; 3])> = Vec::new();
     let mut elements: Vec<(usize, [usize; 6], String)> = Vec::new();
+    let mut corners: Vec<[usize; 3]> = Vec::new();
     let mut cards: BTreeMap<String, String> = BTreeMap::new();
     for (ti, t) in mesh.tris.iter().enumerate() {
         if !keep(t) {
@@ -222,12 +239,7 @@ pub fn write(m: &InpModel) -> Vec<u8> {
             let key = (a.min(b), a.max(b));
             let nid = *mid.entry(key).or_insert_with(|| {
                 let (p, q) = (mesh.nodes[a], mesh.nodes[b]);
-                midnodes += &format!(
-                    "{next}, {:.9}, {:.9}, {:.9}\n",
-                    0.5 * (p[0] + q[0]),
-                    0.5 * (p[1] + q[1]),
-                    0.5 * (p[2] + q[2])
-                );
+                midnodes.push((next, [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])]));
                 next += 1;
                 next - 1
             });
@@ -240,11 +252,25 @@ pub fn write(m: &InpModel) -> Vec<u8> {
         }
         cards.entry(name.clone()).or_insert(card);
         elements.push((elements.len() + 1, [id[t.n[0]], id[t.n[1]], id[t.n[2]], mids[0], mids[1], mids[2]], name));
+        corners.push(t.n);
     }
-    s += &midnodes;
-    s += "*ELEMENT, TYPE=S6, ELSET=EALL\n";
+    // S8R: the cells' quadrilaterals, their diagonals' midside nodes left out
+    let quads = match m.element {
+        Element::S6 => None,
+        Element::S8r => Some(cells(mesh, &elements, &corners)?),
+    };
+    let unused: std::collections::BTreeSet<usize> = quads.as_ref().map(|q| q.1.clone()).unwrap_or_default();
+    for (n, p) in midnodes.iter().filter(|(n, _)| !unused.contains(n)) {
+        s += &format!("{n}, {:.9}, {:.9}, {:.9}\n", p[0], p[1], p[2]);
+    }
+    let elements: Vec<(usize, Vec<usize>, String)> = match quads {
+        None => elements.into_iter().map(|(e, n, name)| (e, n.to_vec(), name)).collect(),
+        Some((q, _)) => q,
+    };
+    s += &format!("*ELEMENT, TYPE={}, ELSET=EALL\n", if m.element == Element::S6 { "S6" } else { "S8R" });
     for (e, n, _) in &elements {
-        s += &format!("{e}, {}, {}, {}, {}, {}, {}\n", n[0], n[1], n[2], n[3], n[4], n[5]);
+        let n: Vec<String> = n.iter().map(|v| v.to_string()).collect();
+        s += &format!("{e}, {}\n", n.join(", "));
     }
     // the elements of each material, in one pass (a textured deck has a material per few elements)
     let mut sets: BTreeMap<&str, Vec<String>> = BTreeMap::new();
@@ -271,7 +297,10 @@ pub fn write(m: &InpModel) -> Vec<u8> {
     // A support along an edge holds the edge's midside node too: an S6 edge whose corners are
     // held but whose midside node is free bends between them, a hinge fspa's model does not have.
     let mids_between = |set: &std::collections::BTreeSet<usize>| -> Vec<usize> {
-        mid.iter().filter(|((a, b), _)| set.contains(a) && set.contains(b)).map(|(_, &n)| n).collect()
+        mid.iter()
+            .filter(|((a, b), n)| set.contains(a) && set.contains(b) && !unused.contains(n))
+            .map(|(_, &n)| n)
+            .collect()
     };
     s += "*BOUNDARY\n";
     let fixed: std::collections::BTreeSet<usize> = m.fixed_nodes.iter().copied().filter(|&n| used[n]).collect();
@@ -349,7 +378,64 @@ pub fn write(m: &InpModel) -> Vec<u8> {
         }
         s += "*NODE PRINT, NSET=NALL\nU\n*NODE FILE, OUTPUT=2D\nU\n*END STEP\n";
     }
-    s.into_bytes()
+    Ok(s.into_bytes())
+}
+
+/// The S6 elements paired into S8R quadrilaterals across each cell's diagonal (the longest edge
+/// of both its triangles), numbered by the first of each pair, with the diagonals' midside nodes
+/// (which no quadrilateral uses). `corners` are each element's mesh nodes.
+#[allow(clippy::type_complexity)]
+fn cells(
+    mesh: &Mesh,
+    elements: &[(usize, [usize; 6], String)],
+    corners: &[[usize; 3]],
+) -> Result<(Vec<(usize, Vec<usize>, String)>, std::collections::BTreeSet<usize>), String> {
+    let refuse = |why: String| Err(format!("needs a structured mesh whose cells are each of one material, but {why}"));
+    let len2 = |a: usize, b: usize| {
+        let (p, q) = (mesh.nodes[a], mesh.nodes[b]);
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
+    };
+    // each element's diagonal: its longest edge, as local corner indices (k, k + 1)
+    let mut by_diagonal: BTreeMap<(usize, usize), Vec<(usize, usize)>> = BTreeMap::new();
+    for (i, c) in corners.iter().enumerate() {
+        let k = (0..3).max_by(|&a, &b| len2(c[a], c[(a + 1) % 3]).total_cmp(&len2(c[b], c[(b + 1) % 3]))).unwrap_or(0);
+        let (a, b) = (c[k], c[(k + 1) % 3]);
+        by_diagonal.entry((a.min(b), a.max(b))).or_default().push((i, k));
+    }
+    let mut quads = Vec::new();
+    let mut unused = std::collections::BTreeSet::new();
+    for pair in by_diagonal.values() {
+        let &[(i, k), (j, _)] = pair.as_slice() else {
+            return refuse(format!(
+                "a triangle's longest edge is shared by {} triangles (not a grid's cell)",
+                pair.len()
+            ));
+        };
+        let ((ea, na, ma), (_, nb, mb)) = (&elements[i], &elements[j]);
+        if ma != mb {
+            return refuse(format!(
+                "a cell holds the materials {ma} and {mb} (a valve's or a texture's edge crosses it)"
+            ));
+        }
+        // a's corners turned so that its diagonal is (c2, c0): the quad runs c0, c1, c2 and b's
+        // third corner, in a's orientation
+        let r = (k + 1) % 3;
+        let c = [na[r], na[(r + 1) % 3], na[(r + 2) % 3]];
+        let m = [na[3 + r], na[3 + (r + 1) % 3]];
+        unused.insert(na[3 + (r + 2) % 3]);
+        let opposite = nb[..3].iter().copied().find(|v| *v != c[0] && *v != c[2]).unwrap_or(c[0]);
+        let mid_of = |u: usize, v: usize| {
+            (0..3)
+                .find(|&q| (nb[q] == u && nb[(q + 1) % 3] == v) || (nb[q] == v && nb[(q + 1) % 3] == u))
+                .map(|q| nb[3 + q])
+        };
+        let (Some(m2), Some(m3)) = (mid_of(c[2], opposite), mid_of(opposite, c[0])) else {
+            return refuse("two triangles across an edge do not make a quadrilateral".into());
+        };
+        quads.push((*ea, vec![c[0], c[1], c[2], opposite, m[0], m[1], m2, m3], ma.clone()));
+    }
+    quads.sort_by_key(|q| q.0);
+    Ok((quads, unused))
 }
 
 #[cfg(test)]
@@ -405,5 +491,66 @@ mod tests {
         let a = crate::field::Tensor2::from_angle(45f64.to_radians(), 1.0);
         let (name, _) = material_card(&ElementMaterial::Composite { law, a, vf: 0.5 });
         assert_eq!(name, "COMP_A13500_S1000");
+    }
+
+    #[test]
+    fn an_s8r_deck_pairs_each_cell_s_triangles_and_refuses_a_cell_of_two_materials() {
+        let zone = crate::geom::RectMm { x0: 0.05, y0: 0.05, x1: 39.95, y1: 19.95 };
+        for diagonals in [crate::mesh::Diagonals::UnionJack, crate::mesh::Diagonals::Rising] {
+            let mesh = Mesh::pillow_with(40.0, 20.0, 5.0, &zone, None, diagonals);
+            let mut mats = vec![ElementMaterial::Isotropic { e: 10.0, nu: 0.49, phi: 0.0 }; mesh.tris.len()];
+            let model = |mats: &[ElementMaterial], element| {
+                write(&InpModel {
+                    title: "t".into(),
+                    mesh: &mesh,
+                    materials: mats,
+                    thickness_mm: 0.3,
+                    fixed_nodes: &[],
+                    fixed_dofs: &[],
+                    clamped: false,
+                    pressures_kpa: &[1.0],
+                    half: true,
+                    procedure: Procedure::Static,
+                    element,
+                })
+            };
+            let deck = String::from_utf8(model(&mats, Element::S8r).unwrap()).unwrap();
+            let lines: Vec<&str> = deck.lines().collect();
+            let block = |head: &str| -> Vec<Vec<f64>> {
+                let at = lines.iter().position(|l| l.starts_with(head)).unwrap() + 1;
+                lines[at..]
+                    .iter()
+                    .take_while(|l| !l.starts_with('*'))
+                    .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+                    .collect()
+            };
+            let nodes: std::collections::BTreeMap<usize, [f64; 2]> =
+                block("*NODE").iter().map(|r| (r[0] as usize, [r[1], r[2]])).collect();
+            let quads = block("*ELEMENT, TYPE=S8R");
+            let top = mesh.tris.iter().filter(|t| t.face == Face::Top).count();
+            assert_eq!(quads.len(), top / 2, "{diagonals:?}");
+            let mut referenced = std::collections::BTreeSet::new();
+            for q in &quads {
+                let n: Vec<usize> = q[1..].iter().map(|&v| v as usize).collect();
+                assert_eq!(n.len(), 8);
+                let p: Vec<[f64; 2]> = n.iter().map(|k| nodes[k]).collect();
+                // the corners of one 5 mm cell, counter-clockwise, and each midside node halfway
+                let area = 0.5 * (0..4).map(|i| p[i][0] * p[(i + 1) % 4][1] - p[(i + 1) % 4][0] * p[i][1]).sum::<f64>();
+                assert!((area - 25.0).abs() < 1e-9, "{diagonals:?}: {p:?}");
+                for i in 0..4 {
+                    let (a, b, m) = (p[i], p[(i + 1) % 4], p[4 + i]);
+                    assert!((m[0] - 0.5 * (a[0] + b[0])).abs() < 1e-9 && (m[1] - 0.5 * (a[1] + b[1])).abs() < 1e-9);
+                }
+                referenced.extend(n);
+            }
+            // no node without an element: the diagonals' midside nodes are left out
+            assert_eq!(referenced.len(), nodes.len(), "{diagonals:?}");
+            // a cell whose two triangles differ is refused, with why
+            let first_top = mesh.tris.iter().position(|t| t.face == Face::Top).unwrap();
+            mats[first_top] = ElementMaterial::Isotropic { e: 20.0, nu: 0.49, phi: 1.0 };
+            let why = model(&mats, Element::S8r).unwrap_err();
+            assert!(why.contains("one material") && why.contains("holds the materials"), "{why}");
+            assert!(model(&mats, Element::S6).is_ok());
+        }
     }
 }
