@@ -6,12 +6,12 @@
 //! mesh `Element::S8r` pairs the two triangles of each cell (they share its diagonal, the longest
 //! edge of both) into the cell's eight-node quadrilateral, CalculiX's S8R: the same shell
 //! equations with reduced integration, which converge on meshes far coarser than S6's, whose
-//! expanded wedges lock in transverse shear (BENCHMARKS.md, "Code verification at 45 degrees"). Every material is an
-//! `*ELASTIC, TYPE=ANISO` card of the solid whose plane-stress reduction is the model's law and
-//! nothing else ([`shell_solid`]): CalculiX's expanded solids then solve the equations of fspa's
-//! Kirchhoff-Love shells. The constants are in the global axes (the sheet's axes; CalculiX keeps
-//! them attached to the material under `NLGEOM`), one material per 0.01-degree bin of the fibre
-//! angle and 0.001 bin of the alignment.
+//! expanded wedges lock in transverse shear (BENCHMARKS.md, "Code verification at 45 degrees").
+//! Every material is an `*ELASTIC, TYPE=ANISO` card of the solid whose plane-stress reduction is
+//! the model's law and nothing else ([`shell_solid`]): CalculiX's expanded solids then solve the
+//! equations of fspa's Kirchhoff-Love shells. The constants are in the global axes (the sheet's
+//! axes; CalculiX keeps them attached to the material under `NLGEOM`), one material per
+//! 0.01-degree bin of the fibre angle and 0.001 bin of the alignment.
 //! Pressure: `*DLOAD, P` follows the deformed surface under `NLGEOM`; CalculiX 2.20 pushes a
 //! positive `P` on a shell along its normal (checked: a half pillow with P < 0 inflated inward),
 //! and the normals point out of the pillow, so the internal pressure is written positive.
