@@ -20,17 +20,7 @@ use common::*;
 
 /// Whether CalculiX is there (or the suite was told to go without it, FSPA_CCX_SKIP).
 fn calculix() -> bool {
-    if std::path::Path::new("/usr/bin/ccx").exists() {
-        return true;
-    }
-    match std::env::var("FSPA_CCX_SKIP") {
-        Ok(why) => {
-            println!("SKIPPED: the CalculiX comparison: {why}");
-            eprintln!("SKIPPED: the CalculiX comparison: {why}");
-            false
-        }
-        Err(_) => panic!("/usr/bin/ccx is missing: run the suite with `sh tests/run.sh`, which installs calculix-ccx"),
-    }
+    installed("/usr/bin/ccx", "FSPA_CCX_SKIP", "the CalculiX comparison", "calculix-ccx")
 }
 
 #[test]

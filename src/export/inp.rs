@@ -255,17 +255,19 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, String> {
         corners.push(t.n);
     }
     // S8R: the cells' quadrilaterals, their diagonals' midside nodes left out
-    let quads = match m.element {
-        Element::S6 => None,
-        Element::S8r => Some(cells(mesh, &elements, &corners)?),
+    let (quads, unused) = match m.element {
+        Element::S6 => (None, std::collections::BTreeSet::new()),
+        Element::S8r => {
+            let (q, unused) = cells(mesh, &elements, &corners)?;
+            (Some(q), unused)
+        }
     };
-    let unused: std::collections::BTreeSet<usize> = quads.as_ref().map(|q| q.1.clone()).unwrap_or_default();
     for (n, p) in midnodes.iter().filter(|(n, _)| !unused.contains(n)) {
         s += &format!("{n}, {:.9}, {:.9}, {:.9}\n", p[0], p[1], p[2]);
     }
     let elements: Vec<(usize, Vec<usize>, String)> = match quads {
         None => elements.into_iter().map(|(e, n, name)| (e, n.to_vec(), name)).collect(),
-        Some((q, _)) => q,
+        Some(q) => q,
     };
     s += &format!("*ELEMENT, TYPE={}, ELSET=EALL\n", if m.element == Element::S6 { "S6" } else { "S8R" });
     for (e, n, _) in &elements {

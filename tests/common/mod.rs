@@ -181,18 +181,23 @@ impl Csv {
 /// When tests/run.sh could not install it, it says why (FSPA_CHROMIUM_SKIP) and the checks are
 /// reported as skipped; a missing browser without that explanation fails the test.
 pub fn browser() -> bool {
-    if Path::new("/usr/bin/chromium").exists() {
+    installed("/usr/bin/chromium", "FSPA_CHROMIUM_SKIP", "the job sheet's browser checks", "Debian's chromium")
+}
+
+/// Whether the external tool at `path` is there; where tests/run.sh could not install it, it
+/// says why in `skip_var` and the checks (`what`) are reported as skipped; a missing tool
+/// without that explanation fails the test.
+pub fn installed(path: &str, skip_var: &str, what: &str, package: &str) -> bool {
+    if Path::new(path).exists() {
         return true;
     }
-    match std::env::var("FSPA_CHROMIUM_SKIP") {
+    match std::env::var(skip_var) {
         Ok(why) => {
-            eprintln!("SKIPPED: the job sheet's browser checks: {why}");
-            println!("SKIPPED: the job sheet's browser checks: {why}");
+            eprintln!("SKIPPED: {what}: {why}");
+            println!("SKIPPED: {what}: {why}");
             false
         }
-        Err(_) => panic!(
-            "/usr/bin/chromium is missing: run the suite with `sh tests/run.sh`, which installs Debian's chromium"
-        ),
+        Err(_) => panic!("{path} is missing: run the suite with `sh tests/run.sh`, which installs {package}"),
     }
 }
 
