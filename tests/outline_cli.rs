@@ -196,7 +196,7 @@ fn check_layout(layout: &std::path::Path, stitches: Option<&std::path::Path>) ->
 
 /// The two outline samples end to end: texture, laser, heat press and embroidery, every file
 /// read back by ezdxf and pyembroidery, every patch and stitch inside its face's texture zone,
-/// and the fold mapping one face onto the other.
+/// the fold mapping one face onto the other, the simulation, and the finger's verification.
 #[test]
 fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
     let tmp = TempDir::new("outline-samples");
@@ -272,6 +272,32 @@ fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
             // 12.6 degrees at 41 kPa), growing with pressure
             assert!(b0 > 5.0 && b1 > 2.5 * b0, "bend {b0} -> {b1} deg");
             assert!(bend[1] > 30.0 && bend[0] < bend[1] && bend[1] < bend[2], "bend {bend:?}");
+            // its scene verifies too: the texture as cut on three outline meshes, every case
+            // at every pressure, bending toward the top face less than its design, with the
+            // three meshes' error estimate (BENCHMARKS.md, "The finger, end to end")
+            let v = json(&out.join("verify/verification.json"));
+            let csv = std::fs::read_to_string(out.join("verify/verification.csv")).unwrap();
+            let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+            // every number finite (the continuous case has no edge mesh)
+            let finite = |f: &&str| f.is_empty() || f.parse::<f64>().is_ok_and(f64::is_finite);
+            assert!(rows.iter().all(|r| r[1..].iter().all(finite)), "{csv}");
+            let cases = ["Continuous", "Texture", "TextureCoarse", "TextureCoarser", "Stripes"];
+            assert_eq!(rows.len(), 3 * cases.len(), "{csv}");
+            for c in cases {
+                assert_eq!(rows.iter().filter(|r| r[0] == c).count(), 3, "{c}: {csv}");
+            }
+            let perf = |case: &str| -> Vec<f64> {
+                rows.iter().filter(|r| r[0] == case).map(|r| r[5].parse().unwrap()).collect()
+            };
+            let (cont, tex) = (perf("Continuous"), perf("Texture"));
+            assert!(cont.iter().zip(&bend).all(|(c, b)| (c - b).abs() < 0.05), "{cont:?} against {bend:?}");
+            let retention: Vec<f64> = v["retention"].as_array().unwrap().iter().map(|r| r.as_f64().unwrap()).collect();
+            for k in 0..3 {
+                assert!(tex[k] > 0.0 && tex[k] < cont[k], "{name}: texture {tex:?}, design {cont:?}");
+                assert!((retention[k] - tex[k] / cont[k]).abs() < 1e-6, "{retention:?}");
+                let e = v["mesh_error"][k]["relative_error"].as_f64().unwrap();
+                assert!(e.is_finite() && e > 0.0 && e < 0.15, "{}", v["mesh_error"]);
+            }
         } else {
             // the trefoil's lobe reaches the 90 degrees asked for
             assert!((b1 - 90.0).abs() < 2.0 && b1 > b0, "bend {b0} -> {b1} deg");

@@ -372,7 +372,7 @@ fn concurrently<T: Send>(
     out
 }
 
-/// One of the concurrent cases' progress: its solver's messages, named by the case, under the
+/// One case's progress (concurrent or in turn): its solver's messages, named by the case, under the
 /// verification's count of cases done (the progress shows one task at a time).
 struct CaseProgress<'a> {
     inner: &'a dyn Progress,
@@ -604,15 +604,21 @@ pub fn verify(
         let mut order: Vec<usize> = (0..specs.len()).collect();
         order.sort_by_key(|&i| rank(specs[i].kind));
         let mut last: Option<Solved> = None;
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        progress.begin("verification", specs.len() as u64);
         for i in order {
             let c = &specs[i];
             let from = if c.kind != CaseKind::Continuous { last.as_ref() } else { None };
-            let (case, sol) = run_case(plan, c, &spec, &solver, &pressures, performance, from, progress)?;
+            let p = CaseProgress { inner: progress, label: &c.label, done: &done };
+            let (case, sol) = run_case(plan, c, &spec, &solver, &pressures, performance, from, &p)?;
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+            progress.set(n as u64, &format!("{} done", c.label));
             if c.kind != CaseKind::Continuous || start == VerifyStart::Design {
                 last = Some(sol);
             }
             solved[i] = Some(case);
         }
+        progress.finish();
     } else {
         let run = |i: usize, progress: &dyn Progress| {
             run_case(plan, &specs[i], &spec, &solver, &pressures, performance, None, progress).map(|(c, _)| c)
