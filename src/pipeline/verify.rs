@@ -53,8 +53,9 @@ use crate::pattern::{self, FaceJob, FacePattern, TextureSource};
 use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings, VerifyStart};
 
-/// Version of the verification; part of its cache key.
-pub const VERIFY_ALGORITHM: u32 = 7;
+/// Version of the verification; part of its cache key (8: a mesh-error warning names a branch
+/// jump between the meshes).
+pub const VERIFY_ALGORITHM: u32 = 8;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -497,6 +498,19 @@ fn mesh_estimates(fine: &Case, medium: &Case, coarse: &Case, reference: &Case) -
         .collect()
 }
 
+/// The first pressure at which the textured meshes' performances differ in sign, each beyond
+/// a twentieth of the design's (smaller values are the measure's noise about zero), written
+/// with the three values, finest first: the meshes then reached different equilibria.
+fn branch_jump(fine: &Case, medium: &Case, coarse: &Case, reference: &Case) -> Option<String> {
+    let at = |c: &Case, p: f64| c.measures.iter().position(|m| (m.p_kpa - p).abs() < 1e-9).map(|k| c.performance[k]);
+    fine.measures.iter().zip(&fine.performance).find_map(|(m, &f)| {
+        let (b, c) = (at(medium, m.p_kpa)?, at(coarse, m.p_kpa)?);
+        let noise = 0.05 * at(reference, m.p_kpa).unwrap_or(0.0).abs();
+        let (pos, neg) = ([f, b, c].iter().any(|&v| v > noise), [f, b, c].iter().any(|&v| v < -noise));
+        (pos && neg).then(|| format!("{} kPa ({f:+.2}, {b:+.2}, {c:+.2} on the finest to the coarsest mesh)", m.p_kpa))
+    })
+}
+
 fn share(a: f64, b: f64) -> f64 {
     if b.abs() > 1e-12 { a / b } else { 0.0 }
 }
@@ -681,8 +695,12 @@ pub fn verify(
                 orders.join(" / "),
                 100.0 * s.verify_settings().max_mesh_error
             ),
-            remedy: "refine the texture's edges (lower verify.texture_edge_mm) or the mesh (verify.texture_mesh_mm)"
-                .into(),
+            remedy: match branch_jump(tex, coarse, coarser, cont) {
+                Some(jump) => format!(
+                    "the three meshes' results differ in sign at {jump}: they reached different equilibria, and the texture has more than one at that pressure, so this is not a discretisation error that refining removes; compare the meshes' shapes, or start the textures from the design's shape (verify.start = \"design\") to see whether the texture holds it"
+                ),
+                None => "refine the texture's edges (lower verify.texture_edge_mm) or the mesh (verify.texture_mesh_mm)".into(),
+            },
         });
     }
     let v = Verification {
@@ -765,6 +783,27 @@ mod tests {
         let c = case(CaseKind::Texture, &[10.0], &[2.0]);
         assert_eq!(ratios(&b, &c, share), vec![0.0]);
         assert_eq!(ratios(&a, &b, |x, y| share((x - y).abs(), x.abs())), vec![1.0, 1.0 / 3.0]);
+    }
+
+    #[test]
+    fn a_branch_jump_is_meshes_that_differ_in_sign_beyond_the_noise() {
+        let design = case(CaseKind::Continuous, &[27.0, 41.0], &[80.0, 90.0]);
+        // samples/trefoil.toml on uniform 3 / 6 / 12 mm meshes at 41 kPa
+        let fine = case(CaseKind::Texture, &[27.0, 41.0], &[30.0, -26.94]);
+        let medium = case(CaseKind::TextureCoarse, &[27.0, 41.0], &[31.0, 81.24]);
+        let coarse = case(CaseKind::TextureCoarser, &[27.0, 41.0], &[29.0, -42.91]);
+        let jump = branch_jump(&fine, &medium, &coarse, &design).expect("a jump");
+        assert!(jump.starts_with("41 kPa (-26.94, +81.24, -42.91"), "{jump}");
+        // one sign, however far apart: a coarse mesh, not another branch
+        let medium = case(CaseKind::TextureCoarse, &[27.0, 41.0], &[31.0, 2.0]);
+        let coarse = case(CaseKind::TextureCoarser, &[27.0, 41.0], &[29.0, -3.0]);
+        let far = case(CaseKind::Texture, &[27.0, 41.0], &[30.0, 26.94]);
+        assert_eq!(branch_jump(&far, &medium, &coarse, &design), None, "within 5 % of the design's 90: noise");
+        let coarse = case(CaseKind::TextureCoarser, &[27.0, 41.0], &[29.0, 60.0]);
+        assert_eq!(branch_jump(&far, &medium, &coarse, &design), None);
+        // a mesh that did not reach the pressure is left out
+        let short = case(CaseKind::TextureCoarser, &[27.0], &[29.0]);
+        assert_eq!(branch_jump(&fine, &medium, &short, &design), None);
     }
 
     #[test]
