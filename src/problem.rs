@@ -67,15 +67,47 @@ impl fmt::Display for Problems {
     }
 }
 
+/// A number as a message shows it: plain between 1e-4 and 1e7 (and zero), in exponent form
+/// outside, so that 1e-12 reads `1e-12` and not as thirteen digits (both the shortest form that
+/// reads back as the same number).
+pub fn number(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e7).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
+}
+
 /// Pushes a problem unless `value` is finite and in `[min, max]`; returns whether it is.
 pub fn check_range(p: &mut Problems, field: &str, value: f64, min: f64, max: f64, unit: &str, fix: &str) -> bool {
     if !value.is_finite() {
         p.push(field, format!("is {value}, not a finite number"), fix);
         false
     } else if value < min || value > max {
-        p.push(field, format!("is {value}{unit}, outside the accepted range {min}..{max}{unit}"), fix);
+        let (v, lo, hi) = (number(value), number(min), number(max));
+        p.push(field, format!("is {v}{unit}, outside the accepted range {lo}..{hi}{unit}"), fix);
         false
     } else {
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_problems_show_tiny_and_huge_numbers_in_exponent_form() {
+        assert_eq!(number(20.0), "20");
+        assert_eq!(number(0.3), "0.3");
+        assert_eq!(number(0.0), "0");
+        assert_eq!(number(-1.5), "-1.5");
+        assert_eq!(number(1e-12), "1e-12");
+        assert_eq!(number(1e-300), "1e-300");
+        assert_eq!(number(2.5e9), "2.5e9");
+        for v in [1e-12, 1e-300, 2.5e9, 0.3, 123.456] {
+            assert_eq!(number(v).parse::<f64>().unwrap(), v, "reads back");
+        }
+        let mut p = Problems::default();
+        assert!(!check_range(&mut p, "materials.soft.bending_rigidity_nmm", 1e-300, 1e-9, 1e4, " N mm", "fix it"));
+        let text = p.to_string();
+        assert!(text.contains("is 1e-300 N mm, outside the accepted range 1e-9..10000 N mm"), "{text}");
+        assert!(text.len() < 200, "{text}");
     }
 }
