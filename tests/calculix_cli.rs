@@ -84,7 +84,7 @@ fn the_half_deck_runs_in_calculix_and_agrees_with_the_shell_model_and_the_elasti
 /// converges from above and CalculiX's S8R (the deck's triangles paired into its cells' quadratic
 /// quadrilaterals) from below, to the same pillow. A halving short of the benchmark's finest
 /// meshes, fspa at 0.625 mm must stand above CalculiX at 1.25 mm by less than 1 % in height and
-/// 2 % in shortening (the 2 %; at the finest meshes they are 0.15 and 0.26 % apart).
+/// 2 % in shortening (the 2 %; both at 0.3125 mm they are 0.10 and 0.15 % apart).
 #[test]
 fn at_45_degrees_fibre_aligned_triangles_and_calculix_s8r_meet_from_either_side() {
     if !calculix() {

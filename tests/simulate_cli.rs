@@ -241,7 +241,9 @@ fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
                 [materials.stiff]\nname = \"patch\"\nyoungs_modulus_mpa = 8000\nthickness_mm = 0.25\n";
     let soft =
         "[materials.soft]\nname = \"film\"\nyoungs_modulus_mpa = 10\nthickness_mm = 0.3\nbending_rigidity_nmm = 0.03\n";
-    for (bad, what) in [("-0.1", "negative"), ("0", "zero"), ("1e9", "too large")] {
+    for (bad, what) in
+        [("-0.1", "negative"), ("0", "zero"), ("1e9", "too large"), ("nan", "not a number"), ("inf", "infinite")]
+    {
         let scene = write_scene(tmp.path(), "bad.toml", &format!("{base}bending_rigidity_nmm = {bad}\n{soft}"));
         let out = tmp.path().join("bad-out");
         let o = fspa(&["simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
@@ -249,6 +251,13 @@ fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
         assert!(stderr(&o).contains("materials.stiff.bending_rigidity_nmm"), "{what}: {}", stderr(&o));
         assert!(!out.exists(), "{what}: nothing is written");
     }
+    // an unknown model: the line, the accepted names and nothing written
+    let scene = write_scene(tmp.path(), "model.toml", &format!("{base}{soft}").replace("\"fabric\"", "\"plate\""));
+    let out = tmp.path().join("model-out");
+    let o = fspa(&["simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("model = \"plate\"") && stderr(&o).contains("`fabric` or `shell`"), "{}", stderr(&o));
+    assert!(!out.exists(), "nothing is written");
     // without the key the patch bends as a plate of its modulus, and the run says so
     let scene = write_scene(tmp.path(), "plate.toml", &format!("{base}{soft}"));
     let out = tmp.path().join("plate-out");
