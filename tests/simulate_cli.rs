@@ -223,6 +223,7 @@ fn bad_simulation_settings_are_refused() {
         ("mesh_size_mm = 0.3\n", "simulation.mesh_size_mm"),
         ("boundary = \"pinned\"\n", "boundary"),
         ("diagonals = \"across\"\n", "diagonals"),
+        ("diagonals = [\"rising\"]\n", "or a pair of them `[top, bottom]`"),
     ] {
         let scene = write_scene(tmp.path(), "s.toml", &format!("{base}{extra}"));
         let out = tmp.path().join("out");

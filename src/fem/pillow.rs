@@ -133,7 +133,7 @@ pub struct PillowSpec {
     /// meshed by [`crate::mesh::pillow_outline`].
     pub outline: Option<std::sync::Arc<SheetShape>>,
     /// How the rectangle's structured mesh splits its cells (an outline's mesh has no cells).
-    pub diagonals: crate::mesh::Diagonals,
+    pub diagonals: crate::mesh::FaceDiagonals,
 }
 
 impl PillowSpec {

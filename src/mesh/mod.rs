@@ -84,6 +84,66 @@ impl Diagonals {
     }
 }
 
+/// Each face's [`Diagonals`]: the two faces' interior nodes are their own, so each can follow
+/// its own fibres (a +-45 degree helix: the top face `rising`, the bottom `falling`). The seal
+/// band, meshed once, takes the top face's. In a scene, one name for both faces or a pair
+/// `[top, bottom]`; written back as one name where the two agree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct FaceDiagonals {
+    pub top: Diagonals,
+    pub bottom: Diagonals,
+}
+
+impl FaceDiagonals {
+    /// The diagonals of `face`.
+    pub fn of(self, face: Face) -> Diagonals {
+        if face == Face::Top { self.top } else { self.bottom }
+    }
+
+    /// Whether either face departs from the union jack.
+    pub fn is_union_jack(&self) -> bool {
+        self.top == Diagonals::UnionJack && self.bottom == Diagonals::UnionJack
+    }
+
+    /// As the scene writes it: one name, or `top / bottom`.
+    pub fn name(self) -> String {
+        if self.top == self.bottom {
+            self.top.name().into()
+        } else {
+            format!("{} / {}", self.top.name(), self.bottom.name())
+        }
+    }
+}
+
+impl From<Diagonals> for FaceDiagonals {
+    fn from(d: Diagonals) -> Self {
+        FaceDiagonals { top: d, bottom: d }
+    }
+}
+
+impl serde::Serialize for FaceDiagonals {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if self.top == self.bottom { self.top.serialize(s) } else { [self.top, self.bottom].serialize(s) }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for FaceDiagonals {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        #[serde(untagged)]
+        enum Either {
+            Both(Diagonals),
+            Faces([Diagonals; 2]),
+        }
+        match Either::deserialize(d).map_err(|_| {
+            serde::de::Error::custom("expected `union-jack`, `rising` or `falling`, or a pair of them `[top, bottom]`")
+        })? {
+            Either::Both(b) => Ok(b.into()),
+            Either::Faces([top, bottom]) => Ok(FaceDiagonals { top, bottom }),
+        }
+    }
+}
+
 /// Whether cell (i, j) of an `nx` x `ny` grid is split along its rising diagonal (from its
 /// corner (i, j) to (i + 1, j + 1)). On the union jack the diagonals run away from the sheet's
 /// centre; in a `corner` cell of the meshed region the diagonal runs from the corner, whatever
@@ -205,8 +265,16 @@ impl Mesh {
         Mesh::pillow_with(l, w, h, texture, valve, Diagonals::UnionJack)
     }
 
-    /// [`Mesh::pillow`] with its cells split by `diagonals`.
-    pub fn pillow_with(l: f64, w: f64, h: f64, texture: &RectMm, valve: Option<RectMm>, diagonals: Diagonals) -> Mesh {
+    /// [`Mesh::pillow`] with each face's cells split by its `diagonals`.
+    pub fn pillow_with(
+        l: f64,
+        w: f64,
+        h: f64,
+        texture: &RectMm,
+        valve: Option<RectMm>,
+        diagonals: impl Into<FaceDiagonals>,
+    ) -> Mesh {
+        let diagonals: FaceDiagonals = diagonals.into();
         let even = |n: f64| ((n / 2.0).round() as usize * 2).max(2);
         let seal = seal_band_mm(l, w, texture);
         let fin = seal_band_meshed(seal, h);
@@ -251,12 +319,13 @@ impl Mesh {
         let mut tris = Vec::new();
         // the chamber's first and last cells each way (inside the seal band's ring)
         let edge_cell = |i: usize, n: usize| if fin { i == 1 || i + 2 == n } else { i == 0 || i + 1 == n };
-        let cell_pair = |i: usize, j: usize, id: &dyn Fn(usize, usize) -> usize| {
+        let cell_pair = |i: usize, j: usize, id: &dyn Fn(usize, usize) -> usize, face: Face| {
             let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
             // away from the centre, except in the chamber's corner cells, whose diagonal runs from
             // the corner (away from it, the corner triangle would have its three nodes on the seam,
             // shared by both faces)
-            let diag = rising_diagonal(i, j, nx, ny, edge_cell(i, nx) && edge_cell(j, ny), diagonals);
+            let corner = edge_cell(i, nx) && edge_cell(j, ny);
+            let diag = rising_diagonal(i, j, nx, ny, corner, diagonals.of(face));
             if diag { [[p00, p10, p11], [p00, p11, p01]] } else { [[p00, p10, p01], [p10, p11, p01]] }
         };
         for face in Face::BOTH {
@@ -266,7 +335,7 @@ impl Mesh {
                     if seal_cell(i, j) {
                         continue;
                     }
-                    for t in cell_pair(i, j, &id) {
+                    for t in cell_pair(i, j, &id, face) {
                         let c = (
                             (nodes[t[0]][0] + nodes[t[1]][0] + nodes[t[2]][0]) / 3.0,
                             (nodes[t[0]][1] + nodes[t[1]][1] + nodes[t[2]][1]) / 3.0,
@@ -280,7 +349,7 @@ impl Mesh {
         for j in 0..ny {
             for i in 0..nx {
                 if seal_cell(i, j) {
-                    for n in cell_pair(i, j, &top) {
+                    for n in cell_pair(i, j, &top, Face::Top) {
                         tris.push(Tri { n, face: Face::Top, zone: Zone::Seal });
                     }
                 }
@@ -555,6 +624,43 @@ mod tests {
             let all: std::collections::HashSet<_> = m.tris.iter().map(|t| key(t, false)).collect();
             assert!(m.tris.iter().all(|t| all.contains(&key(t, true))), "{d:?}: the half turn");
         }
+    }
+
+    #[test]
+    fn each_face_can_follow_its_own_fibres() {
+        // a +-45 degree helix: the top face's diagonals rising, the bottom face's falling
+        let z = RectMm { x0: 5.0, y0: 5.0, x1: 95.0, y1: 25.0 };
+        let helix = FaceDiagonals { top: Diagonals::Rising, bottom: Diagonals::Falling };
+        let m = Mesh::pillow_with(100.0, 30.0, 5.0, &z, None, helix);
+        assert_closed_and_oriented(&m);
+        let slope = |t: &Tri, sign: f64| {
+            (0..3).any(|e| {
+                let (a, b) = (m.nodes[t.n[e]], m.nodes[t.n[(e + 1) % 3]]);
+                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                dx.abs() > 1e-9 && (dy / dx - sign).abs() < 1e-9
+            })
+        };
+        for (face, sign) in [(Face::Top, 1.0), (Face::Bottom, -1.0)] {
+            let chamber: Vec<&Tri> = m.tris.iter().filter(|t| t.face == face && t.zone != Zone::Seal).collect();
+            let along = chamber.iter().filter(|t| slope(t, sign)).count();
+            // every triangle but those of the two corner cells against the face's diagonals
+            assert_eq!(along, chamber.len() - 4, "{face:?}");
+        }
+        // the seal band, meshed once, is the top face's; each face is the single-rule mesh's face
+        let faces = |m: &Mesh, f: Face| m.tris.iter().filter(|t| t.face == f && t.zone != Zone::Seal).count();
+        let rising = Mesh::pillow_with(100.0, 30.0, 5.0, &z, None, Diagonals::Rising);
+        assert_eq!(m.tris.len(), rising.tris.len());
+        assert_eq!(faces(&m, Face::Bottom), faces(&rising, Face::Bottom));
+        // one name for both faces, a pair for two, and back
+        let parse = |s: &str| toml::from_str::<std::collections::BTreeMap<String, FaceDiagonals>>(s).map(|m| m["d"]);
+        assert_eq!(parse("d = \"rising\"").unwrap(), Diagonals::Rising.into());
+        assert_eq!(parse("d = [\"rising\", \"falling\"]").unwrap(), helix);
+        let e = parse("d = [\"rising\"]").unwrap_err().to_string();
+        assert!(e.contains("a pair of them `[top, bottom]`"), "{e}");
+        assert!(parse("d = \"diagonal\"").is_err());
+        assert_eq!(serde_json::to_string(&helix).unwrap(), "[\"rising\",\"falling\"]");
+        assert_eq!(serde_json::to_string(&FaceDiagonals::from(Diagonals::Falling)).unwrap(), "\"falling\"");
+        assert_eq!(helix.name(), "rising / falling");
     }
 
     #[test]

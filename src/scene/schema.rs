@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::fem::pillow::{Membrane, ShellModel};
 use crate::material::{Material, Micromechanics};
-use crate::mesh::Diagonals;
+use crate::mesh::FaceDiagonals;
 use crate::pattern::PatternSettings;
 
 use super::MaterialPreset;
@@ -402,9 +402,10 @@ pub struct SimulationSettings {
     pub membrane: Option<Membrane>,
     /// How a rectangle's mesh splits its cells: `union-jack` (mirror-symmetric), `rising` or
     /// `falling` (every diagonal at +45 or -45 degrees on square cells: along the fibres of a
-    /// +-45 degree composite, whose membrane then does not lock). Default `union-jack`.
-    #[serde(skip_serializing_if = "is_union_jack")]
-    pub diagonals: Diagonals,
+    /// +-45 degree composite, whose membrane then does not lock), for both faces or per face as
+    /// `[top, bottom]`. Default `union-jack`.
+    #[serde(skip_serializing_if = "FaceDiagonals::is_union_jack")]
+    pub diagonals: FaceDiagonals,
     /// Include the bending energy. Default true.
     pub bending: bool,
     /// Relative residual tolerance. Default 1e-8.
@@ -422,10 +423,6 @@ pub struct SimulationSettings {
     pub start: SimStart,
 }
 
-fn is_union_jack(d: &Diagonals) -> bool {
-    *d == Diagonals::UnionJack
-}
-
 impl Default for SimulationSettings {
     fn default() -> Self {
         Self {
@@ -436,7 +433,7 @@ impl Default for SimulationSettings {
             texture_edge_mm: None,
             model: ShellModel::Fabric,
             membrane: None,
-            diagonals: Diagonals::UnionJack,
+            diagonals: FaceDiagonals::default(),
             bending: true,
             tolerance: 1e-8,
             initial_step_kpa: 1.0,

@@ -287,7 +287,7 @@ impl Scene {
 
     fn validate_simulation(&self, s: &SimulationSettings, p: &mut Problems) {
         let small = self.sheet.length_mm.min(self.sheet.width_mm);
-        if self.sheet.outline.is_some() && s.diagonals != crate::mesh::Diagonals::UnionJack {
+        if self.sheet.outline.is_some() && !s.diagonals.is_union_jack() {
             p.push(
                 "simulation.diagonals",
                 format!(
