@@ -1,8 +1,9 @@
 //! Triangle meshes for the shell model: the two-face pillow, and the plates and disks the
 //! verification tests use.
 //!
-//! The pillow is the flat sheet meshed twice, top and bottom, with the same triangulation; the
-//! nodes on the outline (the seam) belong to both faces. Top triangles are counter-clockwise seen
+//! The pillow is the flat sheet meshed twice, top and bottom, on the same grid (each face's cells
+//! split by its own [`Diagonals`], the same for both by default); the nodes on the outline (the
+//! seam) belong to both faces. Top triangles are counter-clockwise seen
 //! from +z and bottom triangles clockwise, so every normal points out of the pillow and the
 //! enclosed volume `V = 1/6 sum x1 . (x2 x x3)` is positive once it inflates.
 //!
