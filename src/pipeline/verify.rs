@@ -473,21 +473,21 @@ fn stripe_design(p: &FacePattern) -> FaceDesign<'_> {
 }
 
 /// Ratios `a / b` at the pressures both cases reached (NaN-free: a zero denominator gives 0).
+impl Case {
+    /// The performance at pressure `p` (kPa), if the case reached it.
+    fn performance_at(&self, p: f64) -> Option<f64> {
+        self.measures.iter().position(|m| (m.p_kpa - p).abs() < 1e-9).map(|k| self.performance[k])
+    }
+}
+
 fn ratios(a: &Case, b: &Case, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
-    a.measures
-        .iter()
-        .zip(&a.performance)
-        .filter_map(|(m, pa)| {
-            let k = b.measures.iter().position(|n| (n.p_kpa - m.p_kpa).abs() < 1e-9)?;
-            Some(f(*pa, b.performance[k]))
-        })
-        .collect()
+    a.measures.iter().zip(&a.performance).filter_map(|(m, pa)| Some(f(*pa, b.performance_at(m.p_kpa)?))).collect()
 }
 
 /// [`mesh_estimate`] at every pressure the three cases reached, relative to the reference case
 /// where it reached the pressure too.
 fn mesh_estimates(fine: &Case, medium: &Case, coarse: &Case, reference: &Case) -> Vec<MeshEstimate> {
-    let at = |c: &Case, p: f64| c.measures.iter().position(|m| (m.p_kpa - p).abs() < 1e-9).map(|k| c.performance[k]);
+    let at = Case::performance_at;
     fine.measures
         .iter()
         .zip(&fine.performance)
@@ -502,7 +502,7 @@ fn mesh_estimates(fine: &Case, medium: &Case, coarse: &Case, reference: &Case) -
 /// a twentieth of the design's (smaller values are the measure's noise about zero), written
 /// with the three values, finest first: the meshes then reached different equilibria.
 fn branch_jump(fine: &Case, medium: &Case, coarse: &Case, reference: &Case) -> Option<String> {
-    let at = |c: &Case, p: f64| c.measures.iter().position(|m| (m.p_kpa - p).abs() < 1e-9).map(|k| c.performance[k]);
+    let at = Case::performance_at;
     fine.measures.iter().zip(&fine.performance).find_map(|(m, &f)| {
         let (b, c) = (at(medium, m.p_kpa)?, at(coarse, m.p_kpa)?);
         let noise = 0.05 * at(reference, m.p_kpa).unwrap_or(0.0).abs();
