@@ -4,7 +4,8 @@ by two independent codes on half pillows.
 usage: python3 benches/calculix.py [--cases bare,0,45,90] [--meshes 10,5] [--procedure quasi-static|static]
                                   [--length 300] [--width 40] [--pressure 20]
                                   [--boundary clamped-start|free] [--seal 0.1]
-                                  [--diagonals union-jack|rising|falling] [--element s6|s8r]
+                                  [--diagonals union-jack|rising|falling|per-face] [--element s6|s8r]
+                                  [--deck half|full]
                                   [--ccx ccx] [--threads N] [--keep DIR] [--json FILE]
 
 Each case is a pillow of --length x --width mm (default 300 x 40), seal band --seal mm (default
@@ -12,18 +13,24 @@ Each case is a pillow of --length x --width mm (default 300 x 40), seal band --s
 start end clamped (or free on a 3-2-1 support), at --pressure kPa (default 20; a case written
 `90@0.5` has its own pressure), both faces of one continuous material: bare TPU, or the
 Dyneema/TPU composite of eq 7 at one fibre angle on both faces (mirror-symmetric about the
-mid-plane, so the half model is exact). For each mesh size h:
+mid-plane), or `helix`: +45 degree fibres on the top face and -45 on the bottom (the twisting
+pillow, symmetric under the half turn about the sheet's centre line). For each mesh size h:
   - fspa simulates the whole pillow (`fspa simulate`, model = "shell", mesh_size_mm = h);
-  - `fspa export --format inp --half` writes the top face with the seam held at z = 0 and
-    CalculiX (Debian's calculix-ccx) solves it;
-  - the same four measures are taken from both results by this script (meshio reads fspa's VTK,
+  - `fspa export --format inp --half` writes the top face with the seam held at z = 0 (for the
+    helix `--half turn`: the top face with each seam node tied to its image across the centre
+    line), or with `--deck full` both faces (each face its own seam nodes, tied in displacement),
+    and CalculiX (Debian's calculix-ccx) solves it;
+  - the same measures are taken from both results by this script (meshio reads fspa's VTK,
     the .frd parser below reads CalculiX's nodal displacements): one-face height at mid length
     (largest z of the top face within h/2 of x = L/2), free-end shortening (minus the x
     displacement of the free end's centre, the end seam at y = W/2, less that of the start's),
-    tip sideways shift (its y displacement, less the start's) and twist (zero in both by the mid-plane
-    symmetry; not measured).
+    tip sideways shift (its y displacement, less the start's) and twist (the turn about x of the
+    free end's seam, in the y-z plane: of the chord between its corners, fspa's own measure,
+    and of the chord between its quarter points, away from the corners' singular points; zero
+    by symmetry but for the helix).
 --diagonals sets fspa's `[simulation] diagonals` (the deck has fspa's mesh, so CalculiX's too):
-`rising` runs every cell's diagonal along +45 degree fibres. --element s8r exports the deck with
+`rising` runs every cell's diagonal along +45 degree fibres, `per-face` each face's along its own
+(`["rising", "falling"]`, the helix's). --element s8r exports the deck with
 `fspa export --element s8r`: the structured mesh's cells as CalculiX's quadratic S8R
 quadrilaterals (each pair of triangles across a cell's diagonal), the same shell equations with
 reduced integration, which converge on far coarser meshes than S6 (BENCHMARKS.md, "Code
@@ -52,6 +59,7 @@ BOUNDARY = "clamped-start"
 PROCEDURE = "quasi-static"
 DIAGONALS = "union-jack"
 ELEMENT = "s6"
+DECK = "half"
 
 
 def name(case, h, p):
@@ -59,10 +67,15 @@ def name(case, h, p):
 
 
 def scene(case, h, p):
+    bottom = 'kind = "same-as-top"'
     if case == "bare":
         top = 'kind = "bare"'
+    elif case == "helix":
+        top = 'kind = "uniform"\nangle_deg = 45'
+        bottom = 'kind = "uniform"\nangle_deg = -45'
     else:
         top = f'kind = "uniform"\nangle_deg = {case}'
+    diagonals = '["rising", "falling"]' if DIAGONALS == "per-face" else f'"{DIAGONALS}"'
     return f"""version = 1
 name = "{name(case, h, p)}"
 [sheet]
@@ -74,13 +87,13 @@ end = "none"
 [orientation.top]
 {top}
 [orientation.bottom]
-kind = "same-as-top"
+{bottom}
 [simulation]
 model = "shell"
 mesh_size_mm = {h}
 pressures_kpa = [{p:g}]
 boundary = "{BOUNDARY}"
-diagonals = "{DIAGONALS}"
+diagonals = {diagonals}
 """
 
 
@@ -103,7 +116,16 @@ def measures(ref, x, top_nodes, h):
 
     height = float(x[sel, 2].max())
     (ex, ey), (sx, sy) = centre(L), centre(0.0)
-    return {"height": height, "shortening": sx - ex, "sideways": ey - sy}
+
+    def twist(a, b):
+        on = top_nodes & (np.abs(ref[:, 0] - L) < 1e-6)
+        ys, o = ref[on, 1], np.argsort(ref[on, 1], kind="stable")
+        at = [np.array([float(np.interp(y, ys[o], x[on, c][o])) for c in (1, 2)]) for y in (a, b)]
+        d = at[1] - at[0]
+        return float(np.degrees(np.arctan2(d[1], d[0])))
+
+    return {"height": height, "shortening": sx - ex, "sideways": ey - sy,
+            "twist": twist(0.0, W), "twist_quarter": twist(W / 4, 3 * W / 4)}
 
 
 def fspa_case(case, h, p, work):
@@ -127,7 +149,8 @@ def fspa_case(case, h, p, work):
     sim = json.loads((d / "out" / "simulate" / "simulation.json").read_text())
     res = measures(ref, x, top, h)
     res.update(seconds=t_fspa, dofs=sim["solve"]["dofs"], nodes=len(x))
-    r = subprocess.run([str(FSPA), "-q", "export", "--format", "inp", "--half", "--procedure", PROCEDURE,
+    half = [] if DECK == "full" else ["--half", "turn" if case == "helix" else "mirror"]
+    r = subprocess.run([str(FSPA), "-q", "export", "--format", "inp", *half, "--procedure", PROCEDURE,
                         "--element", ELEMENT, str(s),
                         "--out", str(d / "out")],
                        capture_output=True, text=True)
@@ -162,7 +185,7 @@ def read_frd(path):
 
 
 def ccx_case(d, case, h, p, ccx, threads):
-    name = f"{globals()['name'](case, h, p)}-half"
+    name = globals()['name'](case, h, p) + ("" if DECK == "full" else "-half-turn" if case == "helix" else "-half")
     exp = d / "out" / "export"
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), CCX_NPROC_EQUATION_SOLVER=str(threads))
     # under `cargo test` the library path points into target/ and the toolchain; CalculiX must
@@ -179,6 +202,9 @@ def ccx_case(d, case, h, p, ccx, threads):
     ref, x = read_frd(frd)
     if np.isnan(x).any():
         return None, "ccx wrote no displacement for some nodes"
+    # every node: a half deck's are the top face's; in a deck of both faces each face has its own
+    # seam nodes, tied to the other's, so the end seam's are there twice at the same places, and
+    # the largest z at mid length is the top face's
     top = np.ones(len(x), bool)
     res = measures(ref, x, top, h)
     res.update(seconds=t, nodes=len(x))
@@ -201,19 +227,22 @@ def main():
     ap.add_argument("--boundary", default=BOUNDARY, choices=["clamped-start", "free"])
     ap.add_argument("--seal", type=float, default=SEAL,
                     help="seal band, mm (below a quarter of the mesh size the faces meet at the outline)")
-    ap.add_argument("--diagonals", default=DIAGONALS, choices=["union-jack", "rising", "falling"])
+    ap.add_argument("--diagonals", default=DIAGONALS, choices=["union-jack", "rising", "falling", "per-face"])
+    ap.add_argument("--deck", default=DECK, choices=["half", "full"],
+                    help="CalculiX's model: half the pillow by its symmetry (default) or both faces")
     ap.add_argument("--element", default=ELEMENT, choices=["s6", "s8r"])
     a = ap.parse_args()
     globals().update(L=a.length, W=a.width, P=a.pressure, BOUNDARY=a.boundary, SEAL=a.seal)
     globals()["FSPA"] = pathlib.Path(a.fspa)
     globals()["PROCEDURE"] = a.procedure
-    globals().update(DIAGONALS=a.diagonals, ELEMENT=a.element)
+    globals().update(DIAGONALS=a.diagonals, ELEMENT=a.element, DECK=a.deck)
     if shutil.which(a.ccx) is None:
         sys.exit(f"{a.ccx} not found: apt-get install calculix-ccx")
     work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-ccx-"))
     rows = []
-    print("| case | kPa | h, mm | fspa dofs | height fspa / ccx, mm | shortening fspa / ccx, mm | sideways fspa / ccx, mm | fspa s | ccx s | note |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| case | kPa | h, mm | fspa dofs | height fspa / ccx, mm | shortening fspa / ccx, mm | sideways fspa / ccx, mm | "
+          "twist fspa / ccx, deg | twist at the quarter points | fspa s | ccx s | note |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for spec in a.cases.split(","):
         # "case" at --pressure, or "case@kPa"
         case, _, pk = spec.partition("@")
@@ -230,10 +259,8 @@ def main():
                 cv = f"{c[k]:.4g}" if c else "-"
                 return f"{fv} / {cv}"
             print(f"| {case} | {p:g} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
-                  f"{pair('sideways')} | {f['seconds']:.1f} | {c['seconds']:.0f} | {row['note']} |"
-                  if f and c else
-                  f"| {case} | {p:g} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
-                  f"{pair('sideways')} | {f['seconds'] if f else 0:.1f} | - | {row['note']} |", flush=True)
+                  f"{pair('sideways')} | {pair('twist')} | {pair('twist_quarter')} | "
+                  f"{f['seconds'] if f else 0:.1f} | {c['seconds'] if c else 0:.0f} | {row['note']} |", flush=True)
     if a.json:
         pathlib.Path(a.json).write_text(json.dumps(rows, indent=1))
 

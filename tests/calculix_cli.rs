@@ -136,3 +136,70 @@ fn at_45_degrees_fibre_aligned_triangles_and_calculix_s8r_meet_from_either_side(
         assert!(a > b && (a - b) / b < apart, "{m}: fspa {a} above CalculiX {b} by less than {apart}: {f} {c}");
     }
 }
+
+/// The +-45 degree helix (80 x 40 mm, +45 degree fibres on the top face and -45 on the bottom,
+/// start clamped, 0.1 kPa), the one case of the four measures that twists: CalculiX's S8R at
+/// 5 mm on both decks that model it, the half turn (`--half turn`: the top face, each seam node
+/// tied to its image across the centre line) and both faces (each face its own seam nodes, tied
+/// in displacement; the bottom face's cards in its own axes, whose y is reversed). The two decks
+/// must agree with each other to 0.1 % and with fspa at the same mesh (each face's triangles along
+/// its fibres) within 2 % on twist and shortening and 3 % on height. Before the bottom face's cards were
+/// written in its own axes, the deck of both faces did not twist at all (CalculiX read the
+/// bottom's -45 degrees as +45: a pillow that shifts sideways). The converged comparison is the
+/// benchmark (BENCHMARKS.md, "Code verification of the twist").
+#[test]
+fn the_helix_twists_alike_in_fspa_and_in_both_of_calculix_s_decks() {
+    if !calculix() {
+        return;
+    }
+    let tmp = TempDir::new("ccx-helix");
+    let script = root().join("benches/calculix.py");
+    let run = |deck: &str| {
+        let out = tmp.path().join(format!("{deck}.json"));
+        py_path(
+            &script,
+            &[
+                "--fspa",
+                env!("CARGO_BIN_EXE_fspa"),
+                "--cases",
+                "helix@0.1",
+                "--length",
+                "80",
+                "--meshes",
+                "5",
+                "--procedure",
+                "static",
+                "--diagonals",
+                "per-face",
+                "--element",
+                "s8r",
+                "--deck",
+                deck,
+                "--keep",
+                tmp.path().join(deck).to_str().unwrap(),
+                "--json",
+                out.to_str().unwrap(),
+            ],
+        );
+        let row = json(&out)[0].clone();
+        assert_eq!(row["note"], "", "{row}");
+        row
+    };
+    let (half, full) = (run("half"), run("full"));
+    let v = |r: &serde_json::Value, code: &str, m: &str| r[code][m].as_f64().unwrap();
+    // measured: twist 3.963 degrees in fspa, 3.933 in both decks; height 1.287 / 1.256 mm;
+    // shortening -0.02401 / -0.02416 mm (the clamped helix lengthens)
+    assert!(v(&full, "ccx", "twist") > 3.0, "the deck of both faces twists: {full}");
+    for m in ["twist", "twist_quarter", "height", "shortening"] {
+        let (a, b) = (v(&half, "ccx", m), v(&full, "ccx", m));
+        assert!((a - b).abs() <= 1e-3 * b.abs(), "{m}: the half turn's {a} against both faces' {b}");
+    }
+    // (the clamped S8R deck's height converges from below: 1.256 / 1.302 mm at 5 / 2.5 mm, and
+    // is 2.4 % below fspa's here)
+    for (m, apart) in [("twist", 0.02), ("shortening", 0.02), ("height", 0.03)] {
+        let (a, b) = (v(&half, "fspa", m), v(&half, "ccx", m));
+        assert!((a - b).abs() <= apart * b.abs(), "{m}: fspa {a} against CalculiX {b}: {half}");
+    }
+    // no sideways shift: the half turn maps it to minus itself
+    assert!(v(&half, "fspa", "sideways").abs() < 1e-6 && v(&full, "ccx", "sideways").abs() < 1e-4, "{full}");
+}

@@ -135,7 +135,17 @@ fn the_calculix_deck_holds_the_model() {
     let first = deck.split("*ELEMENT, TYPE=S6, ELSET=EALL\n").nth(1).unwrap().lines().next().unwrap();
     assert_eq!(first.split(',').count(), 7, "{first}");
     assert!(nodes > elements / 2, "{nodes} nodes");
-    assert!(deck.matches("*MATERIAL").count() >= 3, "stripes at +45 and -45 and the soft base");
+    // the stripes' composite (+45 degrees on the top face; the bottom's -45 in that face's own
+    // axes, whose y is reversed, is the same card), the soft base and the welded seal band
+    let materials: Vec<&str> = deck.lines().filter(|l| l.starts_with("*MATERIAL, NAME=")).collect();
+    assert_eq!(
+        materials,
+        ["*MATERIAL, NAME=COMP_A13500_S1000", "*MATERIAL, NAME=ISO_10000_490", "*MATERIAL, NAME=ISO_10000_490_SEAL"]
+    );
+    // the band is not pressurised, and each face has its own seam nodes, tied in displacement
+    assert!(deck.contains("*ELSET, ELSET=ECHAMBER\n") && deck.contains("ECHAMBER, P, 6.200000000e-2"));
+    let ties = deck.split("*EQUATION\n").nth(1).unwrap().split('*').next().unwrap().lines().count() / 2;
+    assert!(ties > 3 * 2 * (300 + 40) / 5, "{ties} ties");
     assert!(deck.contains("TYPE=ANISO") && deck.contains("*BOUNDARY") && deck.contains("*SHELL SECTION"));
     // every material is a plane-stress law with nothing coupled to the thickness strain
     // (CalculiX's expanded solids feel D1133, D2233 and D3312; fspa's shells do not)
@@ -147,7 +157,7 @@ fn the_calculix_deck_holds_the_model() {
         assert!(d[3] == 0.0 && d[4] == 0.0 && d[8] == 0.0 && d[0] > 0.0 && d[5] > 0.0, "{d:?}");
     }
     assert_eq!(deck.matches("*STEP, NLGEOM").count(), 3);
-    assert!(deck.contains("EALL, P, 6.200000000e-2"), "62 kPa as 0.062 MPa along the outward normal");
+    assert!(!deck.contains("EALL, P,"), "62 kPa as 0.062 MPa along the outward normal, on the chambers");
     // the default quasi-static procedure: implicit dynamics, one pressure amplitude over the
     // total time (ramp to 34, hold, ramp to 48, ...; at most four pairs per line), a density
     assert_eq!(deck.matches("*DYNAMIC, ALPHA=-0.3").count(), 3);
@@ -170,9 +180,17 @@ fn the_calculix_deck_holds_the_model() {
     let st = std::fs::read_to_string(out.join("export/twist-stripes.inp")).unwrap();
     assert_eq!(st.matches("*STATIC").count(), 3);
     assert!(!st.contains("*DYNAMIC") && !st.contains("*DENSITY"));
-    ok(fspa(&["-q", "export", "samples/c-bend-stripes.toml", "--half", "--out", out.to_str().unwrap()]));
-    let half = std::fs::read_to_string(out.join("export/c-bend-stripes-half.inp")).unwrap();
-    assert!(half.contains(", 3, 3"), "the seam is held at z = 0");
+    // a half deck of a design whose faces differ is refused, naming the triangle and the fix,
+    // and nothing is written
+    let o = fspa(&["export", "samples/c-bend-stripes.toml", "--half", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`--half`") && stderr(&o).contains("its image on the bottom face"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("leave out --half"), "{}", stderr(&o));
+    assert!(!out.join("export/c-bend-stripes-half.inp").exists());
+    // the half turn takes the helix, but not with a meshed seal band (twist-stripes' 5 mm)
+    let o = fspa(&["export", "samples/twist-stripes.toml", "--half", "turn", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("seal_band_mm"), "{}", stderr(&o));
     // a half deck of quadrilateral cells (a uniform design without a valve, so every cell is of
     // one material): half as many elements as the triangles', eight nodes each
     let uniform = write_scene(
@@ -189,6 +207,7 @@ fn the_calculix_deck_holds_the_model() {
         std::fs::read_to_string(dir.join("export/u-half.inp")).unwrap()
     };
     let (half, quads) = (deck_of("s6"), deck_of("s8r"));
+    assert!(half.contains(", 3, 3"), "the seam is held at z = 0");
     let count = |deck: &str, head: &str| {
         deck.split(head).nth(1).unwrap().split('*').next().unwrap().lines().filter(|l| !l.trim().is_empty()).count()
     };

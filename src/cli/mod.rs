@@ -298,7 +298,7 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
 /// `fspa export --format inp`: the simulation model as a CalculiX/Abaqus deck.
 fn export_inp(
     args: &RunArgs,
-    half: bool,
+    half: Option<crate::export::inp::Half>,
     texture: bool,
     (procedure, element): (crate::export::inp::Procedure, crate::export::inp::Element),
     targets: &Targets,
@@ -327,14 +327,15 @@ fn export_inp(
     let mesh = pillow_mesh(&spec, &designs[0], &designs[1])?;
     let mats = element_materials(&mesh, &spec, &designs[0], &designs[1]);
     let (fixed_nodes, fixed_dofs) = supports(&mesh, spec.boundary);
-    if half && plan.faces[0].field_key != plan.faces[1].field_key {
-        say.info("warning: --half models the top face only, but this design's faces differ; the deck is not equivalent to the pillow");
-    }
     let title = format!(
         "{} ({}, {})",
         plan.name,
         if textured { "texture" } else { "continuous" },
-        if half { "top face, seam at z = 0" } else { "both faces" }
+        match half {
+            None => "both faces",
+            Some(crate::export::inp::Half::Mirror) => "top face, seam at z = 0",
+            Some(crate::export::inp::Half::Turn) => "top face, seam tied to its image across the centre line",
+        }
     );
     let deck = crate::export::inp::write(&crate::export::inp::InpModel {
         title,
@@ -352,21 +353,22 @@ fn export_inp(
     .map_err(|why| {
         crate::error::Error::Scene(crate::scene::SceneError::Invalid {
             path: args.scene.clone(),
-            problems: crate::problem::Problems::from(crate::problem::Problem::new(
-                "--element s8r",
-                why,
-                "use --element s6 (the default); s8r takes a rectangle's sheet with a uniform continuous design or bare faces",
-            )),
+            problems: crate::problem::Problems::from(crate::problem::Problem::new(why.option, why.why, why.fix)),
         })
     })?;
-    let rel =
-        format!("export/{}{}.inp", crate::export::outputs::file_stem(&plan.name), if half { "-half" } else { "" });
+    let rel = format!(
+        "export/{}{}.inp",
+        crate::export::outputs::file_stem(&plan.name),
+        half.map_or("", crate::export::inp::Half::suffix)
+    );
     wr.put(&rel, &deck)?;
     say.info(format!(
         "export   {}: {} nodes, {} {} shells, pressures {:?} kPa",
         out.join(&rel).display(),
         mesh.nodes.len(),
-        mesh.tris.len() / if half { 2 } else { 1 } / if element == crate::export::inp::Element::S8r { 2 } else { 1 },
+        mesh.tris.len()
+            / if half.is_some() { 2 } else { 1 }
+            / if element == crate::export::inp::Element::S8r { 2 } else { 1 },
         if element == crate::export::inp::Element::S8r { "S8R" } else { "S6" },
         sim.pressures_kpa
     ));

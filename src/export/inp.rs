@@ -18,10 +18,18 @@
 //! One `*STEP, NLGEOM` per pressure. Supports as in fspa (3-2-1 or clamped end; clamped shell
 //! nodes also lose their rotations).
 //!
+//! Each material card is in its shell's local axes, as CalculiX reads it (1 the projection of x,
+//! 2 = normal x 1): the bottom face's normal points down, so its cards are written reflected (a
+//! deck with the sheet's axes on both faces turned the +-45 degree helix into a pillow with +45
+//! degree fibres on both faces, which shifts sideways and does not twist).
+//!
 //! CalculiX turns nodes where shell normals differ by more than 20 degrees into rigid knots, which
-//! the seam of a two-face pillow is. For designs symmetric about the mid-plane (both faces alike)
-//! `half` writes the top face only with the seam held at z = 0, the check the CalculiX notes
-//! recommend.
+//! a node shared by a two-face pillow's faces is. fspa's faces fold freely at the seam, so each
+//! bending group (a face's chamber, the seal band) gets its own nodes there, tied in displacement
+//! only ([`write`]). For symmetric designs a half deck is half the work ([`Half`]): the top face
+//! with the seam held at z = 0 for a design symmetric about the mid-plane (both faces alike), or
+//! the top face with each seam node tied to its image for one symmetric under the half turn about
+//! the sheet's centre line (the helix).
 
 use std::collections::BTreeMap;
 
@@ -41,7 +49,8 @@ pub struct InpModel<'a> {
     /// Clamped (rotations fixed too) rather than pinned supports.
     pub clamped: bool,
     pub pressures_kpa: &'a [f64],
-    pub half: bool,
+    /// A half model of a symmetric pillow, or both faces.
+    pub half: Option<Half>,
     pub procedure: Procedure,
     pub element: Element,
 }
@@ -200,10 +209,174 @@ fn aniso_card(c: &crate::material::Voigt6) -> String {
     format!("*ELASTIC, TYPE=ANISO\n{},\n{},\n{}\n", f(&vals[..8]), f(&vals[8..16]), f(&vals[16..]))
 }
 
-/// Writes the deck, or says why the mesh cannot be written with the element asked for.
-pub fn write(m: &InpModel) -> Result<Vec<u8>, String> {
+/// Why a deck cannot be written: the option that asked for it, what stands in the way, and the fix.
+#[derive(Debug)]
+pub struct Refused {
+    pub option: &'static str,
+    pub why: String,
+    pub fix: &'static str,
+}
+
+impl Refused {
+    fn half(why: String) -> Self {
+        Refused::half_fixed(why, "export both faces (leave out --half), or make the design symmetric")
+    }
+
+    fn half_fixed(why: String, fix: &'static str) -> Self {
+        Refused { option: "--half", why, fix }
+    }
+}
+
+/// Which half of a symmetric pillow a half deck models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Half {
+    /// The mirror image about the mid-plane: both faces of one material, the top face written,
+    /// its seam held at z = 0.
+    Mirror,
+    /// The half turn about the sheet's centre line (y = the middle of the sheet, z = 0): the
+    /// bottom face the top's image turned over that line, its fibres at minus the top's angle
+    /// (the +-45 degree helix). The top face written, and each seam node tied to its image across
+    /// the line by `u(image) = R u(node)`, R the half turn (`u_x` equal, `u_y` and `u_z` opposite).
+    Turn,
+}
+
+impl Half {
+    /// The deck's file-name suffix.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Half::Mirror => "-half",
+            Half::Turn => "-half-turn",
+        }
+    }
+}
+
+/// A material's mirror image across the x axis (fibres at minus their angle).
+fn reflected(m: &ElementMaterial) -> ElementMaterial {
+    match m {
+        ElementMaterial::Isotropic { .. } => m.clone(),
+        ElementMaterial::Composite { law, a, vf } => ElementMaterial::Composite {
+            law: law.clone(),
+            a: crate::field::Tensor2 { a11: a.a11, a12: -a.a12, a22: a.a22 },
+            vf: *vf,
+        },
+        ElementMaterial::Laminate { phi, theta, q } => {
+            // the shear's couplings to the two stretches change sign
+            let mut q = *q;
+            for (i, j) in [(0, 2), (1, 2), (2, 0), (2, 1)] {
+                q[i][j] = -q[i][j];
+            }
+            ElementMaterial::Laminate { phi: *phi, theta: -theta, q }
+        }
+    }
+}
+
+/// The bending group of a triangle: fspa's shells bend within a face's chamber or within the
+/// welded seal band, and fold freely where two groups meet ([`crate::fem::bending`]).
+fn group(t: &crate::mesh::Tri) -> u8 {
+    u8::from(t.face == Face::Top) + 2 * u8::from(t.zone == crate::mesh::Zone::Seal)
+}
+
+/// The sheet's centre line across which the half turn maps the faces: the middle of the nodes'
+/// extent in y.
+fn centre_line_y(mesh: &Mesh) -> f64 {
+    let (lo, hi) = mesh.nodes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p[1]), h.max(p[1])));
+    0.5 * (lo + hi)
+}
+
+/// A point's key for finding its image: micrometres.
+fn key(x: f64, y: f64) -> (i64, i64) {
+    ((x * 1e6).round() as i64, (y * 1e6).round() as i64)
+}
+
+/// Whether the pillow is symmetric as `half` asks: every top chamber triangle has a bottom one
+/// at its image, of the image's material. Says where it is not.
+fn check_symmetry(m: &InpModel, half: Half) -> Result<(), String> {
     let mesh = m.mesh;
-    let keep = |t: &crate::mesh::Tri| !m.half || t.face == Face::Top;
+    let centroid = |t: &crate::mesh::Tri| {
+        let c = t.n.map(|k| mesh.nodes[k]);
+        ((c[0][0] + c[1][0] + c[2][0]) / 3.0, (c[0][1] + c[1][1] + c[2][1]) / 3.0)
+    };
+    let chamber = |t: &crate::mesh::Tri, f: Face| t.face == f && t.zone != crate::mesh::Zone::Seal;
+    let bottom: BTreeMap<(i64, i64), usize> = mesh
+        .tris
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| chamber(t, Face::Bottom))
+        .map(|(i, t)| {
+            let (x, y) = centroid(t);
+            (key(x, y), i)
+        })
+        .collect();
+    let yc = centre_line_y(mesh);
+    for (i, t) in mesh.tris.iter().enumerate().filter(|(_, t)| chamber(t, Face::Top)) {
+        let (x, y) = centroid(t);
+        let (image, want) = match half {
+            Half::Mirror => ((x, y), material_card(&m.materials[i]).0),
+            Half::Turn => ((x, 2.0 * yc - y), material_card(&reflected(&m.materials[i])).0),
+        };
+        let Some(&j) = bottom.get(&key(image.0, image.1)) else {
+            return Err(format!(
+                "the bottom face's mesh is not the top's image at ({x:.3}, {y:.3}) mm{}",
+                if half == Half::Turn {
+                    " (the half turn needs diagonals = \"union-jack\" or [\"rising\", \"falling\"])"
+                } else {
+                    ""
+                }
+            ));
+        };
+        let got = material_card(&m.materials[j]).0;
+        if got != want {
+            return Err(format!(
+                "the top face's triangle at ({x:.3}, {y:.3}) mm is {} and its image on the bottom face {got}, not {want}",
+                material_card(&m.materials[i]).0
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Writes the deck, or says why the mesh cannot be written with the element or the half asked
+/// for.
+///
+/// Each bending group ([`group`]: a face's chamber, the welded seal band) gets its own copies of
+/// the nodes it shares with another, tied by `*EQUATION`s in the three displacements only: the
+/// seams fold freely, as in fspa's shells, and CalculiX sees no node where shell normals meet at
+/// an angle (it would make a rigid knot of it, turning the seam into a welded joint).
+pub fn write(m: &InpModel) -> Result<Vec<u8>, Refused> {
+    use std::collections::BTreeSet;
+    let mesh = m.mesh;
+    let seal = |t: &crate::mesh::Tri| t.zone == crate::mesh::Zone::Seal;
+    if let Some(half) = m.half {
+        if half == Half::Turn {
+            if mesh.tris.iter().any(seal) {
+                return Err(Refused::half_fixed(
+                    "the half turn needs a seal band too narrow to mesh: a meshed band is its own image across \
+                     the centre line"
+                        .into(),
+                    "set [sheet] seal_band_mm below a quarter of [simulation] mesh_size_mm, or export both faces \
+                     (leave out --half)",
+                ));
+            }
+            if !m.clamped || !m.fixed_dofs.is_empty() {
+                return Err(Refused::half_fixed(
+                    "the half turn needs the start clamped".into(),
+                    "set [simulation] boundary = \"clamped-start\", or export both faces (leave out --half)",
+                ));
+            }
+        }
+        check_symmetry(m, half).map_err(Refused::half)?;
+    }
+    let keep = |t: &crate::mesh::Tri| m.half.is_none() || t.face == Face::Top;
+    // the groups each mesh node and edge belong to, over the whole pillow (bit g for group g)
+    let mut node_groups = vec![0u8; mesh.nodes.len()];
+    let mut edge_groups: BTreeMap<(usize, usize), u8> = BTreeMap::new();
+    for t in &mesh.tris {
+        for k in 0..3 {
+            let (a, b) = (t.n[k], t.n[(k + 1) % 3]);
+            node_groups[a] |= 1 << group(t);
+            *edge_groups.entry((a.min(b), a.max(b))).or_default() |= 1 << group(t);
+        }
+    }
     // nodes in use, numbered from 1; midside nodes after the corners
     let mut used = vec![false; mesh.nodes.len()];
     for t in mesh.tris.iter().filter(|t| keep(t)) {
@@ -213,20 +386,25 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, String> {
     }
     let mut id = vec![0usize; mesh.nodes.len()];
     let mut next = 1;
-    let mut s = format!(
-        "** {}\n** written by fspa; units mm, N, MPa; pressures in MPa (kPa / 1000)\n*HEADING\n{}\n*NODE, NSET=NALL\n",
-        m.title, m.title
-    );
+    let mut coords: BTreeMap<usize, [f64; 3]> = BTreeMap::new();
+    // the deck nodes on a seam between the two faces' chambers
+    let mut seam: BTreeSet<usize> = BTreeSet::new();
+    let chambers = 0b11u8;
     for (k, p) in mesh.nodes.iter().enumerate() {
         if used[k] {
             id[k] = next;
-            s += &format!("{next}, {:.9}, {:.9}, {:.9}\n", p[0], p[1], p[2]);
+            coords.insert(next, *p);
+            if node_groups[k] & chambers == chambers {
+                seam.insert(next);
+            }
             next += 1;
         }
     }
     let mut mid: BTreeMap<(usize, usize), usize> = BTreeMap::new();
-    let mut midnodes: Vec<(usize, [f64; 3])> = Vec::new();
+    let mut midnodes: Vec<usize> = Vec::new();
     let mut elements: Vec<(usize, [usize; 6], String)> = Vec::new();
+    let mut groups: Vec<u8> = Vec::new();
+    let mut pressurised: Vec<bool> = Vec::new();
     let mut corners: Vec<[usize; 3]> = Vec::new();
     let mut cards: BTreeMap<String, String> = BTreeMap::new();
     for (ti, t) in mesh.tris.iter().enumerate() {
@@ -239,93 +417,155 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, String> {
             let key = (a.min(b), a.max(b));
             let nid = *mid.entry(key).or_insert_with(|| {
                 let (p, q) = (mesh.nodes[a], mesh.nodes[b]);
-                midnodes.push((next, [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])]));
+                coords.insert(next, [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])]);
+                if edge_groups[&key] & chambers == chambers {
+                    seam.insert(next);
+                }
+                midnodes.push(next);
                 next += 1;
                 next - 1
             });
             mids[k] = nid;
         }
-        let (mut name, card) = material_card(&m.materials[ti]);
-        if t.zone == crate::mesh::Zone::Seal {
+        // each shell's constants in its own axes: CalculiX (as Abaqus) reads a shell's material
+        // in local axes, 1 the projection of x and 2 = normal x 1, so on the bottom face, whose
+        // normal points down, 2 is -y and the material is written reflected
+        let (mut name, card) = if t.face == Face::Bottom {
+            material_card(&reflected(&m.materials[ti]))
+        } else {
+            material_card(&m.materials[ti])
+        };
+        if seal(t) {
             // the welded seal band: both layers (the half model holds one of them)
             name += "_SEAL";
         }
         cards.entry(name.clone()).or_insert(card);
         elements.push((elements.len() + 1, [id[t.n[0]], id[t.n[1]], id[t.n[2]], mids[0], mids[1], mids[2]], name));
+        groups.push(group(t));
+        pressurised.push(!seal(t));
         corners.push(t.n);
     }
     // S8R: the cells' quadrilaterals, their diagonals' midside nodes left out
     let (quads, unused) = match m.element {
-        Element::S6 => (None, std::collections::BTreeSet::new()),
+        Element::S6 => (None, BTreeSet::new()),
         Element::S8r => {
-            let (q, unused) = cells(mesh, &elements, &corners)?;
+            let (q, unused) = cells(mesh, &elements, &corners).map_err(|why| Refused {
+                option: "--element s8r",
+                why,
+                fix: "use --element s6 (the default); s8r takes a rectangle's sheet with a uniform continuous design or bare faces",
+            })?;
             (Some(q), unused)
         }
     };
-    for (n, p) in midnodes.iter().filter(|(n, _)| !unused.contains(n)) {
-        s += &format!("{n}, {:.9}, {:.9}, {:.9}\n", p[0], p[1], p[2]);
-    }
-    let elements: Vec<(usize, Vec<usize>, String)> = match quads {
+    let mut elements: Vec<(usize, Vec<usize>, String)> = match quads {
         None => elements.into_iter().map(|(e, n, name)| (e, n.to_vec(), name)).collect(),
         Some(q) => q,
     };
+    // each group's own copies of the nodes it shares with another (the lowest group keeps the
+    // node), numbered after the midside nodes
+    let mut users: BTreeMap<usize, BTreeSet<u8>> = BTreeMap::new();
+    for (e, n, _) in &elements {
+        for &v in n {
+            users.entry(v).or_default().insert(groups[e - 1]);
+        }
+    }
+    let mut copy_of: BTreeMap<(usize, u8), usize> = BTreeMap::new();
+    let mut copies: Vec<(usize, usize)> = Vec::new();
+    for (&v, gs) in &users {
+        for &g in gs.iter().skip(1) {
+            copy_of.insert((v, g), next);
+            copies.push((next, v));
+            next += 1;
+        }
+    }
+    for (e, n, _) in elements.iter_mut() {
+        let g = groups[*e - 1];
+        for v in n.iter_mut() {
+            if let Some(&c) = copy_of.get(&(*v, g)) {
+                *v = c;
+            }
+        }
+    }
+    let copies_of = |v: usize| copies.iter().filter(move |(_, o)| *o == v).map(|(c, _)| *c);
+    let mut s = format!(
+        "** {}\n** written by fspa; units mm, N, MPa; pressures in MPa (kPa / 1000)\n*HEADING\n{}\n*NODE, NSET=NALL\n",
+        m.title, m.title
+    );
+    let node_line = |n: usize, p: [f64; 3]| format!("{n}, {:.9}, {:.9}, {:.9}\n", p[0], p[1], p[2]);
+    for k in 0..mesh.nodes.len() {
+        if used[k] {
+            s += &node_line(id[k], coords[&id[k]]);
+        }
+    }
+    for &n in midnodes.iter().filter(|n| !unused.contains(n)) {
+        s += &node_line(n, coords[&n]);
+    }
+    for &(c, o) in &copies {
+        s += &node_line(c, coords[&o]);
+    }
     s += &format!("*ELEMENT, TYPE={}, ELSET=EALL\n", if m.element == Element::S6 { "S6" } else { "S8R" });
     for (e, n, _) in &elements {
         let n: Vec<String> = n.iter().map(|v| v.to_string()).collect();
         s += &format!("{e}, {}\n", n.join(", "));
     }
+    let id_lines = |ids: &[String]| ids.chunks(16).map(|c| c.join(", ") + "\n").collect::<String>();
     // the elements of each material, in one pass (a textured deck has a material per few elements)
     let mut sets: BTreeMap<&str, Vec<String>> = BTreeMap::new();
     for (e, _, name) in &elements {
         sets.entry(name.as_str()).or_default().push(e.to_string());
     }
     for (name, ids) in &sets {
-        s += &format!("*ELSET, ELSET=E_{name}\n");
-        for chunk in ids.chunks(16) {
-            s += &chunk.join(", ");
-            s += "\n";
-        }
+        s += &format!("*ELSET, ELSET=E_{name}\n{}", id_lines(ids));
     }
+    // the pressure acts on the chambers; the welded seal band is not pressurised
+    let loaded = if pressurised.iter().all(|&p| p) {
+        "EALL"
+    } else {
+        let ids: Vec<String> =
+            elements.iter().filter(|(e, _, _)| pressurised[e - 1]).map(|(e, _, _)| e.to_string()).collect();
+        s += &format!("*ELSET, ELSET=ECHAMBER\n{}", id_lines(&ids));
+        "ECHAMBER"
+    };
     let density = match m.procedure {
         Procedure::QuasiStatic => format!("*DENSITY\n{QUASI_STATIC_DENSITY:.3e}\n"),
         Procedure::Static => String::new(),
     };
     for (name, card) in &cards {
-        let t = if name.ends_with("_SEAL") && !m.half { 2.0 * m.thickness_mm } else { m.thickness_mm };
+        let t = if name.ends_with("_SEAL") && m.half.is_none() { 2.0 * m.thickness_mm } else { m.thickness_mm };
         s += &format!(
             "*MATERIAL, NAME={name}\n{card}{density}*SHELL SECTION, ELSET=E_{name}, MATERIAL={name}\n{t:.6}\n"
         );
     }
+    // the supports, as (deck node, first dof, last dof)
+    let mut held: Vec<(usize, usize, usize)> = Vec::new();
     // A support along an edge holds the edge's midside node too: an S6 edge whose corners are
     // held but whose midside node is free bends between them, a hinge fspa's model does not have.
-    let mids_between = |set: &std::collections::BTreeSet<usize>| -> Vec<usize> {
+    let mids_between = |set: &BTreeSet<usize>| -> Vec<usize> {
         mid.iter()
             .filter(|((a, b), n)| set.contains(a) && set.contains(b) && !unused.contains(n))
             .map(|(_, &n)| n)
             .collect()
     };
-    s += "*BOUNDARY\n";
-    let fixed: std::collections::BTreeSet<usize> = m.fixed_nodes.iter().copied().filter(|&n| used[n]).collect();
+    let fixed: BTreeSet<usize> = m.fixed_nodes.iter().copied().filter(|&n| used[n]).collect();
     let last = if m.clamped { 6 } else { 3 };
     for &n in &fixed {
-        s += &format!("{}, 1, {last}\n", id[n]);
+        held.push((id[n], 1, last));
     }
     for n in mids_between(&fixed) {
-        s += &format!("{n}, 1, {last}\n");
+        held.push((n, 1, last));
     }
     for c in 0..3 {
-        let held: std::collections::BTreeSet<usize> =
-            m.fixed_dofs.iter().filter(|&&(n, k)| k == c && used[n]).map(|&(n, _)| n).collect();
-        for &n in &held {
-            s += &format!("{}, {}, {}\n", id[n], c + 1, c + 1);
+        let dofs: BTreeSet<usize> = m.fixed_dofs.iter().filter(|&&(n, k)| k == c && used[n]).map(|&(n, _)| n).collect();
+        for &n in &dofs {
+            held.push((id[n], c + 1, c + 1));
         }
-        for n in mids_between(&held) {
-            s += &format!("{n}, {}, {}\n", c + 1, c + 1);
+        for n in mids_between(&dofs) {
+            held.push((n, c + 1, c + 1));
         }
     }
-    if m.half {
+    if m.half == Some(Half::Mirror) {
         // the seam held in the mid-plane at its corner nodes
-        let seam: std::collections::BTreeSet<usize> = mesh
+        let edges: BTreeSet<usize> = mesh
             .sets
             .start_edge
             .iter()
@@ -335,13 +575,69 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, String> {
             .copied()
             .filter(|&n| used[n])
             .collect();
-        for &n in &seam {
-            s += &format!("{}, 3, 3\n", id[n]);
+        for &n in &edges {
+            held.push((id[n], 3, 3));
         }
         // The seam's midside nodes stay free: holding them too (the exact symmetry condition)
         // makes CalculiX 2.20 stop at 10.6 % of 20 kPa on the bare pillow ("too many
         // cutbacks"), while the corners alone converge to the same measures as the mesh is
         // refined (BENCHMARKS.md, "Code verification against CalculiX").
+    }
+    // every support on a node holds its copies too
+    let with_copies: Vec<(usize, usize, usize)> =
+        held.iter().flat_map(|&(n, a, b)| std::iter::once(n).chain(copies_of(n)).map(move |v| (v, a, b))).collect();
+    let mut spc: BTreeSet<(usize, usize)> =
+        with_copies.iter().flat_map(|&(n, a, b)| (a..=b).map(move |d| (n, d))).collect();
+    // the ties: each copy's displacements are its node's; under the half turn each seam node's
+    // image moves as the node turned (u_x equal, u_y and u_z opposite), and a node on the centre
+    // line stays on it
+    let mut ties: Vec<(usize, usize, usize, f64)> = Vec::new();
+    for &(c, o) in &copies {
+        for d in 1..=3 {
+            if !spc.contains(&(c, d)) {
+                ties.push((c, o, d, -1.0));
+            }
+        }
+    }
+    let mut on_line: Vec<(usize, usize, usize)> = Vec::new();
+    if m.half == Some(Half::Turn) {
+        let yc = centre_line_y(mesh);
+        let at: BTreeMap<(i64, i64), usize> =
+            seam.iter().filter(|n| !unused.contains(n)).map(|&n| (key(coords[&n][0], coords[&n][1]), n)).collect();
+        for &n in at.values() {
+            let p = coords[&n];
+            let Some(&img) = at.get(&key(p[0], 2.0 * yc - p[1])) else {
+                return Err(Refused::half(format!(
+                    "the seam node at ({:.3}, {:.3}) mm has no image across the centre line",
+                    p[0], p[1]
+                )));
+            };
+            if img == n {
+                for d in 2..=3 {
+                    if spc.insert((n, d)) {
+                        on_line.push((n, d, d));
+                    }
+                }
+            } else if p[1] > yc {
+                for d in 1..=3 {
+                    match (spc.contains(&(n, d)), spc.contains(&(img, d))) {
+                        (false, _) => ties.push((n, img, d, if d == 1 { -1.0 } else { 1.0 })),
+                        (true, false) => ties.push((img, n, d, if d == 1 { -1.0 } else { 1.0 })),
+                        (true, true) => {}
+                    }
+                }
+            }
+        }
+    }
+    s += "*BOUNDARY\n";
+    for (n, a, b) in with_copies.iter().chain(&on_line) {
+        s += &format!("{n}, {a}, {b}\n");
+    }
+    if !ties.is_empty() {
+        s += "*EQUATION\n";
+        for (dep, ind, d, c) in &ties {
+            s += &format!("2\n{dep}, {d}, 1.0, {ind}, {d}, {c:.1}\n");
+        }
     }
     let mut ps: Vec<f64> = m.pressures_kpa.to_vec();
     ps.sort_by(f64::total_cmp);
@@ -366,14 +662,14 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, String> {
         match m.procedure {
             Procedure::Static => {
                 s += &format!(
-                    "** pressure {p} kPa\n*STEP, NLGEOM, INC=1000\n*STATIC\n0.05, 1.0, 1e-6, 0.25\n*DLOAD{}\nEALL, P, {:.9e}\n",
+                    "** pressure {p} kPa\n*STEP, NLGEOM, INC=1000\n*STATIC\n0.05, 1.0, 1e-6, 0.25\n*DLOAD{}\n{loaded}, P, {:.9e}\n",
                     if k == 0 { "" } else { ", OP=NEW" },
                     p * 1e-3
                 )
             }
             Procedure::QuasiStatic => {
                 s += &format!(
-                    "** pressure {p} kPa (ramp and hold)\n*STEP, NLGEOM, INC=100000\n*DYNAMIC, ALPHA=-0.3\n0.01, 1.0, 1e-8, 0.05\n*DLOAD, AMPLITUDE=PRESSURE\nEALL, P, {:.9e}\n",
+                    "** pressure {p} kPa (ramp and hold)\n*STEP, NLGEOM, INC=100000\n*DYNAMIC, ALPHA=-0.3\n0.01, 1.0, 1e-8, 0.05\n*DLOAD, AMPLITUDE=PRESSURE\n{loaded}, P, {:.9e}\n",
                     pmax * 1e-3
                 )
             }
@@ -511,7 +807,7 @@ mod tests {
                     fixed_dofs: &[],
                     clamped: false,
                     pressures_kpa: &[1.0],
-                    half: true,
+                    half: Some(Half::Mirror),
                     procedure: Procedure::Static,
                     element,
                 })
@@ -550,9 +846,194 @@ mod tests {
             // a cell whose two triangles differ is refused, with why
             let first_top = mesh.tris.iter().position(|t| t.face == Face::Top).unwrap();
             mats[first_top] = ElementMaterial::Isotropic { e: 20.0, nu: 0.49, phi: 1.0 };
-            let why = model(&mats, Element::S8r).unwrap_err();
+            // (its image on the bottom face too, or the mirror half is refused first)
+            let image = mesh
+                .tris
+                .iter()
+                .position(|t| {
+                    t.face == Face::Bottom
+                        && t.n.map(|k| mesh.nodes[k]) == {
+                            let mut c = mesh.tris[first_top].n.map(|k| mesh.nodes[k]);
+                            c.swap(1, 2);
+                            c
+                        }
+                })
+                .unwrap();
+            mats[image] = mats[first_top].clone();
+            let why = model(&mats, Element::S8r).unwrap_err().why;
             assert!(why.contains("one material") && why.contains("holds the materials"), "{why}");
             assert!(model(&mats, Element::S6).is_ok());
         }
+    }
+
+    /// A +-45 degree helix on the 40 x 20 mm sheet at 5 mm (each face's cells along its own
+    /// fibres), start clamped: its mesh, the elements' materials and the deck.
+    fn helix(angle_bottom: f64, half: Option<Half>) -> (Mesh, Result<String, Refused>) {
+        let zone = crate::geom::RectMm { x0: 0.05, y0: 0.05, x1: 39.95, y1: 19.95 };
+        let diagonals = crate::mesh::FaceDiagonals {
+            top: crate::mesh::Diagonals::Rising,
+            bottom: if angle_bottom < 0.0 { crate::mesh::Diagonals::Falling } else { crate::mesh::Diagonals::Rising },
+        };
+        let mesh = Mesh::pillow_with(40.0, 20.0, 5.0, &zone, None, diagonals);
+        let b =
+            crate::material::composite(6676.7, 0.49, 10.0, 0.49, 0.5, crate::material::Micromechanics::RuleOfMixtures)
+                .coefficients();
+        let mats: Vec<ElementMaterial> = mesh
+            .tris
+            .iter()
+            .map(|t| {
+                let deg: f64 = if t.face == Face::Top { 45.0 } else { angle_bottom };
+                ElementMaterial::Composite {
+                    law: crate::material::CompositeLaw::Eq7(b),
+                    a: crate::field::Tensor2::from_angle(deg.to_radians(), 1.0),
+                    vf: 0.5,
+                }
+            })
+            .collect();
+        let fixed: Vec<usize> = (0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] < 1e-9).collect();
+        let deck = write(&InpModel {
+            title: "helix".into(),
+            mesh: &mesh,
+            materials: &mats,
+            thickness_mm: 0.3,
+            fixed_nodes: &fixed,
+            fixed_dofs: &[],
+            clamped: true,
+            pressures_kpa: &[0.1],
+            half,
+            procedure: Procedure::Static,
+            element: Element::S8r,
+        })
+        .map(|d| String::from_utf8(d).unwrap());
+        (mesh, deck)
+    }
+
+    /// The deck's nodes (id -> x, y), its equations (dependent, its dof, independent, its
+    /// coefficient) and its supports (node, first dof, last dof).
+    #[allow(clippy::type_complexity)]
+    fn parts(deck: &str) -> (BTreeMap<usize, [f64; 2]>, Vec<(usize, usize, usize, f64)>, Vec<[usize; 3]>) {
+        let lines: Vec<&str> = deck.lines().collect();
+        let block = |head: &str| -> Vec<Vec<f64>> {
+            let Some(at) = lines.iter().position(|l| l.starts_with(head)) else { return vec![] };
+            lines[at + 1..]
+                .iter()
+                .take_while(|l| !l.starts_with('*'))
+                .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+                .collect()
+        };
+        let nodes = block("*NODE").iter().map(|r| (r[0] as usize, [r[1], r[2]])).collect();
+        let eq = block("*EQUATION");
+        let ties = eq
+            .chunks(2)
+            .map(|c| {
+                assert_eq!(c[0], vec![2.0]);
+                let r = &c[1];
+                assert_eq!((r[1], r[2]), (r[4], 1.0), "{r:?}");
+                (r[0] as usize, r[1] as usize, r[3] as usize, r[5])
+            })
+            .collect();
+        let held = block("*BOUNDARY").iter().map(|r| [r[0] as usize, r[1] as usize, r[2] as usize]).collect();
+        (nodes, ties, held)
+    }
+
+    #[test]
+    fn a_half_turn_deck_ties_each_seam_node_to_its_image_across_the_centre_line() {
+        let (mesh, deck) = helix(-45.0, Some(Half::Turn));
+        let deck = deck.unwrap();
+        let (nodes, ties, held) = parts(&deck);
+        // the top face only: half the quadrilaterals, no copies
+        let quads =
+            deck.split("*ELEMENT, TYPE=S8R, ELSET=EALL\n").nth(1).unwrap().split('*').next().unwrap().lines().count();
+        assert_eq!(quads, mesh.tris.iter().filter(|t| t.face == Face::Top).count() / 2);
+        // every seam node off the clamp (corner or midside, x > 0 on y = 0, y = 20 or x = 40)
+        // is in one tie per displacement with its image (x, 20 - y): u_x equal, u_y and u_z
+        // opposite; the one on the centre line (40, 10) is held there
+        let seam: Vec<usize> = nodes
+            .iter()
+            .filter(|(_, p)| {
+                p[0] > 1e-9 && (p[1].abs() < 1e-9 || (p[1] - 20.0).abs() < 1e-9 || (p[0] - 40.0).abs() < 1e-9)
+            })
+            .map(|(&n, _)| n)
+            .collect();
+        assert_eq!(ties.len(), 3 * (seam.len() - 1) / 2, "{} seam nodes", seam.len());
+        for &(dep, d, ind, c) in &ties {
+            let (p, q) = (nodes[&dep], nodes[&ind]);
+            assert!((p[0] - q[0]).abs() < 1e-9 && (p[1] + q[1] - 20.0).abs() < 1e-9 && p[1] > 10.0, "{p:?} {q:?}");
+            assert_eq!(c, if d == 1 { -1.0 } else { 1.0 });
+        }
+        let tied: std::collections::BTreeSet<usize> = ties.iter().flat_map(|t| [t.0, t.2]).collect();
+        assert!(seam.iter().all(|n| tied.contains(n) || nodes[n] == [40.0, 10.0]));
+        let centre = nodes.iter().find(|(_, p)| **p == [40.0, 10.0]).map(|(&n, _)| n).unwrap();
+        assert!(held.contains(&[centre, 2, 2]) && held.contains(&[centre, 3, 3]));
+        // no dependent dof is held or tied twice
+        let deps: std::collections::BTreeSet<(usize, usize)> = ties.iter().map(|t| (t.0, t.1)).collect();
+        assert_eq!(deps.len(), ties.len());
+        assert!(held.iter().all(|h| (h[1]..=h[2]).all(|d| !deps.contains(&(h[0], d)))));
+        // a design without the half turn's symmetry (+45 on both faces) is refused, naming why;
+        // the mirror half takes that one and refuses the helix
+        let why = helix(45.0, Some(Half::Turn)).1.unwrap_err();
+        assert!(why.option == "--half" && why.why.contains("image on the bottom face"), "{}", why.why);
+        assert!(helix(45.0, Some(Half::Mirror)).1.is_ok());
+        assert!(helix(-45.0, Some(Half::Mirror)).1.is_err());
+    }
+
+    #[test]
+    fn a_deck_of_both_faces_gives_each_face_its_own_seam_nodes_tied_in_displacement_only() {
+        let (mesh, deck) = helix(-45.0, None);
+        let deck = deck.unwrap();
+        let (nodes, ties, held) = parts(&deck);
+        let elements: Vec<Vec<usize>> = deck
+            .split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
+            .nth(1)
+            .unwrap()
+            .split('*')
+            .next()
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').skip(1).map(|v| v.trim().parse().unwrap()).collect())
+            .collect();
+        assert_eq!(elements.len(), mesh.tris.len() / 2);
+        // the top face's elements and the bottom's (the mesh's order) share no node
+        let face_of: Vec<Face> = mesh.tris.iter().map(|t| t.face).collect();
+        let (mut top, mut bottom) = (Vec::new(), Vec::new());
+        // each quadrilateral is numbered by the first of its two triangles
+        let ids: Vec<usize> = deck
+            .split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
+            .nth(1)
+            .unwrap()
+            .split('*')
+            .next()
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').next().unwrap().trim().parse().unwrap())
+            .collect();
+        for (e, n) in ids.iter().zip(&elements) {
+            if face_of[e - 1] == Face::Top { top.push(n.clone()) } else { bottom.push(n.clone()) }
+        }
+        assert_eq!(top.len(), bottom.len());
+        let of = |es: &[Vec<usize>]| es.iter().flatten().copied().collect::<std::collections::BTreeSet<usize>>();
+        let (top, bottom) = (of(&top), of(&bottom));
+        assert!(top.is_disjoint(&bottom));
+        // where the faces meet (the seam), each has its own node at the same place, the two tied
+        // in u_x, u_y, u_z (not in the rotations: the seam folds freely), unless the clamp holds
+        // both
+        let mut pairs = 0;
+        let outline = |p: [f64; 2]| p[0].abs() < 1e-9 || p[1].abs() < 1e-9 || p[0] == 40.0 || p[1] == 20.0;
+        for &b in bottom.iter().filter(|&&b| outline(nodes[&b])) {
+            let Some(&a) = top.iter().find(|m| nodes[*m] == nodes[&b]) else { continue };
+            pairs += 1;
+            let clamped = |n: usize| held.iter().any(|h| h[0] == n && h[1..] == [1, 6]);
+            let mine: Vec<_> = ties.iter().filter(|t| (t.0, t.2) == (a, b) || (t.0, t.2) == (b, a)).collect();
+            if clamped(a) || clamped(b) {
+                assert!(clamped(a) && clamped(b) && mine.is_empty() && nodes[&b][0] < 1e-9);
+            } else {
+                assert_eq!(mine.iter().map(|t| t.1).collect::<Vec<_>>(), vec![1, 2, 3], "{a} {b} {:?}", nodes[&b]);
+                assert!(mine.iter().all(|t| t.3 == -1.0));
+            }
+        }
+        // corners and midside nodes all round the 40 x 20 mm outline at 5 mm
+        assert_eq!(pairs, 2 * 2 * (40 / 5 + 20 / 5), "{pairs}");
+        assert_eq!(ties.len(), 3 * (pairs - (2 * 20 / 5 + 1)));
+        assert!(ties.iter().all(|t| t.1 <= 3));
     }
 }
