@@ -299,36 +299,12 @@ pub fn pillow_outline(
     };
     let start_edge =
         if at_start.len() >= 2 { at_start.clone() } else { walk(first, &|p| p.x <= xs[1] + 1e-9 && within_clamp(p)) };
-    // A rounded or pointed tip meets the outline in one node, the tip of the welded band's flap,
-    // and the outline beyond the last station is that flap's free edge, which folds back on a
-    // coarse mesh (the finger's texture at 6 mm: its end distance read 9 mm short): with a band,
-    // such an end is read on the seam, the chamber ring's nodes (numbered after the outline's)
-    // beyond the last station, where the chamber ends. (The stations stay on the outline: the
-    // bend's chords are placed along its length.)
-    let seam_tip = match &chamber {
-        Some(_) if at_end.len() < 2 => {
-            let k = (0..chamber_ring.len())
-                .min_by(|&a, &b| chamber_ring[a].distance(tip).total_cmp(&chamber_ring[b].distance(tip)))
-                .unwrap_or(0);
-            Some(k)
-        }
-        _ => None,
-    };
     let end_edge = if at_end.len() >= 2 {
         at_end.clone()
     } else {
         let [a, b] = at[nst - 1];
         let (ya, yb) = (ring[a].y, ring[b].y);
-        let within = |p: Point| p.x >= xs[nst - 1] - 1e-9 && p.y >= ya - 1e-9 && p.y <= yb + 1e-9;
-        match seam_tip {
-            Some(k) => {
-                let mut v: Vec<usize> =
-                    (0..chamber_ring.len()).filter(|&i| within(chamber_ring[i]) || i == k).collect();
-                v.sort_by(|&a, &b| chamber_ring[a].y.total_cmp(&chamber_ring[b].y));
-                v.into_iter().map(|i| m + i).collect()
-            }
-            None => walk(last, &within),
-        }
+        walk(last, &|p| p.x >= xs[nst - 1] - 1e-9 && p.y >= ya - 1e-9 && p.y <= yb + 1e-9)
     };
     // an end station: the lowest and highest node at that x (one node for a pointed or rounded
     // end), the centre the middle of a straight end edge
@@ -574,16 +550,6 @@ mod tests {
         // the valve end is the straight edge at x = 0, the free end the tip beyond the last station
         assert!(s.start_edge.iter().all(|&k| m.nodes[k][0].abs() < 1e-9) && s.start_edge.len() >= 9);
         assert!(s.end_edge.iter().all(|&k| m.nodes[k][0] >= 195.0 - 1e-9));
-        // the rounded end is read on the seam, the chamber ring 4 mm inside the outline (6 mm
-        // from the tip's centre), nodes of both faces, not on the welded band's flap
-        let from_centre = |k: usize| Point::new(m.nodes[k][0], m.nodes[k][1]).distance(Point::new(190.0, 20.0));
-        assert!(s.end_edge.iter().all(|&k| (from_centre(k) - 6.0).abs() < 0.1), "{:?}", s.end_edge);
-        for &n in &s.end_edge {
-            assert!(m.tris.iter().any(|t| t.face == Face::Bottom && t.n.contains(&n)), "a node of both faces");
-        }
-        // without a band it is the outline's
-        let bare = pillow_outline(&outline, None, h, &|_, _| Zone::Texture, &axis).unwrap();
-        assert!(bare.sets.end_edge.iter().all(|&k| (bare.nodes[k][0] - 190.0).hypot(bare.nodes[k][1] - 20.0) > 9.9));
         assert_eq!(s.centre_top.len(), s.centre_bottom.len());
         let mid = s.centre_top.len() / 2;
         assert_ne!(s.centre_top[mid], s.centre_bottom[mid], "the centre's two faces are apart");
