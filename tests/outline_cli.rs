@@ -301,6 +301,28 @@ fn the_finger_and_the_trefoil_run_end_to_end_inside_their_outlines() {
         } else {
             // the trefoil's lobe reaches the 90 degrees asked for
             assert!((b1 - 90.0).abs() < 2.0 && b1 > b0, "bend {b0} -> {b1} deg");
+            // its scene verifies too, on uniform meshes: every case reaches every pressure; the
+            // gripper has more than one equilibrium there, and where its three textured meshes
+            // reach different ones (results of both signs) the report says so rather than
+            // giving the spread as a discretisation error (BENCHMARKS.md, "The trefoil, end to
+            // end")
+            let v = json(&out.join("verify/verification.json"));
+            let cases = v["cases"].as_array().unwrap();
+            assert_eq!(cases.len(), 5, "{v}");
+            for c in cases {
+                assert!(c["failure"].is_null(), "{c}");
+                assert_eq!(c["measures"].as_array().unwrap().len(), 3, "{c}");
+            }
+            let perf = |k: usize| -> Vec<f64> {
+                cases[k]["performance"].as_array().unwrap().iter().map(|p| p.as_f64().unwrap()).collect()
+            };
+            assert!(perf(0).iter().zip(&bend).all(|(c, b)| (c - b).abs() < 0.05), "{:?} against {bend:?}", perf(0));
+            let warnings = v["warnings"].to_string();
+            let jumps = (0..3).any(|p| {
+                let (t, noise) = ([perf(1)[p], perf(2)[p], perf(3)[p]], 0.05 * perf(0)[p].abs());
+                t.iter().any(|&x| x > noise) && t.iter().any(|&x| x < -noise)
+            });
+            assert_eq!(jumps, warnings.contains("differ in sign"), "{:?}: {warnings}", (perf(1), perf(2), perf(3)));
         }
         // the stiff share of the zone as cut, as for the rectangles' textures
         let pat = json(&out.join("laser/laser.json"));
