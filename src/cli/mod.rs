@@ -315,12 +315,6 @@ fn export_inp(
     let textured = sim.design == SimDesign::Texture;
     let request = Request { patterns: textured, simulate: None, verify: false, reuse: false };
     let outcomes = run_pipeline(&mut plan, &request, &out, args.force, &bars)?;
-    let mut wr = Writer::new(&out);
-    if let Some(o) = &outcomes.optimisation {
-        for (rel, bytes) in crate::export::outputs::optimisation::files(&plan, o) {
-            wr.put(&rel, &bytes)?;
-        }
-    }
     let spec = pipeline::pillow_spec(&plan, &sim);
     let designs = pipeline::face_designs(&plan, textured.then_some(outcomes.patterns.as_slice()), &sim);
     let designs: Vec<FaceDesign> = designs.iter().map(|d| d.as_design()).collect();
@@ -356,6 +350,13 @@ fn export_inp(
             problems: crate::problem::Problems::from(crate::problem::Problem::new(why.option, why.why, why.fix)),
         })
     })?;
+    // the deck is built before anything is written: a refused one leaves the folder as it was
+    let mut wr = Writer::new(&out);
+    if let Some(o) = &outcomes.optimisation {
+        for (rel, bytes) in crate::export::outputs::optimisation::files(&plan, o) {
+            wr.put(&rel, &bytes)?;
+        }
+    }
     let rel = format!(
         "export/{}{}.inp",
         crate::export::outputs::file_stem(&plan.name),
