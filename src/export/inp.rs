@@ -982,7 +982,8 @@ mod tests {
         let (mesh, deck) = helix(-45.0, None);
         let deck = deck.unwrap();
         let (nodes, ties, held) = parts(&deck);
-        let elements: Vec<Vec<usize>> = deck
+        // each quadrilateral's id (that of the first of its two triangles) and nodes
+        let rows: Vec<Vec<usize>> = deck
             .split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
             .nth(1)
             .unwrap()
@@ -990,28 +991,16 @@ mod tests {
             .next()
             .unwrap()
             .lines()
-            .map(|l| l.split(',').skip(1).map(|v| v.trim().parse().unwrap()).collect())
+            .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
             .collect();
-        assert_eq!(elements.len(), mesh.tris.len() / 2);
-        // the top face's elements and the bottom's (the mesh's order) share no node
-        let face_of: Vec<Face> = mesh.tris.iter().map(|t| t.face).collect();
-        let (mut top, mut bottom) = (Vec::new(), Vec::new());
-        // each quadrilateral is numbered by the first of its two triangles
-        let ids: Vec<usize> = deck
-            .split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
-            .nth(1)
-            .unwrap()
-            .split('*')
-            .next()
-            .unwrap()
-            .lines()
-            .map(|l| l.split(',').next().unwrap().trim().parse().unwrap())
-            .collect();
-        for (e, n) in ids.iter().zip(&elements) {
-            if face_of[e - 1] == Face::Top { top.push(n.clone()) } else { bottom.push(n.clone()) }
-        }
+        assert_eq!(rows.len(), mesh.tris.len() / 2);
+        // the top face's elements and the bottom's share no node
+        let (top, bottom): (Vec<&Vec<usize>>, Vec<&Vec<usize>>) =
+            rows.iter().partition(|r| mesh.tris[r[0] - 1].face == Face::Top);
         assert_eq!(top.len(), bottom.len());
-        let of = |es: &[Vec<usize>]| es.iter().flatten().copied().collect::<std::collections::BTreeSet<usize>>();
+        let of = |es: &[&Vec<usize>]| {
+            es.iter().flat_map(|r| r[1..].iter().copied()).collect::<std::collections::BTreeSet<usize>>()
+        };
         let (top, bottom) = (of(&top), of(&bottom));
         assert!(top.is_disjoint(&bottom));
         // where the faces meet (the seam), each has its own node at the same place, the two tied
