@@ -14,7 +14,9 @@ start end clamped (or free on a 3-2-1 support), at --pressure kPa (default 20; a
 `90@0.5` has its own pressure), both faces of one continuous material: bare TPU, or the
 Dyneema/TPU composite of eq 7 at one fibre angle on both faces (mirror-symmetric about the
 mid-plane), or `helix`: +45 degree fibres on the top face and -45 on the bottom (the twisting
-pillow, symmetric under the half turn about the sheet's centre line). For each mesh size h:
+pillow, symmetric under the half turn about the sheet's centre line), or `c-bend`: fibres along
+the sheet on the top face and across it on the bottom (a pillow that bends and has neither
+symmetry, so CalculiX always gets both faces). For each mesh size h:
   - fspa simulates the whole pillow (`fspa simulate`, model = "shell", mesh_size_mm = h);
   - `fspa export --format inp --half` writes the top face with the seam held at z = 0 (for the
     helix `--half turn`: the top face with each seam node tied to its image across the centre
@@ -27,7 +29,8 @@ pillow, symmetric under the half turn about the sheet's centre line). For each m
     tip sideways shift (its y displacement, less the start's) and twist (the turn about x of the
     free end's seam, in the y-z plane: of the chord between its corners, fspa's own measure,
     and of the chord between its quarter points, away from the corners' singular points; zero
-    by symmetry but for the helix).
+    by symmetry but for the helix) and bend (fspa's bend angle: the turn toward +z between the
+    centreline's chords over 0.1-0.3 L and 0.7-0.9 L, divided by 0.6).
 --diagonals sets fspa's `[simulation] diagonals` (the deck has fspa's mesh, so CalculiX's too):
 `rising` runs every cell's diagonal along +45 degree fibres, `per-face` each face's along its own
 (`["rising", "falling"]`, the helix's). --element s8r exports the deck with
@@ -73,6 +76,9 @@ def scene(case, h, p):
     elif case == "helix":
         top = 'kind = "uniform"\nangle_deg = 45'
         bottom = 'kind = "uniform"\nangle_deg = -45'
+    elif case == "c-bend":
+        top = 'kind = "uniform"\nangle_deg = 0'
+        bottom = 'kind = "uniform"\nangle_deg = 90'
     else:
         top = f'kind = "uniform"\nangle_deg = {case}'
     diagonals = '["rising", "falling"]' if DIAGONALS == "per-face" else f'"{DIAGONALS}"'
@@ -124,8 +130,29 @@ def measures(ref, x, top_nodes, h):
         d = at[1] - at[0]
         return float(np.degrees(np.arctan2(d[1], d[0])))
 
+    def bend():
+        # fspa's bend angle: the turn in the x-z plane, toward +z, from the centreline's chord over
+        # 0.1-0.3 L to its chord over 0.7-0.9 L, divided by 0.6 (the centreline: the midpoints of
+        # the long seams' nodes at the x nearest each share of the length)
+        seam = top_nodes & (np.abs(ref[:, 1]) < 1e-6)
+        xs = np.unique(ref[seam, 0])
+
+        def c(share):
+            x0 = xs[np.argmin(np.abs(xs - share * L))]
+            at = top_nodes & (np.abs(ref[:, 0] - x0) < 1e-6)
+            a, b = at & (np.abs(ref[:, 1]) < 1e-6), at & (np.abs(ref[:, 1] - W) < 1e-6)
+            return 0.5 * (x[a].mean(axis=0) + x[b].mean(axis=0))[[0, 2]]
+
+        u, v = c(0.3) - c(0.1), c(0.9) - c(0.7)
+        return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)) / 0.6)
+
     return {"height": height, "shortening": sx - ex, "sideways": ey - sy,
-            "twist": twist(0.0, W), "twist_quarter": twist(W / 4, 3 * W / 4)}
+            "twist": twist(0.0, W), "twist_quarter": twist(W / 4, 3 * W / 4), "bend": bend()}
+
+
+def full(case):
+    """Whether CalculiX gets both faces: asked for, or a design without a half's symmetry."""
+    return DECK == "full" or case == "c-bend"
 
 
 def fspa_case(case, h, p, work):
@@ -149,7 +176,7 @@ def fspa_case(case, h, p, work):
     sim = json.loads((d / "out" / "simulate" / "simulation.json").read_text())
     res = measures(ref, x, top, h)
     res.update(seconds=t_fspa, dofs=sim["solve"]["dofs"], nodes=len(x))
-    half = [] if DECK == "full" else ["--half", "turn" if case == "helix" else "mirror"]
+    half = [] if full(case) else ["--half", "turn" if case == "helix" else "mirror"]
     r = subprocess.run([str(FSPA), "-q", "export", "--format", "inp", *half, "--procedure", PROCEDURE,
                         "--element", ELEMENT, str(s),
                         "--out", str(d / "out")],
@@ -185,7 +212,7 @@ def read_frd(path):
 
 
 def ccx_case(d, case, h, p, ccx, threads):
-    name = globals()['name'](case, h, p) + ("" if DECK == "full" else "-half-turn" if case == "helix" else "-half")
+    name = globals()['name'](case, h, p) + ("" if full(case) else "-half-turn" if case == "helix" else "-half")
     exp = d / "out" / "export"
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), CCX_NPROC_EQUATION_SOLVER=str(threads))
     # under `cargo test` the library path points into target/ and the toolchain; CalculiX must
@@ -241,8 +268,8 @@ def main():
     work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-ccx-"))
     rows = []
     print("| case | kPa | h, mm | fspa dofs | height fspa / ccx, mm | shortening fspa / ccx, mm | sideways fspa / ccx, mm | "
-          "twist fspa / ccx, deg | twist at the quarter points | fspa s | ccx s | note |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "twist fspa / ccx, deg | twist at the quarter points | bend fspa / ccx, deg | fspa s | ccx s | note |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for spec in a.cases.split(","):
         # "case" at --pressure, or "case@kPa"
         case, _, pk = spec.partition("@")
@@ -259,7 +286,7 @@ def main():
                 cv = f"{c[k]:.4g}" if c else "-"
                 return f"{fv} / {cv}"
             print(f"| {case} | {p:g} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
-                  f"{pair('sideways')} | {pair('twist')} | {pair('twist_quarter')} | "
+                  f"{pair('sideways')} | {pair('twist')} | {pair('twist_quarter')} | {pair('bend')} | "
                   f"{f['seconds'] if f else 0:.1f} | {c['seconds'] if c else 0:.0f} | {row['note']} |", flush=True)
     if a.json:
         pathlib.Path(a.json).write_text(json.dumps(rows, indent=1))

@@ -270,12 +270,6 @@ fn reflected(m: &ElementMaterial) -> ElementMaterial {
     }
 }
 
-/// The bending group of a triangle: fspa's shells bend within a face's chamber or within the
-/// welded seal band, and fold freely where two groups meet ([`crate::fem::bending`]).
-fn group(t: &crate::mesh::Tri) -> u8 {
-    u8::from(t.face == Face::Top) + 2 * u8::from(t.zone == crate::mesh::Zone::Seal)
-}
-
 /// The sheet's centre line across which the half turn maps the faces: the middle of the nodes'
 /// extent in y.
 fn centre_line_y(mesh: &Mesh) -> f64 {
@@ -338,7 +332,8 @@ fn check_symmetry(m: &InpModel, half: Half) -> Result<(), String> {
 /// Writes the deck, or says why the mesh cannot be written with the element or the half asked
 /// for.
 ///
-/// Each bending group ([`group`]: a face's chamber, the welded seal band) gets its own copies of
+/// Each bending group ([`crate::mesh::Tri::bending_group`]: a face's chamber, the welded seal
+/// band) gets its own copies of
 /// the nodes it shares with another, tied by `*EQUATION`s in the three displacements only: the
 /// seams fold freely, as in fspa's shells, and CalculiX sees no node where shell normals meet at
 /// an angle (it would make a rigid knot of it, turning the seam into a welded joint).
@@ -373,8 +368,8 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, Refused> {
     for t in &mesh.tris {
         for k in 0..3 {
             let (a, b) = (t.n[k], t.n[(k + 1) % 3]);
-            node_groups[a] |= 1 << group(t);
-            *edge_groups.entry((a.min(b), a.max(b))).or_default() |= 1 << group(t);
+            node_groups[a] |= 1 << t.bending_group();
+            *edge_groups.entry((a.min(b), a.max(b))).or_default() |= 1 << t.bending_group();
         }
     }
     // nodes in use, numbered from 1; midside nodes after the corners
@@ -441,7 +436,7 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, Refused> {
         }
         cards.entry(name.clone()).or_insert(card);
         elements.push((elements.len() + 1, [id[t.n[0]], id[t.n[1]], id[t.n[2]], mids[0], mids[1], mids[2]], name));
-        groups.push(group(t));
+        groups.push(t.bending_group());
         pressurised.push(!seal(t));
         corners.push(t.n);
     }

@@ -53,7 +53,6 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use crate::field::Face;
 use crate::material::Q3;
 use crate::mesh::Mesh;
 
@@ -83,7 +82,7 @@ pub fn patches(mesh: &Mesh) -> Result<Vec<Patch>, String> {
     use std::collections::HashMap;
     // (face, edge) -> the triangles on it; the welded seal band is a surface of its own (the
     // faces meet it at a hinge)
-    let group = |t: &crate::mesh::Tri| u8::from(t.face == Face::Top) + 2 * u8::from(t.zone == crate::mesh::Zone::Seal);
+    let group = crate::mesh::Tri::bending_group;
     let mut by_edge: HashMap<(u8, usize, usize), Vec<usize>> = HashMap::new();
     for (t, tr) in mesh.tris.iter().enumerate() {
         for k in 0..3 {

@@ -259,10 +259,7 @@ fn node_fibres(mesh: &Mesh, tris: &mut [TriRef]) -> Vec<fibre::NodeFibre> {
         parts.push(t.fib);
     }
     let at: Vec<f64> = tris.iter().map(|t| t.area * t.section.thickness).collect();
-    let group = |t: usize| {
-        let tr = &mesh.tris[t];
-        u8::from(tr.face == crate::field::Face::Top) + 2 * u8::from(tr.zone == crate::mesh::Zone::Seal)
-    };
+    let group = |t: usize| mesh.tris[t].bending_group();
     fibre::averages(mesh, &parts, &at, group)
 }
 

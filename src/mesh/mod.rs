@@ -184,6 +184,14 @@ pub struct Tri {
     pub zone: Zone,
 }
 
+impl Tri {
+    /// The surface the triangle bends with: a face's chamber (0 bottom, 1 top) or the welded seal
+    /// band (3). The shells bend within one and fold freely where two meet (the seam).
+    pub fn bending_group(&self) -> u8 {
+        u8::from(self.face == Face::Top) + 2 * u8::from(self.zone == Zone::Seal)
+    }
+}
+
 /// Named node sets.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct NodeSets {
