@@ -19,7 +19,7 @@ the sheet on the top face and across it on the bottom (a pillow that bends and h
 symmetry, so CalculiX always gets both faces). For each mesh size h:
   - fspa simulates the whole pillow (`fspa simulate`, model = "shell", mesh_size_mm = h);
   - `fspa export --format inp --half` writes the top face with the seam held at z = 0 (for the
-    helix `--half turn`: the top face with each seam node tied to its image across the centre
+    helix `--half-turn`: the top face with each seam node tied to its image across the centre
     line), or with `--deck full` both faces (each face its own seam nodes, tied in displacement),
     and CalculiX (Debian's calculix-ccx) solves it;
   - the same measures are taken from both results by this script (meshio reads fspa's VTK,
@@ -176,7 +176,7 @@ def fspa_case(case, h, p, work):
     sim = json.loads((d / "out" / "simulate" / "simulation.json").read_text())
     res = measures(ref, x, top, h)
     res.update(seconds=t_fspa, dofs=sim["solve"]["dofs"], nodes=len(x))
-    half = [] if full(case) else ["--half", "turn" if case == "helix" else "mirror"]
+    half = [] if full(case) else ["--half-turn" if case == "helix" else "--half"]
     r = subprocess.run([str(FSPA), "-q", "export", "--format", "inp", *half, "--procedure", PROCEDURE,
                         "--element", ELEMENT, str(s),
                         "--out", str(d / "out")],

@@ -139,7 +139,7 @@ fn at_45_degrees_fibre_aligned_triangles_and_calculix_s8r_meet_from_either_side(
 
 /// The +-45 degree helix (80 x 40 mm, +45 degree fibres on the top face and -45 on the bottom,
 /// start clamped, 0.1 kPa), the one case of the four measures that twists: CalculiX's S8R at
-/// 5 mm on both decks that model it, the half turn (`--half turn`: the top face, each seam node
+/// 5 mm on both decks that model it, the half turn (`--half-turn`: the top face, each seam node
 /// tied to its image across the centre line) and both faces (each face its own seam nodes, tied
 /// in displacement; the bottom face's cards in its own axes, whose y is reversed). The two decks
 /// must agree with each other to 0.1 % and with fspa at the same mesh (each face's triangles along

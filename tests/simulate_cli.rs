@@ -187,10 +187,14 @@ fn the_calculix_deck_holds_the_model() {
     assert!(stderr(&o).contains("`--half`") && stderr(&o).contains("its image on the bottom face"), "{}", stderr(&o));
     assert!(stderr(&o).contains("leave out --half"), "{}", stderr(&o));
     assert!(!out.join("export/c-bend-stripes-half.inp").exists());
-    // the half turn takes the helix, but not with a meshed seal band (twist-stripes' 5 mm)
-    let o = fspa(&["export", "samples/twist-stripes.toml", "--half", "turn", "--out", out.to_str().unwrap()]);
+    // --half-turn takes the helix, but not with a meshed seal band (twist-stripes' 5 mm)
+    let o = fspa(&["export", "samples/twist-stripes.toml", "--half-turn", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("seal_band_mm"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`--half-turn`") && stderr(&o).contains("seal_band_mm"), "{}", stderr(&o));
+    // the two halves are one or the other
+    let o = fspa(&["export", "samples/twist-stripes.toml", "--half", "--half-turn", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot be used with"), "{}", stderr(&o));
     // a half deck of quadrilateral cells (a uniform design without a valve, so every cell is of
     // one material): half as many elements as the triangles', eight nodes each
     let uniform = write_scene(

@@ -123,13 +123,15 @@ pub enum Command {
         /// Deck format.
         #[arg(long, value_enum, default_value_t = ExportFormat::Inp)]
         format: ExportFormat,
-        /// Half the pillow, for a symmetric design: `--half` (or `--half mirror`) writes the top
-        /// face with the seam held at z = 0 (both faces alike); `--half turn` writes the top face
-        /// with each seam node tied to its image across the centre line (the bottom face the top's
-        /// half turn about it, fibres at minus the top's angle: the +-45 degree helix). A design
-        /// without the symmetry is refused.
-        #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "mirror")]
-        half: Option<crate::export::inp::Half>,
+        /// Top face only, seam held at z = 0, for designs symmetric about the mid-plane (both
+        /// faces alike); a design without that symmetry is refused.
+        #[arg(long, conflicts_with = "half_turn")]
+        half: bool,
+        /// Top face only, each seam node tied to its image across the sheet's centre line, for
+        /// designs symmetric under the half turn about it (the bottom face the top's image, fibres
+        /// at minus the top's angle: the +-45 degree helix); a design without it is refused.
+        #[arg(long)]
+        half_turn: bool,
         /// Export the binarised texture as fabricated instead of the continuous field.
         #[arg(long)]
         texture: bool,

@@ -134,8 +134,12 @@ fn run(cli: &Cli, say: &Say) -> Result<()> {
                 inspect::inspect(file, *trim_after, *speed, cli.global.json, say)
             }
         }
-        Command::Export { run, format, half, texture, procedure, element } => match format {
-            ExportFormat::Inp => export_inp(run, *half, *texture, (*procedure, *element), &targets, &cli.global, say),
+        Command::Export { run, format, half, half_turn, texture, procedure, element } => match format {
+            ExportFormat::Inp => {
+                use crate::export::inp::Half;
+                let half = if *half_turn { Some(Half::Turn) } else { half.then_some(Half::Mirror) };
+                export_inp(run, half, *texture, (*procedure, *element), &targets, &cli.global, say)
+            }
         },
         Command::Run(args) => run_stages(args, &cli.global, say, "run", &targets),
         Command::Pattern(args) => run_stages(args, &cli.global, say, "pattern", &targets),

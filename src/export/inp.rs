@@ -218,17 +218,17 @@ pub struct Refused {
 }
 
 impl Refused {
-    fn half(why: String) -> Self {
-        Refused::half_fixed(why, "export both faces (leave out --half), or make the design symmetric")
-    }
-
-    fn half_fixed(why: String, fix: &'static str) -> Self {
-        Refused { option: "--half", why, fix }
+    fn half(half: Half, why: String) -> Self {
+        let fix = match half {
+            Half::Mirror => "export both faces (leave out --half), or make the design symmetric",
+            Half::Turn => "export both faces (leave out --half-turn), or make the design symmetric",
+        };
+        Refused { option: half.flag(), why, fix }
     }
 }
 
 /// Which half of a symmetric pillow a half deck models.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Half {
     /// The mirror image about the mid-plane: both faces of one material, the top face written,
     /// its seam held at z = 0.
@@ -241,6 +241,14 @@ pub enum Half {
 }
 
 impl Half {
+    /// The option of `fspa export` that asks for it.
+    pub fn flag(self) -> &'static str {
+        match self {
+            Half::Mirror => "--half",
+            Half::Turn => "--half-turn",
+        }
+    }
+
     /// The deck's file-name suffix.
     pub fn suffix(self) -> &'static str {
         match self {
@@ -344,22 +352,24 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, Refused> {
     if let Some(half) = m.half {
         if half == Half::Turn {
             if mesh.tris.iter().any(seal) {
-                return Err(Refused::half_fixed(
-                    "the half turn needs a seal band too narrow to mesh: a meshed band is its own image across \
-                     the centre line"
+                return Err(Refused {
+                    option: half.flag(),
+                    why: "the half turn needs a seal band too narrow to mesh: a meshed band is its own image \
+                          across the centre line"
                         .into(),
-                    "set [sheet] seal_band_mm below a quarter of [simulation] mesh_size_mm, or export both faces \
-                     (leave out --half)",
-                ));
+                    fix: "set [sheet] seal_band_mm below a quarter of [simulation] mesh_size_mm, or export both \
+                          faces (leave out --half-turn)",
+                });
             }
             if !m.clamped || !m.fixed_dofs.is_empty() {
-                return Err(Refused::half_fixed(
-                    "the half turn needs the start clamped".into(),
-                    "set [simulation] boundary = \"clamped-start\", or export both faces (leave out --half)",
-                ));
+                return Err(Refused {
+                    option: half.flag(),
+                    why: "the half turn needs the start clamped".into(),
+                    fix: "set [simulation] boundary = \"clamped-start\", or export both faces (leave out --half-turn)",
+                });
             }
         }
-        check_symmetry(m, half).map_err(Refused::half)?;
+        check_symmetry(m, half).map_err(|why| Refused::half(half, why))?;
     }
     let keep = |t: &crate::mesh::Tri| m.half.is_none() || t.face == Face::Top;
     // the groups each mesh node and edge belong to, over the whole pillow (bit g for group g)
@@ -602,10 +612,10 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, Refused> {
         for &n in at.values() {
             let p = coords[&n];
             let Some(&img) = at.get(&key(p[0], 2.0 * yc - p[1])) else {
-                return Err(Refused::half(format!(
-                    "the seam node at ({:.3}, {:.3}) mm has no image across the centre line",
-                    p[0], p[1]
-                )));
+                return Err(Refused::half(
+                    Half::Turn,
+                    format!("the seam node at ({:.3}, {:.3}) mm has no image across the centre line", p[0], p[1]),
+                ));
             };
             if img == n {
                 for d in 2..=3 {
@@ -967,7 +977,7 @@ mod tests {
         // a design without the half turn's symmetry (+45 on both faces) is refused, naming why;
         // the mirror half takes that one and refuses the helix
         let why = helix(45.0, Some(Half::Turn)).1.unwrap_err();
-        assert!(why.option == "--half" && why.why.contains("image on the bottom face"), "{}", why.why);
+        assert!(why.option == "--half-turn" && why.why.contains("image on the bottom face"), "{}", why.why);
         assert!(helix(45.0, Some(Half::Mirror)).1.is_ok());
         assert!(helix(-45.0, Some(Half::Mirror)).1.is_err());
     }
