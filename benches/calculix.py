@@ -110,7 +110,15 @@ def measures(ref, x, top_nodes, h):
     relative to the start's: the seam corners, where the side seams meet the end seams, are
     singular points of both codes' shells, and a mean over the end seam's nodes carried their
     slowly converging displacements into the measure (BENCHMARKS.md, "Code verification in
-    bending")."""
+    bending"). Where the seal band is meshed (at least a quarter of the mesh size, as fspa
+    meshes it), the ends are the chamber's end seams (x = SEAL and L - SEAL) and the twist's
+    chord spans the chamber (y = SEAL to W - SEAL): the band outside the seam is a free flap,
+    whose turn is not the chamber's."""
+    band = SEAL if SEAL >= 0.25 * float(h) else 0.0
+    quarter = (W - 2 * band) / 4
+    # the chamber's nodes only (a twisting pillow's band edge stands above its chamber)
+    top_nodes = top_nodes & np.all((ref[:, :2] >= np.array([band, band]) - 1e-6)
+                                   & (ref[:, :2] <= np.array([L - band, W - band]) + 1e-6), axis=1)
     u = x - ref
     mid = np.abs(ref[:, 0] - L / 2) <= float(h) / 2 + 1e-9
     sel = mid & top_nodes
@@ -121,10 +129,10 @@ def measures(ref, x, top_nodes, h):
         return [float(np.interp(W / 2, ys[o], u[on, c][o])) for c in (0, 1)]
 
     height = float(x[sel, 2].max())
-    (ex, ey), (sx, sy) = centre(L), centre(0.0)
+    (ex, ey), (sx, sy) = centre(L - band), centre(band)
 
     def twist(a, b):
-        on = top_nodes & (np.abs(ref[:, 0] - L) < 1e-6)
+        on = top_nodes & (np.abs(ref[:, 0] - (L - band)) < 1e-6)
         ys, o = ref[on, 1], np.argsort(ref[on, 1], kind="stable")
         at = [np.array([float(np.interp(y, ys[o], x[on, c][o])) for c in (1, 2)]) for y in (a, b)]
         d = at[1] - at[0]
@@ -134,20 +142,21 @@ def measures(ref, x, top_nodes, h):
         # fspa's bend angle: the turn in the x-z plane, toward +z, from the centreline's chord over
         # 0.1-0.3 L to its chord over 0.7-0.9 L, divided by 0.6 (the centreline: the midpoints of
         # the long seams' nodes at the x nearest each share of the length)
-        seam = top_nodes & (np.abs(ref[:, 1]) < 1e-6)
+        seam = top_nodes & (np.abs(ref[:, 1] - band) < 1e-6)
         xs = np.unique(ref[seam, 0])
 
         def c(share):
             x0 = xs[np.argmin(np.abs(xs - share * L))]
             at = top_nodes & (np.abs(ref[:, 0] - x0) < 1e-6)
-            a, b = at & (np.abs(ref[:, 1]) < 1e-6), at & (np.abs(ref[:, 1] - W) < 1e-6)
+            a, b = at & (np.abs(ref[:, 1] - band) < 1e-6), at & (np.abs(ref[:, 1] - (W - band)) < 1e-6)
             return 0.5 * (x[a].mean(axis=0) + x[b].mean(axis=0))[[0, 2]]
 
         u, v = c(0.3) - c(0.1), c(0.9) - c(0.7)
         return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)) / 0.6)
 
     return {"height": height, "shortening": sx - ex, "sideways": ey - sy,
-            "twist": twist(0.0, W), "twist_quarter": twist(W / 4, 3 * W / 4), "bend": bend()}
+            "twist": twist(band, W - band), "twist_quarter": twist(band + quarter, W - band - quarter),
+            "bend": bend()}
 
 
 def full(case):
@@ -186,8 +195,31 @@ def fspa_case(case, h, p, work):
     return res, None, d
 
 
-def read_frd(path):
-    """Node coordinates and the last displacement block of an ASCII .frd file."""
+def chamber_nodes(inp):
+    """The ids of the nodes of a deck's chamber elements (not of the welded band's, `E_*_SEAL`):
+    on a seam the band has its own copies, tied to the faces' in displacement, and CalculiX
+    reports a copy's own mid-surface, which may stand off the faces' (BENCHMARKS.md, "Code
+    verification of the twist")."""
+    lines = open(inp, encoding="latin-1").read().split("\n")
+    seal, elements, at = set(), {}, None
+    for line in lines:
+        if line.startswith("*"):
+            at = ("elements" if line.upper().startswith("*ELEMENT")
+                  else "seal" if line.upper().startswith("*ELSET") and line.rstrip().upper().endswith("_SEAL")
+                  else None)
+            continue
+        if at == "elements" and line.strip():
+            r = [int(v) for v in line.split(",")]
+            elements[r[0]] = r[1:]
+        elif at == "seal" and line.strip():
+            seal.update(int(v) for v in line.split(",") if v.strip())
+    return {n for e, ns in elements.items() if e not in seal for n in ns}
+
+
+def read_frd(path, ids=False):
+    """Node coordinates and the last displacement block of an ASCII .frd file (and the nodes'
+    ids, in the arrays' order, with `ids`)."""
+    want = ids
     coords, disp = {}, {}
     block = None
     for line in open(path, encoding="latin-1"):
@@ -208,7 +240,7 @@ def read_frd(path):
     ids = sorted(coords)
     ref = np.array([coords[i] for i in ids])
     u = np.array([disp.get(i, [np.nan] * 3) for i in ids])
-    return ref, ref + u
+    return (ref, ref + u, np.array(ids)) if want else (ref, ref + u)
 
 
 def ccx_case(d, case, h, p, ccx, threads):
@@ -226,13 +258,13 @@ def ccx_case(d, case, h, p, ccx, threads):
     if r.returncode != 0 or not frd.exists() or "Job finished" not in log:
         tail = [l for l in log.splitlines() if l.strip()][-3:]
         return None, f"ccx did not finish ({t:.0f} s): {' | '.join(tail)}"
-    ref, x = read_frd(frd)
+    ref, x, ids = read_frd(frd, ids=True)
     if np.isnan(x).any():
         return None, "ccx wrote no displacement for some nodes"
-    # every node: a half deck's are the top face's; in a deck of both faces each face has its own
-    # seam nodes, tied to the other's, so the end seam's are there twice at the same places, and
-    # the largest z at mid length is the top face's
-    top = np.ones(len(x), bool)
+    # every chamber node: a half deck's are the top face's; in a deck of both faces each face has
+    # its own seam nodes, tied to the other's, so the end seam's are there twice at the same
+    # places, and the largest z at mid length is the top face's
+    top = np.isin(ids, sorted(chamber_nodes(exp / f"{name}.inp")))
     res = measures(ref, x, top, h)
     res.update(seconds=t, nodes=len(x))
     return res, None

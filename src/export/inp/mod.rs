@@ -15,8 +15,8 @@
 //! Pressure: `*DLOAD, P` follows the deformed surface under `NLGEOM`; CalculiX 2.20 pushes a
 //! positive `P` on a shell along its normal (checked: a half pillow with P < 0 inflated inward),
 //! and the normals point out of the pillow, so the internal pressure is written positive.
-//! One `*STEP, NLGEOM` per pressure. Supports as in fspa (3-2-1 or clamped end; clamped shell
-//! nodes also lose their rotations).
+//! One `*STEP, NLGEOM` per pressure. Supports as in fspa (3-2-1 or clamped end; a clamp also
+//! holds the rotations of the surfaces it grips, not of one that only meets its edge).
 //!
 //! Each material card is in its shell's local axes, as CalculiX reads it (1 the projection of x,
 //! 2 = normal x 1): the bottom face's normal points down, so its cards are written reflected (a
@@ -364,9 +364,27 @@ pub fn write(m: &InpModel) -> Result<Vec<u8>, Refused> {
         // cutbacks"), while the corners alone converge to the same measures as the mesh is
         // refined (BENCHMARKS.md, "Code verification against CalculiX").
     }
-    // every support on a node holds its copies too
-    let with_copies: Vec<(usize, usize, usize)> =
-        held.iter().flat_map(|&(n, a, b)| std::iter::once(n).chain(copies_of(n)).map(move |v| (v, a, b))).collect();
+    // A clamp holds the rotations only of the surfaces it grips: the nodes of elements whose every
+    // node is held. A surface that meets the clamped strip along its edge only (a face at the
+    // seam of a clamped seal band) keeps its rotations there, as in fspa's shells, where a face's
+    // bending patch takes no slope from another surface: the face folds out of the clamped weld
+    // as out of the weld everywhere else. Clamping those copies too stiffened the start of a
+    // pillow with a meshed band (the helix's twist 0.65 degree low all along its length).
+    let gripped: BTreeSet<usize> = {
+        let origin: BTreeMap<usize, usize> = copies.iter().map(|&(c, o)| (c, o)).collect();
+        let rigid: BTreeSet<usize> = held.iter().filter(|h| h.2 == 6).map(|h| h.0).collect();
+        elements
+            .iter()
+            .filter(|(_, n, _)| n.iter().all(|v| rigid.contains(origin.get(v).unwrap_or(v))))
+            .flat_map(|(_, n, _)| n.iter().copied())
+            .collect()
+    };
+    // every support on a node holds its copies too (their rotations where their surface is gripped)
+    let with_copies: Vec<(usize, usize, usize)> = held
+        .iter()
+        .flat_map(|&(n, a, b)| std::iter::once(n).chain(copies_of(n)).map(move |v| (v, a, b)))
+        .map(|(v, a, b)| (v, a, if b == 6 && !gripped.contains(&v) { 3 } else { b }))
+        .collect();
     let mut spc: BTreeSet<(usize, usize)> =
         with_copies.iter().flat_map(|&(n, a, b)| (a..=b).map(move |d| (n, d))).collect();
     // the ties: each copy's displacements are its node's; under the half turn each seam node's

@@ -130,7 +130,13 @@ fn an_s8r_deck_pairs_each_cell_s_triangles_and_refuses_a_cell_of_two_materials()
 /// A +-45 degree helix on the 40 x 20 mm sheet at 5 mm (each face's cells along its own
 /// fibres), start clamped: its mesh, the elements' materials and the deck.
 fn helix(angle_bottom: f64, half: Option<Half>) -> (Mesh, Result<String, Refused>) {
-    let zone = crate::geom::RectMm { x0: 0.05, y0: 0.05, x1: 39.95, y1: 19.95 };
+    helix_banded(0.05, angle_bottom, half)
+}
+
+/// [`helix`] with a seal band `seal` mm wide (meshed from 1.25 mm), the clamp as fspa's: the
+/// strip of the band's width, at least a cell.
+fn helix_banded(seal: f64, angle_bottom: f64, half: Option<Half>) -> (Mesh, Result<String, Refused>) {
+    let zone = crate::geom::RectMm { x0: seal, y0: seal, x1: 40.0 - seal, y1: 20.0 - seal };
     let diagonals = crate::mesh::FaceDiagonals {
         top: crate::mesh::Diagonals::Rising,
         bottom: if angle_bottom < 0.0 { crate::mesh::Diagonals::Falling } else { crate::mesh::Diagonals::Rising },
@@ -150,7 +156,7 @@ fn helix(angle_bottom: f64, half: Option<Half>) -> (Mesh, Result<String, Refused
             }
         })
         .collect();
-    let fixed: Vec<usize> = (0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] < 1e-9).collect();
+    let fixed: Vec<usize> = (0..mesh.nodes.len()).filter(|&k| mesh.nodes[k][0] <= seal.max(5.0) + 1e-9).collect();
     let deck = write(&InpModel {
         title: "helix".into(),
         mesh: &mesh,
@@ -205,12 +211,14 @@ fn a_half_turn_deck_ties_each_seam_node_to_its_image_across_the_centre_line() {
     let quads =
         deck.split("*ELEMENT, TYPE=S8R, ELSET=EALL\n").nth(1).unwrap().split('*').next().unwrap().lines().count();
     assert_eq!(quads, mesh.tris.iter().filter(|t| t.face == Face::Top).count() / 2);
-    // every seam node off the clamp (corner or midside, x > 0 on y = 0, y = 20 or x = 40)
+    // every seam node off the clamp (corner or midside, x > 5 on y = 0, y = 20 or x = 40)
     // is in one tie per displacement with its image (x, 20 - y): u_x equal, u_y and u_z
     // opposite; the one on the centre line (40, 10) is held there
     let seam: Vec<usize> = nodes
         .iter()
-        .filter(|(_, p)| p[0] > 1e-9 && (p[1].abs() < 1e-9 || (p[1] - 20.0).abs() < 1e-9 || (p[0] - 40.0).abs() < 1e-9))
+        .filter(|(_, p)| {
+            p[0] > 5.0 + 1e-9 && (p[1].abs() < 1e-9 || (p[1] - 20.0).abs() < 1e-9 || (p[0] - 40.0).abs() < 1e-9)
+        })
         .map(|(&n, _)| n)
         .collect();
     assert_eq!(ties.len(), 3 * (seam.len() - 1) / 2, "{} seam nodes", seam.len());
@@ -272,7 +280,7 @@ fn a_deck_of_both_faces_gives_each_face_its_own_seam_nodes_tied_in_displacement_
         let clamped = |n: usize| held.iter().any(|h| h[0] == n && h[1..] == [1, 6]);
         let mine: Vec<_> = ties.iter().filter(|t| (t.0, t.2) == (a, b) || (t.0, t.2) == (b, a)).collect();
         if clamped(a) || clamped(b) {
-            assert!(clamped(a) && clamped(b) && mine.is_empty() && nodes[&b][0] < 1e-9);
+            assert!(clamped(a) && clamped(b) && mine.is_empty() && nodes[&b][0] <= 5.0 + 1e-9);
         } else {
             assert_eq!(mine.iter().map(|t| t.1).collect::<Vec<_>>(), vec![1, 2, 3], "{a} {b} {:?}", nodes[&b]);
             assert!(mine.iter().all(|t| t.3 == -1.0));
@@ -280,6 +288,56 @@ fn a_deck_of_both_faces_gives_each_face_its_own_seam_nodes_tied_in_displacement_
     }
     // corners and midside nodes all round the 40 x 20 mm outline at 5 mm
     assert_eq!(pairs, 2 * 2 * (40 / 5 + 20 / 5), "{pairs}");
-    assert_eq!(ties.len(), 3 * (pairs - (2 * 20 / 5 + 1)));
+    // the clamp's strip (x <= 5 mm) holds the start edge's 9 and 2 more on each side
+    assert_eq!(ties.len(), 3 * (pairs - (2 * 20 / 5 + 1) - 4));
+    assert!(ties.iter().all(|t| t.1 <= 3));
+}
+
+#[test]
+fn a_clamp_holds_the_rotations_of_the_surface_it_grips_not_of_a_face_at_its_edge() {
+    // a 5 mm meshed seal band, the start's strip of it clamped
+    let (mesh, deck) = helix_banded(5.0, -45.0, None);
+    let deck = deck.unwrap();
+    let (nodes, ties, held) = parts(&deck);
+    let rows: Vec<Vec<usize>> = deck
+        .split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
+        .nth(1)
+        .unwrap()
+        .split('*')
+        .next()
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+        .collect();
+    // each deck node's bending group (a copy belongs to one group)
+    let mut group: BTreeMap<usize, u8> = BTreeMap::new();
+    for r in &rows {
+        let g = mesh.tris[r[0] - 1].bending_group();
+        for &v in &r[1..] {
+            assert_eq!(*group.entry(v).or_insert(g), g, "node {v} in two groups");
+        }
+    }
+    let dofs = |n: usize| held.iter().find(|h| h[0] == n).map(|h| (h[1], h[2]));
+    let band = crate::mesh::Tri::bending_group(mesh.tris.iter().find(|t| t.zone == crate::mesh::Zone::Seal).unwrap());
+    let (mut gripped, mut folding) = (0, 0);
+    for (&n, p) in &nodes {
+        if p[0] > 5.0 + 1e-9 || !group.contains_key(&n) {
+            continue;
+        }
+        if group[&n] == band {
+            // the band's strip: all six held
+            assert_eq!(dofs(n), Some((1, 6)), "band node {n} at {p:?}");
+            gripped += 1;
+        } else {
+            // the faces meet the clamped band at the seam x = 5 mm only, held there in place
+            // but free to fold out of the weld
+            assert!((p[0] - 5.0).abs() < 1e-9, "face node {n} at {p:?} inside the clamp");
+            assert_eq!(dofs(n), Some((1, 3)), "face node {n} at {p:?}");
+            folding += 1;
+        }
+    }
+    // the band's strip: 2 x 5 corners and 4 + 4 + 5 midside nodes; each face's seam across the
+    // start between the band's sides, 3 corners and 2 midside nodes
+    assert_eq!((gripped, folding), (23, 2 * 5));
     assert!(ties.iter().all(|t| t.1 <= 3));
 }
