@@ -204,16 +204,17 @@ fn the_helix_twists_alike_in_fspa_and_in_both_of_calculix_s_decks() {
     assert!(v(&half, "fspa", "sideways").abs() < 1e-6 && v(&full, "ccx", "sideways").abs() < 1e-4, "{full}");
 }
 
-/// The helix of the test above with a 5 mm welded seal band, meshed (one cell wide at 5 mm, the
-/// start's strip of it clamped), CalculiX's deck of both faces: the band its own surface, tied to
-/// both chambers in displacement. Measured on the chamber (its end seam x = 75 mm, the twist's
-/// chord from y = 5 to 35 mm, the height over the chamber's nodes), twist and shortening must
-/// agree within 3 % at this coarse mesh (measured: twist 6.522 / 6.381 degrees, shortening
-/// -0.02248 / -0.02297 mm), the height within 6 % (0.9109 / 0.9480 mm: the height of a meshed
-/// band's pillow is 5 % apart at every mesh, open in BENCHMARKS.md). Until the deck held the
-/// rotations only of the surface the clamp grips, it clamped the faces' slope at the band's inner
-/// seam too, and CalculiX's twist stood 10 % below fspa's at every mesh. The converged comparison
-/// is the benchmark (BENCHMARKS.md, "Code verification of the twist").
+/// The helix of the test above with a 5 mm welded seal band, meshed (two rows of cells at
+/// 2.5 mm, the start's strip of it clamped), CalculiX's deck of both faces: the band its own
+/// surface, tied to both chambers in displacement. Measured on the chamber (its end seam
+/// x = 75 mm, the twist's chord from y = 5 to 35 mm, the height over the chamber's nodes), twist
+/// and shortening must agree within 1.5 % and the height within 2.5 % (measured: twist
+/// 6.551 / 6.509 degrees, shortening -0.02269 / -0.02285 mm, height 0.9254 / 0.9441 mm, the
+/// heights approaching each other from either side as the meshes are refined). Until the deck
+/// held the rotations only of the surface the clamp grips, it clamped the faces' slope at the
+/// band's inner seam too, and CalculiX's twist stood 10 % below fspa's; while fspa meshed the
+/// band in one row at every mesh, its height stood 4.7 % below CalculiX's here. The converged
+/// comparison is the benchmark (BENCHMARKS.md, "Code verification of the twist").
 #[test]
 fn with_a_meshed_seal_band_the_helix_twists_alike_in_fspa_and_calculix() {
     if !calculix() {
@@ -233,7 +234,7 @@ fn with_a_meshed_seal_band_the_helix_twists_alike_in_fspa_and_calculix() {
             "--seal",
             "5",
             "--meshes",
-            "5",
+            "2.5",
             "--procedure",
             "static",
             "--diagonals",
@@ -252,7 +253,7 @@ fn with_a_meshed_seal_band_the_helix_twists_alike_in_fspa_and_calculix() {
     assert_eq!(row["note"], "", "{row}");
     let v = |code: &str, m: &str| row[code][m].as_f64().unwrap();
     assert!(v("ccx", "twist") > 5.0, "the banded helix twists: {row}");
-    for (m, apart) in [("twist", 0.03), ("shortening", 0.03), ("height", 0.06)] {
+    for (m, apart) in [("twist", 0.015), ("shortening", 0.015), ("height", 0.025)] {
         let (a, b) = (v("fspa", m), v("ccx", m));
         assert!((a - b).abs() <= apart * b.abs(), "{m}: fspa {a} against CalculiX {b}: {row}");
     }

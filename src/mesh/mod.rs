@@ -49,7 +49,7 @@ pub fn seal_band_mm(l: f64, w: f64, texture: &RectMm) -> f64 {
     texture.x0.min(texture.y0).min(l - texture.x1).min(w - texture.y1).max(0.0)
 }
 
-/// Whether a seal band `seal` mm wide is meshed (a fin of one row of triangles) on triangles of
+/// Whether a seal band `seal` mm wide is meshed (a fin of rows of triangles) on triangles of
 /// `h` mm: from a quarter of a triangle up; a narrower band is none, and the faces meet at the
 /// sheet's outline.
 pub fn seal_band_meshed(seal: f64, h: f64) -> bool {
@@ -267,9 +267,13 @@ impl Mesh {
     /// lies inside `valve` are bare.
     ///
     /// The seal band (the sheet outside `texture`, as wide as `texture.x0`) is where the two faces
-    /// are welded together: one row of cells all round, meshed once ([`Zone::Seal`]), flat between
-    /// the faces, not pressurised; the faces meet it at the chamber's edge. A band narrower than a
-    /// quarter of a cell is no band: the faces then meet at the sheet's outline.
+    /// are welded together: rows of cells all round, as many as make them no wider than `h`, meshed
+    /// once ([`Zone::Seal`]), flat between the faces, not pressurised; the faces meet it at the
+    /// chamber's edge. A band narrower than a quarter of a cell is no band: the faces then meet at
+    /// the sheet's outline. The band's rows refine with the mesh: a band of one row whatever the
+    /// mesh, with no interior vertex for its rotation-free bending to bend at, left the 5 mm
+    /// band's helix 5 % below CalculiX's height at every mesh (BENCHMARKS.md, "Code verification
+    /// of the twist").
     pub fn pillow(l: f64, w: f64, h: f64, texture: &RectMm, valve: Option<RectMm>) -> Mesh {
         Mesh::pillow_with(l, w, h, texture, valve, Diagonals::UnionJack)
     }
@@ -287,12 +291,19 @@ impl Mesh {
         let even = |n: f64| ((n / 2.0).round() as usize * 2).max(2);
         let seal = seal_band_mm(l, w, texture);
         let fin = seal_band_meshed(seal, h);
-        // grid lines: the chamber uniform, the seal band one cell wide on each side
+        // rows of cells across the seal band: cells no wider than the chamber's
+        let band = if fin { ((seal / h) - 1e-9).ceil().max(1.0) as usize } else { 0 };
+        // grid lines: the chamber uniform, the seal band `band` cells wide on each side
         let lines = |len: f64| -> Vec<f64> {
             if fin {
                 let n = even((len - 2.0 * seal) / h);
                 let d = (len - 2.0 * seal) / n as f64;
-                std::iter::once(0.0).chain((0..=n).map(|i| seal + i as f64 * d)).chain(std::iter::once(len)).collect()
+                let b = seal / band as f64;
+                (0..band)
+                    .map(|k| k as f64 * b)
+                    .chain((0..=n).map(|i| seal + i as f64 * d))
+                    .chain((1..=band).map(|k| if k == band { len } else { len - seal + k as f64 * b }))
+                    .collect()
             } else {
                 let n = even(len / h);
                 (0..=n).map(|i| i as f64 * len / n as f64).collect()
@@ -309,7 +320,6 @@ impl Mesh {
         let top = |i: usize, j: usize| j * (nx + 1) + i;
         // the chamber's interior grid nodes: one node per face; the rest (outline, seal band and
         // the chamber's edge) are shared
-        let band = usize::from(fin);
         let interior = |i: usize, j: usize| i > band && j > band && i < nx - band && j < ny - band;
         let mut bottom_index = vec![usize::MAX; (nx + 1) * (ny + 1)];
         for j in 0..=ny {
@@ -323,11 +333,11 @@ impl Mesh {
             }
         }
         let bottom = |i: usize, j: usize| bottom_index[top(i, j)];
-        let seal_cell = |i: usize, j: usize| fin && (i == 0 || j == 0 || i == nx - 1 || j == ny - 1);
+        let seal_cell = |i: usize, j: usize| fin && (i < band || j < band || i + band >= nx || j + band >= ny);
         let zone_of = |c: (f64, f64)| zone_at(texture, valve, c.0, c.1);
         let mut tris = Vec::new();
         // the chamber's first and last cells each way (inside the seal band's ring)
-        let edge_cell = |i: usize, n: usize| if fin { i == 1 || i + 2 == n } else { i == 0 || i + 1 == n };
+        let edge_cell = |i: usize, n: usize| i == band || i + band + 1 == n;
         let cell_pair = |i: usize, j: usize, id: &dyn Fn(usize, usize) -> usize, face: Face| {
             let (p00, p10, p11, p01) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
             // away from the centre, except in the chamber's corner cells, whose diagonal runs from
@@ -670,6 +680,36 @@ mod tests {
         assert_eq!(serde_json::to_string(&helix).unwrap(), "[\"rising\",\"falling\"]");
         assert_eq!(serde_json::to_string(&FaceDiagonals::from(Diagonals::Falling)).unwrap(), "\"falling\"");
         assert_eq!(helix.name(), "rising / falling");
+    }
+
+    #[test]
+    fn the_seal_band_is_meshed_in_rows_no_wider_than_the_cells() {
+        let z = RectMm { x0: 5.0, y0: 5.0, x1: 75.0, y1: 35.0 };
+        for (h, rows) in [(5.0, 1), (2.5, 2), (1.25, 4), (2.0, 3)] {
+            let m = Mesh::pillow(80.0, 40.0, h, &z, None);
+            let (nx, ny) = m.cells;
+            // the band's grid lines: `rows` even cells across it on each side
+            let xs: Vec<f64> = (0..=nx).map(|i| m.nodes[i][0]).collect();
+            let band: Vec<f64> = xs.iter().copied().filter(|&x| x < 5.0 - 1e-9).collect();
+            assert_eq!(band.len(), rows, "h = {h}: {xs:?}");
+            for (k, x) in band.iter().enumerate() {
+                assert!((x - 5.0 * k as f64 / rows as f64).abs() < 1e-9, "{xs:?}");
+            }
+            assert!(xs.iter().filter(|&&x| x > 75.0 + 1e-9).count() == rows && xs[nx] == 80.0);
+            let seal: Vec<&Tri> = m.tris.iter().filter(|t| t.zone == Zone::Seal).collect();
+            let area: f64 = seal.iter().map(|t| m.ref_area(t)).sum();
+            assert!((area - (80.0 * 40.0 - 70.0 * 30.0)).abs() < 1e-9, "{area}");
+            // every band triangle lies in the band, and each face's chamber inside the seam
+            for t in &m.tris {
+                let c = [0, 1].map(|a| t.n.iter().map(|&k| m.nodes[k][a]).sum::<f64>() / 3.0);
+                let inside = c[0] > 5.0 && c[0] < 75.0 && c[1] > 5.0 && c[1] < 35.0;
+                assert_eq!(inside, t.zone != Zone::Seal, "h = {h}: {c:?}");
+            }
+            // the cells: the chamber's and the band's rows on both sides
+            let chamber = |len: f64| ((len / h / 2.0).round() as usize * 2).max(2);
+            assert_eq!((nx, ny), (chamber(70.0) + 2 * rows, chamber(30.0) + 2 * rows));
+            assert_closed_and_oriented(&m);
+        }
     }
 
     #[test]
