@@ -202,6 +202,20 @@ fn parts(deck: &str) -> (BTreeMap<usize, [f64; 2]>, Vec<(usize, usize, usize, f6
     (nodes, ties, held)
 }
 
+/// The deck's S8R elements: each quadrilateral's id (that of the first of its two triangles),
+/// then its nodes.
+fn s8r_rows(deck: &str) -> Vec<Vec<usize>> {
+    deck.split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
+        .nth(1)
+        .unwrap()
+        .split('*')
+        .next()
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+        .collect()
+}
+
 #[test]
 fn a_half_turn_deck_ties_each_seam_node_to_its_image_across_the_centre_line() {
     let (mesh, deck) = helix(-45.0, Some(Half::Turn));
@@ -249,16 +263,7 @@ fn a_deck_of_both_faces_gives_each_face_its_own_seam_nodes_tied_in_displacement_
     let deck = deck.unwrap();
     let (nodes, ties, held) = parts(&deck);
     // each quadrilateral's id (that of the first of its two triangles) and nodes
-    let rows: Vec<Vec<usize>> = deck
-        .split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
-        .nth(1)
-        .unwrap()
-        .split('*')
-        .next()
-        .unwrap()
-        .lines()
-        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
-        .collect();
+    let rows = s8r_rows(&deck);
     assert_eq!(rows.len(), mesh.tris.len() / 2);
     // the top face's elements and the bottom's share no node
     let (top, bottom): (Vec<&Vec<usize>>, Vec<&Vec<usize>>) =
@@ -299,16 +304,7 @@ fn a_clamp_holds_the_rotations_of_the_surface_it_grips_not_of_a_face_at_its_edge
     let (mesh, deck) = helix_banded(5.0, -45.0, None);
     let deck = deck.unwrap();
     let (nodes, ties, held) = parts(&deck);
-    let rows: Vec<Vec<usize>> = deck
-        .split("*ELEMENT, TYPE=S8R, ELSET=EALL\n")
-        .nth(1)
-        .unwrap()
-        .split('*')
-        .next()
-        .unwrap()
-        .lines()
-        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
-        .collect();
+    let rows = s8r_rows(&deck);
     // each deck node's bending group (a copy belongs to one group)
     let mut group: BTreeMap<usize, u8> = BTreeMap::new();
     for r in &rows {
