@@ -153,38 +153,7 @@ fn the_helix_twists_alike_in_fspa_and_in_both_of_calculix_s_decks() {
         return;
     }
     let tmp = TempDir::new("ccx-helix");
-    let script = root().join("benches/calculix.py");
-    let run = |deck: &str| {
-        let out = tmp.path().join(format!("{deck}.json"));
-        py_path(
-            &script,
-            &[
-                "--fspa",
-                env!("CARGO_BIN_EXE_fspa"),
-                "--cases",
-                "helix@0.1",
-                "--length",
-                "80",
-                "--meshes",
-                "5",
-                "--procedure",
-                "static",
-                "--diagonals",
-                "per-face",
-                "--element",
-                "s8r",
-                "--deck",
-                deck,
-                "--keep",
-                tmp.path().join(deck).to_str().unwrap(),
-                "--json",
-                out.to_str().unwrap(),
-            ],
-        );
-        let row = json(&out)[0].clone();
-        assert_eq!(row["note"], "", "{row}");
-        row
-    };
+    let run = |deck: &str| helix_row(&tmp, deck, "0.1", "5", deck);
     let (half, full) = (run("half"), run("full"));
     let v = |r: &serde_json::Value, code: &str, m: &str| r[code][m].as_f64().unwrap();
     // measured: twist 3.963 degrees in fspa, 3.933 in both decks; height 1.287 / 1.256 mm;
@@ -221,7 +190,21 @@ fn with_a_meshed_seal_band_the_helix_twists_alike_in_fspa_and_calculix() {
         return;
     }
     let tmp = TempDir::new("ccx-helix-band");
-    let out = tmp.path().join("band.json");
+    let row = helix_row(&tmp, "band", "5", "2.5", "full");
+    let v = |code: &str, m: &str| row[code][m].as_f64().unwrap();
+    assert!(v("ccx", "twist") > 5.0, "the banded helix twists: {row}");
+    for (m, apart) in [("twist", 0.015), ("shortening", 0.015), ("height", 0.025)] {
+        let (a, b) = (v("fspa", m), v("ccx", m));
+        assert!((a - b).abs() <= apart * b.abs(), "{m}: fspa {a} against CalculiX {b}: {row}");
+    }
+}
+
+/// benches/calculix.py's row for the helix (80 x 40 mm, 0.1 kPa, static, per-face diagonals, S8R)
+/// with a seal band `seal` mm wide at mesh `mesh` mm on CalculiX's `deck` (`half` for the half
+/// turn, `full` for both faces), its work kept under `tmp`/`tag`; the row must carry no note.
+fn helix_row(tmp: &TempDir, tag: &str, seal: &str, mesh: &str, deck: &str) -> serde_json::Value {
+    let out = tmp.path().join(format!("{tag}.json"));
+    let keep = tmp.path().join(tag);
     py_path(
         &root().join("benches/calculix.py"),
         &[
@@ -232,9 +215,9 @@ fn with_a_meshed_seal_band_the_helix_twists_alike_in_fspa_and_calculix() {
             "--length",
             "80",
             "--seal",
-            "5",
+            seal,
             "--meshes",
-            "2.5",
+            mesh,
             "--procedure",
             "static",
             "--diagonals",
@@ -242,19 +225,14 @@ fn with_a_meshed_seal_band_the_helix_twists_alike_in_fspa_and_calculix() {
             "--element",
             "s8r",
             "--deck",
-            "full",
+            deck,
             "--keep",
-            tmp.path().join("band").to_str().unwrap(),
+            keep.to_str().unwrap(),
             "--json",
             out.to_str().unwrap(),
         ],
     );
     let row = json(&out)[0].clone();
     assert_eq!(row["note"], "", "{row}");
-    let v = |code: &str, m: &str| row[code][m].as_f64().unwrap();
-    assert!(v("ccx", "twist") > 5.0, "the banded helix twists: {row}");
-    for (m, apart) in [("twist", 0.015), ("shortening", 0.015), ("height", 0.025)] {
-        let (a, b) = (v("fspa", m), v("ccx", m));
-        assert!((a - b).abs() <= apart * b.abs(), "{m}: fspa {a} against CalculiX {b}: {row}");
-    }
+    row
 }
