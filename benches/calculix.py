@@ -16,7 +16,9 @@ Dyneema/TPU composite of eq 7 at one fibre angle on both faces (mirror-symmetric
 mid-plane), or `helix`: +45 degree fibres on the top face and -45 on the bottom (the twisting
 pillow, symmetric under the half turn about the sheet's centre line), or `c-bend`: fibres along
 the sheet on the top face and across it on the bottom (a pillow that bends and has neither
-symmetry, so CalculiX always gets both faces). For each mesh size h:
+symmetry, so CalculiX always gets both faces), or `axial-bare`: fibres along the sheet on the top
+face and a bare bottom (the classical C-bend's faces as continua; both faces in CalculiX too).
+For each mesh size h:
   - fspa simulates the whole pillow (`fspa simulate`, model = "shell", mesh_size_mm = h);
   - `fspa export --format inp --half` writes the top face with the seam held at z = 0 (for the
     helix `--half-turn`: the top face with each seam node tied to its image across the centre
@@ -30,7 +32,9 @@ symmetry, so CalculiX always gets both faces). For each mesh size h:
     free end's seam, in the y-z plane: of the chord between its corners, fspa's own measure,
     and of the chord between its quarter points, away from the corners' singular points; zero
     by symmetry but for the helix) and bend (fspa's bend angle: the turn toward +z between the
-    centreline's chords over 0.1-0.3 L and 0.7-0.9 L, divided by 0.6).
+    centreline's chords over 0.1-0.3 L and 0.7-0.9 L, divided by 0.6, each chord between the
+    seam nodes nearest its ends; and the same with the seams interpolated to the exact stations,
+    which does not move with the mesh).
 --diagonals sets fspa's `[simulation] diagonals` (the deck has fspa's mesh, so CalculiX's too):
 `rising` runs every cell's diagonal along +45 degree fibres, `per-face` each face's along its own
 (`["rising", "falling"]`, the helix's). --element s8r exports the deck with
@@ -79,6 +83,9 @@ def scene(case, h, p):
     elif case == "c-bend":
         top = 'kind = "uniform"\nangle_deg = 0'
         bottom = 'kind = "uniform"\nangle_deg = 90'
+    elif case == "axial-bare":
+        top = 'kind = "uniform"\nangle_deg = 0'
+        bottom = 'kind = "bare"'
     else:
         top = f'kind = "uniform"\nangle_deg = {case}'
     diagonals = '["rising", "falling"]' if DIAGONALS == "per-face" else f'"{DIAGONALS}"'
@@ -154,14 +161,29 @@ def measures(ref, x, top_nodes, h):
         u, v = c(0.3) - c(0.1), c(0.9) - c(0.7)
         return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)) / 0.6)
 
+    def bend_exact():
+        # the same turn with the stations at exactly 0.1, 0.3, 0.7 and 0.9 L: each long seam's
+        # deformed x and z interpolated linearly along it in the reference x, the centreline the
+        # mean of the two seams (a measure that does not move with the mesh's nodes)
+        def seam_at(y0, share):
+            on = top_nodes & (np.abs(ref[:, 1] - y0) < 1e-6)
+            xs, o = ref[on, 0], np.argsort(ref[on, 0], kind="stable")
+            return np.array([float(np.interp(share * L, xs[o], x[on, c][o])) for c in (0, 2)])
+
+        def c(share):
+            return 0.5 * (seam_at(band, share) + seam_at(W - band, share))
+
+        u, v = c(0.3) - c(0.1), c(0.9) - c(0.7)
+        return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)) / 0.6)
+
     return {"height": height, "shortening": sx - ex, "sideways": ey - sy,
             "twist": twist(band, W - band), "twist_quarter": twist(band + quarter, W - band - quarter),
-            "bend": bend()}
+            "bend": bend(), "bend_exact": bend_exact()}
 
 
 def full(case):
     """Whether CalculiX gets both faces: asked for, or a design without a half's symmetry."""
-    return DECK == "full" or case == "c-bend"
+    return DECK == "full" or case in ("c-bend", "axial-bare")
 
 
 def fspa_case(case, h, p, work):
@@ -300,8 +322,8 @@ def main():
     work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-ccx-"))
     rows = []
     print("| case | kPa | h, mm | fspa dofs | height fspa / ccx, mm | shortening fspa / ccx, mm | sideways fspa / ccx, mm | "
-          "twist fspa / ccx, deg | twist at the quarter points | bend fspa / ccx, deg | fspa s | ccx s | note |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "twist fspa / ccx, deg | twist at the quarter points | bend fspa / ccx, deg | bend at exact stations | fspa s | ccx s | note |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for spec in a.cases.split(","):
         # "case" at --pressure, or "case@kPa"
         case, _, pk = spec.partition("@")
@@ -318,7 +340,7 @@ def main():
                 cv = f"{c[k]:.4g}" if c else "-"
                 return f"{fv} / {cv}"
             print(f"| {case} | {p:g} | {hs} | {f['dofs'] if f else '-'} | {pair('height')} | {pair('shortening')} | "
-                  f"{pair('sideways')} | {pair('twist')} | {pair('twist_quarter')} | {pair('bend')} | "
+                  f"{pair('sideways')} | {pair('twist')} | {pair('twist_quarter')} | {pair('bend')} | {pair('bend_exact')} | "
                   f"{f['seconds'] if f else 0:.1f} | {c['seconds'] if c else 0:.0f} | {row['note']} |", flush=True)
     if a.json:
         pathlib.Path(a.json).write_text(json.dumps(rows, indent=1))

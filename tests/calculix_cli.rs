@@ -236,3 +236,63 @@ fn helix_row(tmp: &TempDir, tag: &str, seal: &str, mesh: &str, deck: &str) -> se
     assert_eq!(row["note"], "", "{row}");
     row
 }
+
+/// The bend angle, on a pillow whose bend runs along its length: 160 x 20 mm, free (the 3-2-1
+/// support), 0.1 kPa, fibres along the sheet on the top face and a bare bottom (the classical
+/// C-bend's faces as continua), CalculiX's S8R deck of both faces at 2.5 mm (within 0.2 % of its
+/// bend at 1.25 mm) against fspa at 1.25 mm. The chords (16-48 and 112-144 mm) lie clear of the
+/// end caps, and the bend is read at exactly 0.1, 0.3, 0.7 and 0.9 L (the seams interpolated),
+/// so the measure does not move with the nodes. Height, shortening and bend must agree within
+/// 2 % (measured: height 1.749 / 1.729 mm, shortening 0.05281 / 0.05341 mm, bend 5.457 / 5.370
+/// degrees), and CalculiX's pillow must not twist (the mirror symmetry about the centre line:
+/// the 0 / 90 degree pillow's deck twisted by 1.2 degrees at this size, its hoop-stiff face
+/// leaving the twist nearly free). The converged comparison is the benchmark (BENCHMARKS.md,
+/// "Code verification of the bend angle").
+#[test]
+fn a_free_pillow_bends_alike_in_fspa_and_calculix() {
+    if !calculix() {
+        return;
+    }
+    let tmp = TempDir::new("ccx-bend");
+    let run = |mesh: &str, ccx: &str, tag: &str| {
+        let out = tmp.path().join(format!("{tag}.json"));
+        py_path(
+            &root().join("benches/calculix.py"),
+            &[
+                "--fspa",
+                env!("CARGO_BIN_EXE_fspa"),
+                "--cases",
+                "axial-bare@0.1",
+                "--length",
+                "160",
+                "--width",
+                "20",
+                "--meshes",
+                mesh,
+                "--boundary",
+                "free",
+                "--procedure",
+                "static",
+                "--element",
+                "s8r",
+                "--ccx",
+                ccx,
+                "--keep",
+                tmp.path().join(tag).to_str().unwrap(),
+                "--json",
+                out.to_str().unwrap(),
+            ],
+        );
+        json(&out)[0].clone()
+    };
+    let c = run("2.5", "ccx", "ccx");
+    assert_eq!(c["note"], "", "{c}");
+    let f = run("1.25", "/bin/false", "fspa");
+    let v = |r: &serde_json::Value, code: &str, m: &str| r[code][m].as_f64().unwrap();
+    assert!(v(&c, "ccx", "bend_exact") > 4.0, "the pillow bends toward its fibred face: {c}");
+    assert!(v(&c, "ccx", "twist").abs() < 0.05, "no twist by the mirror symmetry: {c}");
+    for m in ["height", "shortening", "bend_exact"] {
+        let (a, b) = (v(&f, "fspa", m), v(&c, "ccx", m));
+        assert!((a - b).abs() <= 0.02 * b.abs(), "{m}: fspa {a} against CalculiX {b}: {f} {c}");
+    }
+}
