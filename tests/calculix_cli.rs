@@ -91,14 +91,11 @@ fn at_45_degrees_fibre_aligned_triangles_and_calculix_s8r_meet_from_either_side(
         return;
     }
     let tmp = TempDir::new("ccx45");
-    let script = root().join("benches/calculix.py");
     let run = |mesh: &str, ccx: &str, element: &str, tag: &str| {
-        let out = tmp.path().join(format!("{tag}.json"));
-        py_path(
-            &script,
+        bench_row(
+            &tmp,
+            tag,
             &[
-                "--fspa",
-                env!("CARGO_BIN_EXE_fspa"),
                 "--cases",
                 "45@0.1",
                 "--length",
@@ -115,13 +112,8 @@ fn at_45_degrees_fibre_aligned_triangles_and_calculix_s8r_meet_from_either_side(
                 element,
                 "--ccx",
                 ccx,
-                "--keep",
-                tmp.path().join(tag).to_str().unwrap(),
-                "--json",
-                out.to_str().unwrap(),
             ],
-        );
-        json(&out)[0].clone()
+        )
     };
     // CalculiX's S8R at 1.25 mm, fspa at 0.625 mm (each a halving short of the benchmark's
     // finest, 28 and 6 s)
@@ -203,13 +195,10 @@ fn with_a_meshed_seal_band_the_helix_twists_alike_in_fspa_and_calculix() {
 /// with a seal band `seal` mm wide at mesh `mesh` mm on CalculiX's `deck` (`half` for the half
 /// turn, `full` for both faces), its work kept under `tmp`/`tag`; the row must carry no note.
 fn helix_row(tmp: &TempDir, tag: &str, seal: &str, mesh: &str, deck: &str) -> serde_json::Value {
-    let out = tmp.path().join(format!("{tag}.json"));
-    let keep = tmp.path().join(tag);
-    py_path(
-        &root().join("benches/calculix.py"),
+    let row = bench_row(
+        tmp,
+        tag,
         &[
-            "--fspa",
-            env!("CARGO_BIN_EXE_fspa"),
             "--cases",
             "helix@0.1",
             "--length",
@@ -226,15 +215,22 @@ fn helix_row(tmp: &TempDir, tag: &str, seal: &str, mesh: &str, deck: &str) -> se
             "s8r",
             "--deck",
             deck,
-            "--keep",
-            keep.to_str().unwrap(),
-            "--json",
-            out.to_str().unwrap(),
         ],
     );
-    let row = json(&out)[0].clone();
     assert_eq!(row["note"], "", "{row}");
     row
+}
+
+/// benches/calculix.py's first row for `args` (the cases, meshes, supports and codes), with
+/// this build's fspa and the work kept under `tmp`/`tag`.
+fn bench_row(tmp: &TempDir, tag: &str, args: &[&str]) -> serde_json::Value {
+    let out = tmp.path().join(format!("{tag}.json"));
+    let keep = tmp.path().join(tag);
+    let mut all =
+        vec!["--fspa", env!("CARGO_BIN_EXE_fspa"), "--keep", keep.to_str().unwrap(), "--json", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    py_path(&root().join("benches/calculix.py"), &all);
+    json(&out)[0].clone()
 }
 
 /// The bend angle, on a pillow whose bend runs along its length: 160 x 20 mm, free (the 3-2-1
@@ -255,12 +251,10 @@ fn a_free_pillow_bends_alike_in_fspa_and_calculix() {
     }
     let tmp = TempDir::new("ccx-bend");
     let run = |mesh: &str, ccx: &str, tag: &str| {
-        let out = tmp.path().join(format!("{tag}.json"));
-        py_path(
-            &root().join("benches/calculix.py"),
+        bench_row(
+            &tmp,
+            tag,
             &[
-                "--fspa",
-                env!("CARGO_BIN_EXE_fspa"),
                 "--cases",
                 "axial-bare@0.1",
                 "--length",
@@ -277,13 +271,8 @@ fn a_free_pillow_bends_alike_in_fspa_and_calculix() {
                 "s8r",
                 "--ccx",
                 ccx,
-                "--keep",
-                tmp.path().join(tag).to_str().unwrap(),
-                "--json",
-                out.to_str().unwrap(),
             ],
-        );
-        json(&out)[0].clone()
+        )
     };
     let c = run("2.5", "ccx", "ccx");
     assert_eq!(c["note"], "", "{c}");
