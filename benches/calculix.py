@@ -145,6 +145,12 @@ def measures(ref, x, top_nodes, h):
         d = at[1] - at[0]
         return float(np.degrees(np.arctan2(d[1], d[0])))
 
+    def chord_turn(c):
+        # the turn toward +z from the chord c(0.1)-c(0.3) to the chord c(0.7)-c(0.9), over 0.6,
+        # `c(share)` the centreline's (x, z) at that share of the length
+        u, v = c(0.3) - c(0.1), c(0.9) - c(0.7)
+        return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)) / 0.6)
+
     def bend():
         # fspa's bend angle: the turn in the x-z plane, toward +z, from the centreline's chord over
         # 0.1-0.3 L to its chord over 0.7-0.9 L, divided by 0.6 (the centreline: the midpoints of
@@ -158,8 +164,7 @@ def measures(ref, x, top_nodes, h):
             a, b = at & (np.abs(ref[:, 1] - band) < 1e-6), at & (np.abs(ref[:, 1] - (W - band)) < 1e-6)
             return 0.5 * (x[a].mean(axis=0) + x[b].mean(axis=0))[[0, 2]]
 
-        u, v = c(0.3) - c(0.1), c(0.9) - c(0.7)
-        return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)) / 0.6)
+        return chord_turn(c)
 
     def bend_exact():
         # the same turn with the stations at exactly 0.1, 0.3, 0.7 and 0.9 L: each long seam's
@@ -173,8 +178,7 @@ def measures(ref, x, top_nodes, h):
         def c(share):
             return 0.5 * (seam_at(band, share) + seam_at(W - band, share))
 
-        u, v = c(0.3) - c(0.1), c(0.9) - c(0.7)
-        return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)) / 0.6)
+        return chord_turn(c)
 
     return {"height": height, "shortening": sx - ex, "sideways": ey - sy,
             "twist": twist(band, W - band), "twist_quarter": twist(band + quarter, W - band - quarter),
