@@ -677,7 +677,11 @@ pub fn verify(
                 performance.name(),
                 100.0 * s.verify_settings().min_retention
             ),
-            remedy: "lower pattern.pitch_mm (finer texture), widen optimisation.filter_radius_mm (smoother field, fewer defects), or check the texture's defects in pattern/".into(),
+            // measured on the samples (BENCHMARKS.md, "The twist against the fibre angle" and
+            // "The samples with this version's model"): halving the pitch or tripling the filter
+            // radius moved the textured figures by under 7 %, while the homogenised models
+            // overstated them by up to several times
+            remedy: "expect the texture's figures rather than the continuous design's: the homogenised model overstates what the texture does, and a wider optimisation.filter_radius_mm or a finer pattern.pitch_mm moved the measured textured figures by under 7 % (BENCHMARKS.md, \"The twist against the fibre angle\"); compare designs by their textured figures and the stripes baseline, and check the texture's defects in pattern/".into(),
         });
     }
     let worst_error = mesh_error.iter().map(|e| e.relative_error).fold(0.0, f64::max);
