@@ -72,6 +72,11 @@ fn a_texture_law_the_scene_cannot_use_is_refused_before_anything_is_written() {
         (base.replace("supersample = 1", "supersample = 9"), "homogenise.supersample"),
         (format!("{base}strengths = [0.5, 1]\n"), "homogenise.strengths"),
         (base.replace("periods = 4", "period = 4"), "period"),
+        (format!("{base}[homogenise.calibration]\nangles_deg = [95]\n"), "homogenise.calibration.angles_deg"),
+        (format!("{base}[homogenise.calibration]\nangles_deg = [45, 45.5]\n"), "homogenise.calibration.angles_deg"),
+        (format!("{base}[homogenise.calibration]\nlength_mm = 30\n"), "homogenise.calibration.length_mm"),
+        (format!("{base}[homogenise.calibration]\npressure_kpa = -1\n"), "homogenise.calibration.pressure_kpa"),
+        (format!("{}[homogenise.calibration]\n", scene("rule-of-mixtures")), "homogenise.calibration"),
     ] {
         let scene = write_scene(tmp.path(), "s.toml", &text);
         let out = tmp.path().join("out");
@@ -80,6 +85,32 @@ fn a_texture_law_the_scene_cannot_use_is_refused_before_anything_is_written() {
         assert!(stderr(&o).contains(field), "{field}: {}", stderr(&o));
         assert!(!out.exists(), "{field}: nothing is written");
     }
+}
+
+#[test]
+fn the_fibre_efficiency_makes_the_continuous_pillow_twist_as_its_texture_does() {
+    // the scene's own pillow (120 x 40 mm, no valve, held at its start) is the calibration's:
+    // its +-45 degree texture grown and solved as cut at 20 kPa, then the continuous pillow
+    // with the law's fibre scaled until it twists as far
+    let tmp = TempDir::new("law-cal");
+    let text = format!("{}[homogenise.calibration]\nangles_deg = [45]\n", scene("texture"));
+    let s = write_scene(tmp.path(), "cal.toml", &text);
+    let out = tmp.path().join("out");
+    ok(fspa(&["-q", "simulate", s.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let csv = Csv::read(&out.join("homogenise/calibration.csv"));
+    assert_eq!(csv.numbers("angle_deg"), vec![45.0]);
+    assert_eq!((csv.cell(0, "measure"), csv.cell(0, "bracketed")), ("twist_deg", "true"));
+    let at = |c: &str| csv.numbers(c)[0];
+    let (tex, law, cal, eta) = (at("textured"), at("law"), at("calibrated"), at("eta"));
+    // the cell's law twists further than the texture as cut; the efficiency closes the gap
+    assert!(tex > 2.0 && law > 1.1 * tex, "texture {tex}, law {law}");
+    assert!((cal - tex).abs() <= 0.01 * tex && eta > 0.002 && eta < 1.0, "texture {tex}, calibrated {cal}, eta {eta}");
+    assert!(at("textured_dofs") > 5000.0, "the texture resolved: {}", at("textured_dofs"));
+    // the scene's continuous design under the calibrated law is that pillow
+    let twist = Csv::read(&out.join("simulate/measures.csv")).numbers("twist_deg")[0];
+    assert!((twist - cal).abs() < 1e-3 * cal, "simulate {twist}, calibration {cal}");
+    let r = json(&out.join("report.json"));
+    assert_eq!(r["stages"]["homogenise"]["calibration"]["angles"][0]["angle_deg"], 45.0, "{r}");
 }
 
 #[test]

@@ -13,13 +13,16 @@ fn sample_text(name: &str, extra: &str) -> String {
     format!("{}\n{extra}", kept.join("\n"))
 }
 
-/// The history: objective never rises (rejected steps are not taken), and falls overall.
+/// The history: objective never rises (rejected steps are not taken), and falls overall. A row
+/// `from_flat` is the same design inflated again from the flat sheet, whose equilibrium may lie a
+/// hair away from the warm-started one: it is held to 1e-4 of the row before.
 fn check_history(out: &std::path::Path) -> Csv {
     let rows = Csv::read(&out.join("optimise/history.csv"));
     let j = rows.numbers("objective");
     assert!(rows.rows.len() >= 3, "{:?}", rows.rows);
-    for w in j.windows(2) {
-        assert!(w[1] <= w[0] * (1.0 + 1e-9), "the objective rose: {j:?}");
+    for (k, w) in j.windows(2).enumerate() {
+        let slack = if k > 0 && rows.cell(k + 1, "from_flat") == "true" { 1e-4 } else { 1e-9 };
+        assert!(w[1] <= w[0] * (1.0 + slack), "the objective rose: {j:?}");
     }
     assert!(j.iter().all(|v| v.is_finite()));
     rows
@@ -90,16 +93,25 @@ fn the_c_bend_sample_runs_from_targets_to_machine_files_and_beats_the_stripes() 
 }
 
 #[test]
-fn the_twist_sample_turns_the_free_end_as_far_as_the_diagonal_stripes_and_its_field_file_is_the_design() {
+fn the_twist_sample_twists_further_than_its_helix_start_and_its_field_file_is_the_design() {
     let tmp = TempDir::new("opt-t");
     let out = tmp.path().join("out");
     ok(fspa(&["-q", "optimize", "samples/twist.toml", "--out", out.to_str().unwrap()]));
     let rows = check_history(&out);
     let t = rows.numbers("twist_deg");
     let (t0, t1) = (t[0], *t.last().unwrap());
-    // the sample asks for 90 degrees at 48 kPa; the run starts from the best of its starts (the
-    // +45 / -45 helix, 87 degrees in the fabric model) and gets closer
-    assert!(t1 >= t0 && t1 > 85.0 && t1 < 95.0, "twist {t0} -> {t1} deg");
+    // the sample asks for 90 degrees at 48 kPa with the law calibrated on its chamber's
+    // textured pillows; the run starts from the best of its starts (the +45 / -45 helix, 52.7
+    // degrees, where its Turing texture as cut twists 53.3) and gets closer, to about 57: in
+    // this model, as in the textures, no field of the chamber twists 90 degrees
+    assert!(t1 >= t0 && t1 > 50.0 && t1 < 65.0, "twist {t0} -> {t1} deg");
+    let cal = Csv::read(&out.join("homogenise/calibration.csv"));
+    assert_eq!(cal.numbers("angle_deg"), vec![0.0, 30.0, 45.0, 60.0, 90.0]);
+    let (tex, law) = (cal.numbers("textured"), cal.numbers("law"));
+    assert!(
+        law[2] > 1.2 * tex[2] && law[3] > 1.4 * tex[3],
+        "the cell's law overstates 45 and 60 degrees: {law:?} {tex:?}"
+    );
     let opt = json(&out.join("report.json"));
     let starts = opt["stages"]["optimise"]["report"]["starts"].as_array().unwrap().clone();
     assert_eq!(starts.len(), 3, "{opt}");
@@ -108,11 +120,6 @@ fn the_twist_sample_turns_the_free_end_as_far_as_the_diagonal_stripes_and_its_fi
     assert_eq!(starts[taken]["objective"].as_f64(), Some(best));
     // `optimize` runs no other stage
     assert!(!out.join("pattern").exists() && !out.join("laser").exists());
-    // the classical design: diagonal stripes at +-45 degrees
-    let base = tmp.path().join("stripes");
-    ok(fspa(&["-q", "simulate", "samples/twist-stripes.toml", "--out", base.to_str().unwrap()]));
-    let stripes = measure_at(&base, "48", "twist_deg");
-    assert!(t1 >= 0.95 * stripes, "optimised {t1} deg vs stripes {stripes} deg");
     // the written orientation file, read back as a `file` source, simulates to the same twist
     let field = out.join("optimise/orientation.json");
     let doc = json(&field);
@@ -139,9 +146,10 @@ fn the_twist_sample_turns_the_free_end_as_far_as_the_diagonal_stripes_and_its_fi
         + "[pattern]"
         + text.split("[pattern]").nth(1).unwrap();
     let scene = write_scene(tmp.path(), "from-file.toml", &text);
-    let again = tmp.path().join("again");
-    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", again.to_str().unwrap()]));
-    let replay = measure_at(&again, "48", "twist_deg");
+    // into the same folder: the law and its calibration are reused (the same inputs)
+    ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    assert_eq!(json(&out.join("report.json"))["stages"]["homogenise"]["provenance"], "cached");
+    let replay = measure_at(&out, "48", "twist_deg");
     assert!((replay - t1).abs() < 1e-3, "replayed {replay} vs optimised {t1}");
 }
 

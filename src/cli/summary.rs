@@ -60,6 +60,31 @@ fn homogenisation(say: &Say, o: &LawOutcome) {
         along(0.5),
         along(0.0),
     ));
+    if let Some(c) = &r.calibration {
+        let list: Vec<String> = c.angles.iter().map(|a| format!("{:.0} deg {:.3}", a.angle_deg, a.eta)).collect();
+        say.info(format!(
+            "         fibre efficiency on {:.0} x {:.0} mm textured pillows at {:.0} kPa: {}",
+            c.length_mm,
+            c.width_mm,
+            c.pressure_kpa,
+            list.join(", ")
+        ));
+        for a in &c.angles {
+            say.detail(format!(
+                "         {:.0} deg ({}): texture {:.3}, cell law {:.3}, calibrated {:.3}{}; {} textured dofs",
+                a.angle_deg,
+                match a.measure {
+                    crate::homogenise::calibrate::CalibrationMeasure::Twist => "twist, deg",
+                    crate::homogenise::calibrate::CalibrationMeasure::Shortening => "shortening, mm",
+                },
+                a.textured,
+                a.law,
+                a.calibrated,
+                if a.bracketed { "" } else { " (NOT bracketed: the closest efficiency kept)" },
+                a.textured_dofs
+            ));
+        }
+    }
     for x in &r.strengths {
         say.detail(format!(
             "         strength {:.2}: Q11 {:.1}, Q22 {:.2}, Q12 {:.2}, Q66 {:.2} MPa; stiff share {:.3}; {} dofs{}",
@@ -315,7 +340,11 @@ fn verification(say: &Say, v: &Verification, provenance: Provenance) {
         ));
     }
     let pct = |xs: &[f64]| xs.iter().map(|r| format!("{:.0} %", 100.0 * r)).collect::<Vec<_>>().join(", ");
-    say.info(format!("         texture keeps {} of the continuous design's performance", pct(&v.retention)));
+    if v.retention.is_empty() {
+        say.info("         texture keeps: no figure (the continuous design did not inflate; its failure is in verify/verification.json)");
+    } else {
+        say.info(format!("         texture keeps {} of the continuous design's performance", pct(&v.retention)));
+    }
     if !v.baseline_ratio.is_empty() {
         say.info(format!("         stripes reach {} of it", pct(&v.baseline_ratio)));
     }

@@ -30,6 +30,12 @@
 //!
 //! By the reflection symmetry the cell is orthotropic in its axes: `Q16` and `Q26` vanish up to
 //! round-off and are reported ([`StrengthReport::shear_coupling`]) as a check.
+//!
+//! With `[homogenise.calibration]` the law also gets a fibre efficiency measured on textured
+//! pillows of the scene's chamber ([`calibrate`]): what a periodic cell cannot see of a chamber
+//! a few pitches wide.
+
+pub mod calibrate;
 
 use std::time::Instant;
 
@@ -62,11 +68,20 @@ pub struct CellSettings {
     pub seeds: usize,
     /// Orientation strengths measured, ascending from 0 to 1. Default 0, 0.1, 0.25, 0.5, 0.75, 1.
     pub strengths: Vec<f64>,
+    /// The fibre efficiency measured on the scene's pillows (none without the table).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<calibrate::CalibrationSettings>,
 }
 
 impl Default for CellSettings {
     fn default() -> Self {
-        Self { periods: 8.0, supersample: 2, seeds: 2, strengths: vec![0.0, 0.1, 0.25, 0.5, 0.75, 1.0] }
+        Self {
+            periods: 8.0,
+            supersample: 2,
+            seeds: 2,
+            strengths: vec![0.0, 0.1, 0.25, 0.5, 0.75, 1.0],
+            calibration: None,
+        }
     }
 }
 
@@ -79,6 +94,11 @@ pub enum HomogeniseError {
     Settings { field: &'static str, why: String },
     #[error("the texture law's cell problem failed at strength {strength}: {why}")]
     Solve { strength: f64, why: String },
+    #[error(
+        "the texture law's fibre efficiency at {angle_deg} degrees could not be measured: {why}. Fix: leave \
+         `[homogenise.calibration]` out, or lower its `pressure_kpa`"
+    )]
+    Calibration { angle_deg: f64, why: String },
 }
 
 /// A periodic two-phase pixel image.
@@ -124,6 +144,9 @@ pub struct LawReport {
     /// The rule of mixtures' stiffness along and across the fibre at strength 1, MPa (eq 7 at the
     /// same stiff fraction), for comparison.
     pub rule_of_mixtures: [f64; 2],
+    /// The fibre efficiency's measurement, when the scene asked for it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<calibrate::CalibrationReport>,
     /// Wall time, seconds (not part of any output file).
     #[serde(skip)]
     pub seconds: f64,
@@ -145,6 +168,9 @@ impl CellSettings {
         let s = &self.strengths;
         if s.len() < 2 || s[0] != 0.0 || s[s.len() - 1] != 1.0 || s.windows(2).any(|w| w[1] <= w[0]) {
             return bad("strengths", format!("is {s:?}: it must ascend from 0 to 1 with at least two values"));
+        }
+        if let Some(c) = &self.calibration {
+            c.check()?;
         }
         Ok(())
     }
@@ -354,6 +380,7 @@ pub fn texture_law(
     let law = TextureLaw {
         strengths: cell.strengths.clone(),
         q: reports.iter().map(|r| [r.q[0][0], r.q[1][1], r.q[0][1], r.q[2][2]]).collect(),
+        efficiency: None,
     };
     law.check().map_err(|why| HomogeniseError::Solve { strength: 1.0, why })?;
     let rom = materials.law(materials.stiff_fraction).q(&Tensor2::from_angle(0.0, 1.0));
@@ -364,6 +391,7 @@ pub fn texture_law(
             pixels,
             strengths: reports,
             rule_of_mixtures: [rom[0][0], rom[1][1]],
+            calibration: None,
             seconds: t0.elapsed().as_secs_f64(),
         },
     ))
@@ -433,5 +461,14 @@ mod tests {
         assert!(c.check().unwrap_err().to_string().contains("strengths"));
         let c = CellSettings { periods: 1.0, ..Default::default() };
         assert!(c.check().unwrap_err().to_string().contains("periods"));
+        let bad = |c: calibrate::CalibrationSettings| {
+            CellSettings { calibration: Some(c), ..Default::default() }.check().unwrap_err().to_string()
+        };
+        let d = calibrate::CalibrationSettings::default;
+        assert!(bad(calibrate::CalibrationSettings { angles_deg: vec![], ..d() }).contains("calibration.angles_deg"));
+        assert!(bad(calibrate::CalibrationSettings { angles_deg: vec![f64::NAN], ..d() }).contains("angles_deg"));
+        assert!(bad(calibrate::CalibrationSettings { length_mm: 5.0, ..d() }).contains("calibration.length_mm"));
+        assert!(bad(calibrate::CalibrationSettings { pressure_kpa: Some(0.0), ..d() }).contains("pressure_kpa"));
+        assert!(CellSettings { calibration: Some(d()), ..Default::default() }.check().is_ok());
     }
 }

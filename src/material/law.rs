@@ -17,11 +17,37 @@
 //!
 //! and with `X = a11 - a22 = s cos 2t`, `Y = 2 a12 = s sin 2t`, `s = tr a`:
 //! `U2 cos 2t = (U2 / s) X`, `U3 cos 4t = (U3 / s^2) (X^2 - Y^2)`, `U3 sin 4t = (U3 / s^2) 2 X Y`.
-//! The law interpolates `U1, U4, U5` and `g2 = U2 / s`, `g3 = U3 / s^2` in `s` (piecewise cubic
-//! Hermite with centred slopes: C1, exact at the measured strengths), so Q is a smooth function
-//! of the tensor's components with an exact derivative, as the optimiser's adjoint needs. Below
-//! the smallest measured nonzero strength `g2` and `g3` are held at their values there (their
-//! terms vanish with `s` anyway).
+//! The law interpolates the invariants `U1 .. U5` in `s` (piecewise cubic Hermite with centred
+//! slopes: C1, exact at the measured strengths, and linear in the measured values, so each
+//! fibre-frame component is the interpolant of its own measurements) and uses `g2 = U2 / s`,
+//! `g3 = U3 / s^2`, so Q is a smooth function of the tensor's components with an exact
+//! derivative, as the optimiser's adjoint needs. Below the smallest measured nonzero strength
+//! `g2` and `g3` are held at their values there (their terms vanish with `s` anyway).
+//!
+//! # The fibre efficiency measured on pillows
+//!
+//! A periodic cell measures an unbounded texture. On a pillow the patches cross a chamber a few
+//! pitches wide and end at its seams, and the textured twist of uniform +-theta designs falls
+//! short of what the cell's law promises by a factor that grows with the angle to the chamber's
+//! axis (BENCHMARKS.md, "The twist against the fibre angle"). [`FibreEfficiency`] carries a
+//! correction measured on textured pillows of the scene's own chamber
+//! ([`crate::homogenise::calibrate`]): the stiffness along the fibre above the soft base's is
+//! scaled by an efficiency `eta` that depends on the fibre's angle to the sheet's x axis: the
+//! fibre's excess over the across direction, `Q'11 - Q'22 = 2 U2`, becomes `eta` times itself,
+//!
+//! ```text
+//! Q = Q_law + (eta - 1) 2 g2 b b^T / s,   b = (a11, a22, a12) = s t1,   eta = exp(H(X / s)),
+//! ```
+//!
+//! `t1` the fibre-frame strain's row along the fibre (`Q'11` in any axes) and `H` the monotone
+//! piecewise cubic interpolant of the measured `ln eta` over `X / s = cos 2 theta`. At any strength
+//! the fibre-frame `Q'11` becomes `Q'22 + eta (Q'11 - Q'22)` and the other entries stay the
+//! cell's: a partly aligned texture's fibres lose what an aligned one's do (a correction that
+//! faded with the strength would hand the optimiser designs of lower strength that escape it).
+//! It vanishes with `s` (the excess does), is even in theta (a +theta and a -theta fibre are
+//! alike on a symmetric chamber) and is smooth but at `s = 0`, where it is continuous. It is not
+//! frame-invariant: it belongs to the chamber it was
+//! measured on, whose axis is the sheet's x axis.
 
 use std::sync::Arc;
 
@@ -38,6 +64,46 @@ pub struct TextureLaw {
     /// The texture's stiffness in its fibre frame at each strength, MPa in a shell of the soft
     /// base's thickness: `[Q11, Q22, Q12, Q66]` (1 along the fibre, engineering shear).
     pub q: Vec<[f64; 4]>,
+    /// The fibre efficiency measured on the scene's pillows, when it was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<FibreEfficiency>,
+}
+
+/// The fibre efficiency `eta` against the fibre's angle to the sheet's x axis (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FibreEfficiency {
+    /// `cos 2 theta` of the measured angles, ascending (90 degrees is -1, 0 degrees 1).
+    pub cos2: Vec<f64>,
+    /// `ln eta` at each.
+    pub ln_eta: Vec<f64>,
+    /// The soft base's Q11, MPa (for the report: the floor of a fibre's stiffness).
+    pub soft_q11: f64,
+}
+
+impl FibreEfficiency {
+    /// One efficiency at every angle.
+    pub fn constant(eta: f64, soft_q11: f64) -> Self {
+        FibreEfficiency { cos2: vec![0.0], ln_eta: vec![eta.ln()], soft_q11 }
+    }
+
+    /// `eta` at the fibre angle `theta` (radians from x).
+    pub fn at(&self, theta: f64) -> f64 {
+        pchip(&self.cos2, &self.ln_eta, (2.0 * theta).cos()).0.exp()
+    }
+
+    /// Checks the table: ascending angles in [-1, 1], finite values.
+    pub fn check(&self) -> Result<(), String> {
+        if self.cos2.is_empty() || self.cos2.len() != self.ln_eta.len() {
+            return Err(format!("{} angles for {} efficiencies", self.cos2.len(), self.ln_eta.len()));
+        }
+        if self.cos2.windows(2).any(|w| w[1] <= w[0]) || self.cos2.iter().any(|c| !(-1.0..=1.0).contains(c)) {
+            return Err("the angles' cos 2 theta must ascend within [-1, 1]".into());
+        }
+        if self.ln_eta.iter().any(|v| !v.is_finite()) || !(self.soft_q11.is_finite() && self.soft_q11 > 0.0) {
+            return Err("an efficiency or the soft base's stiffness is not finite".into());
+        }
+        Ok(())
+    }
 }
 
 /// The composite law of a continuous triangle.
@@ -114,6 +180,50 @@ fn hermite(xs: &[f64], y: impl Fn(usize) -> f64, x: f64) -> (f64, f64) {
     (v, dv)
 }
 
+/// Monotone piecewise cubic Hermite interpolation (Fritsch and Carlson's slopes: zero where the
+/// neighbouring secants differ in sign, else their weighted harmonic mean), held constant
+/// outside: the value and its derivative at `x`. Unlike centred slopes it does not overshoot
+/// between two equal values next to a step.
+fn pchip(xs: &[f64], ys: &[f64], x: f64) -> (f64, f64) {
+    let n = xs.len();
+    if n == 1 || x <= xs[0] {
+        return (ys[0], 0.0);
+    }
+    if x >= xs[n - 1] {
+        return (ys[n - 1], 0.0);
+    }
+    let h = |i: usize| xs[i + 1] - xs[i];
+    let d = |i: usize| (ys[i + 1] - ys[i]) / h(i);
+    let slope = |i: usize| -> f64 {
+        if i == 0 {
+            d(0)
+        } else if i == n - 1 {
+            d(n - 2)
+        } else {
+            let (a, b) = (d(i - 1), d(i));
+            if a * b <= 0.0 {
+                0.0
+            } else {
+                let (w1, w2) = (2.0 * h(i) + h(i - 1), h(i) + 2.0 * h(i - 1));
+                (w1 + w2) / (w1 / a + w2 / b)
+            }
+        }
+    };
+    let k = xs.windows(2).position(|w| x < w[1]).unwrap_or(n - 2);
+    let hk = h(k);
+    let t = (x - xs[k]) / hk;
+    let (m0, m1) = (slope(k) * hk, slope(k + 1) * hk);
+    let (t2, t3) = (t * t, t * t * t);
+    let (y0, y1) = (ys[k], ys[k + 1]);
+    let v = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * y1 + (t3 - t2) * m1;
+    let dv = ((6.0 * t2 - 6.0 * t) * y0
+        + (3.0 * t2 - 4.0 * t + 1.0) * m0
+        + (-6.0 * t2 + 6.0 * t) * y1
+        + (3.0 * t2 - 2.0 * t) * m1)
+        / hk;
+    (v, dv)
+}
+
 impl TextureLaw {
     /// Checks the table's shape: at least two strengths, ascending from 0 to 1, finite values.
     pub fn check(&self) -> Result<(), String> {
@@ -140,11 +250,21 @@ impl TextureLaw {
         for (slot, comp) in [(0usize, 0usize), (3, 3), (4, 4)] {
             (v[slot], d[slot]) = hermite(&self.strengths, |i| u(i, comp), s);
         }
-        // g2 = U2 / s and g3 = U3 / s^2 over the nonzero strengths (all but the first, 0)
+        // g2 = U2 / s and g3 = U3 / s^2, of U2 and U3 interpolated over the nonzero strengths
+        // (all but the first, 0), held below the smallest. Interpolating U2 and U3 themselves
+        // makes every fibre-frame component the same interpolant of its measured values (the
+        // invariants are linear in them); interpolating g2 and g3 instead put Q66 = U5 - U3,
+        // a difference of two numbers 40 times as large, 80 % under its measured 7.2 MPa between
+        // the strengths 0.75 and 1, a shear-soft texture the optimiser sought out.
         let skip = self.strengths.iter().take_while(|&&x| x <= 0.0).count();
         let xs = &self.strengths[skip..];
-        (v[1], d[1]) = hermite(xs, |i| u(i + skip, 1) / xs[i], s);
-        (v[2], d[2]) = hermite(xs, |i| u(i + skip, 2) / (xs[i] * xs[i]), s);
+        let se = s.max(xs[0]);
+        let (u2, du2) = hermite(xs, |i| u(i + skip, 1), se);
+        let (u3, du3) = hermite(xs, |i| u(i + skip, 2), se);
+        (v[1], v[2]) = (u2 / se, u3 / (se * se));
+        if s > xs[0] {
+            (d[1], d[2]) = (du2 / se - u2 / (se * se), du3 / (se * se) - 2.0 * u3 / (se * se * se));
+        }
         (v, d)
     }
 
@@ -174,7 +294,35 @@ impl TextureLaw {
             std::array::from_fn(|i| std::array::from_fn(|j| fs * qs[i][j] + fx * qx[i][j] + fy * qy[i][j]))
         };
         // a11: s + 1, X + 1; a12: Y + 2; a22: s + 1, X - 1
-        (q, [comb(1.0, 1.0, 0.0), comb(0.0, 0.0, 2.0), comb(1.0, -1.0, 0.0)])
+        let (mut q, mut dq) = (q, [comb(1.0, 1.0, 0.0), comb(0.0, 0.0, 2.0), comb(1.0, -1.0, 0.0)]);
+        if let Some(e) = &self.efficiency
+            && s > 1e-12
+        {
+            // the fibre's excess over the across direction, Q'11 - Q'22 = 2 U2 = 2 g2 s, scaled
+            // by eta - 1 along the fibre: dQ = (eta - 1) 2 g2 b b^T / s, b = s t1
+            let c = (x / s).clamp(-1.0, 1.0);
+            let (h, dh) = pchip(&e.cos2, &e.ln_eta, c);
+            let eta = h.exp();
+            let b = [a.a11, a.a22, a.a12];
+            let k = (eta - 1.0) * 2.0 * g2 / s;
+            for i in 0..3 {
+                for j in 0..3 {
+                    q[i][j] += k * b[i] * b[j];
+                }
+            }
+            // d/da11: ds = 1, dX = 1, db = e0; d/da12: db = e2; d/da22: ds = 1, dX = -1, db = e1
+            for (comp, (ds, dx, unit)) in [(1.0, 1.0, 0usize), (0.0, 0.0, 2), (1.0, -1.0, 1)].into_iter().enumerate() {
+                let dcos = (dx * s - x * ds) / (s * s);
+                let dk = (eta * dh * dcos * 2.0 * g2 + (eta - 1.0) * 2.0 * dc[1] * ds) / s - k * ds / s;
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let dbb = if i == unit { b[j] } else { 0.0 } + if j == unit { b[i] } else { 0.0 };
+                        dq[comp][i][j] += dk * b[i] * b[j] + k * dbb;
+                    }
+                }
+            }
+        }
+        (q, dq)
     }
 }
 
@@ -191,6 +339,7 @@ pub(crate) fn example() -> TextureLaw {
             [220.0, 36.0, 20.0, 15.0],
             [400.0, 30.0, 18.0, 14.0],
         ],
+        efficiency: None,
     }
 }
 
@@ -265,6 +414,58 @@ mod tests {
         assert_derivative(
             &l,
             &[Tensor2::from_angle(0.3, 0.9), Tensor2::from_angle(-1.2, 0.4), Tensor2::from_angle(2.0, 0.62)],
+        );
+    }
+
+    #[test]
+    fn the_efficiency_scales_the_fibres_excess_and_keeps_an_exact_derivative() {
+        let mut l = example();
+        l.efficiency = Some(FibreEfficiency {
+            cos2: vec![-1.0, -0.5, 0.0, 0.5, 1.0],
+            ln_eta: vec![-3.0, -2.5, -1.5, -0.2, 0.1],
+            soft_q11: 13.0,
+        });
+        l.efficiency.as_ref().unwrap().check().unwrap();
+        let e = l.efficiency.clone().unwrap();
+        // at strength 1 and a measured angle: the fibre-frame Q11 is Q22 plus eta of the excess,
+        // the rest as measured
+        for deg in [0.0f64, 30.0, 45.0, 60.0, 90.0] {
+            let theta = deg.to_radians();
+            let eta = e.at(theta);
+            let (q, _) = l.q_and_dq(&Tensor2::from_angle(theta, 1.0));
+            let [q11, q22, q12, q66] = l.q[4];
+            let local = nalgebra::Matrix3::new(q22 + eta * (q11 - q22), q12, 0.0, q12, q22, 0.0, 0.0, 0.0, q66);
+            let t = strain_rotation(theta);
+            let want = t.transpose() * local * t;
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!((q[i][j] - want[(i, j)]).abs() < 1e-9 * q11, "{deg} ({i},{j}) {q:?} {want}");
+                }
+            }
+        }
+        assert!(
+            (e.at(0.0) - 0.1f64.exp()).abs() < 1e-12
+                && (e.at(std::f64::consts::FRAC_PI_4) - (-1.5f64).exp()).abs() < 1e-12
+        );
+        // between equal neighbours next to a step it stays flat (no overshoot)
+        let flat =
+            FibreEfficiency { cos2: vec![-1.0, 0.0, 0.5, 1.0], ln_eta: vec![-3.0, -3.0, 0.0, 0.0], soft_q11: 13.0 };
+        for k in 0..=40 {
+            let v = flat.at(f64::from(k) * std::f64::consts::FRAC_PI_2 / 40.0);
+            assert!(v <= 1.0 + 1e-12 && v >= (-3.0f64).exp() - 1e-12, "{k}: {v}");
+        }
+        // none at strength 0, and an exact derivative everywhere, the angle's too
+        assert_eq!(l.q_and_dq(&Tensor2::ZERO).0, example().q_and_dq(&Tensor2::ZERO).0);
+        let c = CompositeLaw::Texture(Arc::new(l));
+        assert_derivative(
+            &c,
+            &[
+                Tensor2::from_angle(0.3, 0.9),
+                Tensor2::from_angle(-1.2, 0.4),
+                Tensor2::from_angle(2.0, 0.62),
+                Tensor2::from_angle(0.05, 0.97),
+                Tensor2::from_angle(0.8, 0.02),
+            ],
         );
     }
 

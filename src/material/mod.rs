@@ -32,7 +32,7 @@ use std::sync::Arc;
 use crate::field::Tensor2;
 use serde::{Deserialize, Serialize};
 
-pub use law::{CompositeLaw, TextureLaw};
+pub use law::{CompositeLaw, FibreEfficiency, TextureLaw};
 
 /// One isotropic constituent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

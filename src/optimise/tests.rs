@@ -88,15 +88,30 @@ fn adjoint_gradients_match_central_differences_for_every_objective() {
 fn adjoint_gradients_match_central_differences_with_the_texture_law() {
     // a law of the shape the homogenisation measures: the design's stiffness depends on
     // the tensor through the interpolated table, not eq 7
+    // and the same law with a fibre efficiency measured on pillows, which depends on the
+    // fibre's angle to the sheet's axis as well
     let law = crate::material::law::example();
-    for (kind, boundary) in
-        [(ObjectiveKind::Bend, Boundary::Free), (ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 })]
-    {
+    let calibrated = crate::material::TextureLaw {
+        efficiency: Some(crate::material::FibreEfficiency {
+            cos2: vec![-1.0, -0.5, 0.0, 0.5, 1.0],
+            ln_eta: vec![-2.0, -3.0, -2.5, -0.5, 0.0],
+            soft_q11: 13.2,
+        }),
+        ..law.clone()
+    };
+    for (law, kind, boundary) in [
+        (&law, ObjectiveKind::Bend, Boundary::Free),
+        (&law, ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 }),
+        (&calibrated, ObjectiveKind::Twist, Boundary::ClampedStart { length_mm: 5.0 }),
+    ] {
         let mut p = problem(kind, boundary, false);
         p.pillow.materials.micromechanics = crate::material::Micromechanics::Texture;
         p.pillow.materials.texture_law = Some(std::sync::Arc::new(law.clone()));
         let worst = check_gradient(&p);
-        eprintln!("texture law {kind:?}: largest relative gradient error {worst:.2e}");
+        eprintln!(
+            "texture law {kind:?} (efficiency {}): largest relative gradient error {worst:.2e}",
+            law.efficiency.is_some()
+        );
     }
 }
 

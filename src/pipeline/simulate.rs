@@ -16,8 +16,9 @@ use super::{Cache, FaceOutcome, Plan, Provenance, Warning, key_of};
 /// Version of the simulation; part of its cache key (and the optimiser's and verification's).
 /// 8: the union jack's diagonals run away from the sheet's centre; 9: the bending curvature in
 /// divergence form; 10: the shell model's fibres averaged at the nodes; 11: nonlinear elimination
-/// on textured pillows.
-pub const SIMULATION_ALGORITHM: u32 = 11;
+/// on textured pillows; 12: the texture law's invariants interpolated as measured (its shear
+/// between the measured strengths).
+pub const SIMULATION_ALGORITHM: u32 = 12;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;

@@ -594,8 +594,36 @@ impl Scene {
         {
             p.push(format!("homogenise.{field}"), why, "leave `[homogenise]` out for the defaults (docs/scene.md)");
         }
+        let calibration = self.homogenise.as_ref().and_then(|c| c.calibration.as_ref());
         if self.materials.micromechanics != crate::material::Micromechanics::Texture {
+            if calibration.is_some() {
+                p.push(
+                    "homogenise.calibration",
+                    "is given, but `materials.micromechanics` is not \"texture\": the fibre efficiency corrects the texture law",
+                    "set `micromechanics = \"texture\"`, or leave `[homogenise.calibration]` out",
+                );
+            }
             return;
+        }
+        if let Some(c) = calibration {
+            let pitch = self.pattern.pitch_mm;
+            let along = c.length_mm.min(self.sheet.length_mm) - 2.0 * self.sheet.seal_band_mm;
+            if self.sheet.outline.is_some() {
+                p.push(
+                    "homogenise.calibration",
+                    "is given for a sheet of an outline: its pillows are rectangles of the sheet's width",
+                    "leave `[homogenise.calibration]` out on outline sheets",
+                );
+            } else if c.length_mm.is_finite() && pitch.is_finite() && pitch > 0.0 && along < 4.0 * pitch {
+                p.push(
+                    "homogenise.calibration.length_mm",
+                    format!("leaves a chamber {along:.1} mm long, under 4 pitches: its pillows would be all ends"),
+                    format!(
+                        "use a length of at least {:.0} mm (and a sheet as long)",
+                        4.0 * pitch + 2.0 * self.sheet.seal_band_mm
+                    ),
+                );
+            }
         }
         if (self.materials.stiff_fraction - 0.5).abs() > 1e-9 {
             p.push(

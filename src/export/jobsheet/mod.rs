@@ -174,6 +174,10 @@ fn header(plan: &Plan, scene_file: &str, warnings: &[Warning], sections: &[Secti
                 match pair.micromechanics {
                     crate::material::Micromechanics::RuleOfMixtures => "design law: rule of mixtures (eq 7)",
                     crate::material::Micromechanics::HalpinTsai => "design law: Halpin-Tsai",
+                    crate::material::Micromechanics::Texture
+                        if plan.texture_law.as_ref().is_some_and(|l| l.efficiency.is_some()) =>
+                        "design law: measured on grown textures and on textured pillows of this chamber \
+                         (homogenise/law.csv, homogenise/calibration.csv)",
                     crate::material::Micromechanics::Texture =>
                         "design law: measured on grown textures (homogenise/law.csv)",
                 }
