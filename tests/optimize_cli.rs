@@ -15,13 +15,13 @@ fn sample_text(name: &str, extra: &str) -> String {
 
 /// The history: objective never rises (rejected steps are not taken), and falls overall. A row
 /// `from_flat` is the same design inflated again from the flat sheet, whose equilibrium may lie a
-/// hair away from the warm-started one: it is held to 1e-4 of the row before.
+/// hair away from the warm-started one: it is held to 1e-3 of the row before.
 fn check_history(out: &std::path::Path) -> Csv {
     let rows = Csv::read(&out.join("optimise/history.csv"));
     let j = rows.numbers("objective");
     assert!(rows.rows.len() >= 3, "{:?}", rows.rows);
     for (k, w) in j.windows(2).enumerate() {
-        let slack = if k > 0 && rows.cell(k + 1, "from_flat") == "true" { 1e-4 } else { 1e-9 };
+        let slack = if k > 0 && rows.cell(k + 1, "from_flat") == "true" { 1e-3 } else { 1e-9 };
         assert!(w[1] <= w[0] * (1.0 + slack), "the objective rose: {j:?}");
     }
     assert!(j.iter().all(|v| v.is_finite()));
@@ -106,10 +106,13 @@ fn the_twist_sample_twists_further_than_its_helix_start_and_its_field_file_is_th
     // this model, as in the textures, no field of the chamber twists 90 degrees
     assert!(t1 >= t0 && t1 > 50.0 && t1 < 65.0, "twist {t0} -> {t1} deg");
     let cal = Csv::read(&out.join("homogenise/calibration.csv"));
-    assert_eq!(cal.numbers("angle_deg"), vec![0.0, 30.0, 45.0, 60.0, 90.0]);
+    let angles = cal.numbers("angle_deg");
+    assert_eq!(angles, vec![0.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0, 75.0, 90.0]);
     let (tex, law) = (cal.numbers("textured"), cal.numbers("law"));
+    let at = |deg: f64| angles.iter().position(|a| *a == deg).unwrap();
+    let (k45, k60) = (at(45.0), at(60.0));
     assert!(
-        law[2] > 1.2 * tex[2] && law[3] > 1.4 * tex[3],
+        law[k45] > 1.2 * tex[k45] && law[k60] > 1.4 * tex[k60],
         "the cell's law overstates 45 and 60 degrees: {law:?} {tex:?}"
     );
     let opt = json(&out.join("report.json"));

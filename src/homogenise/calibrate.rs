@@ -55,7 +55,10 @@ pub const ETA_MAX: f64 = 4.0;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CalibrationSettings {
-    /// Fibre angles to the sheet's x axis, degrees, each in [0, 90]. Default 0, 30, 45, 60, 90.
+    /// Fibre angles to the sheet's x axis, degrees, each in [0, 90]. Default 0, 30, 40, 45, 50,
+    /// 55, 60, 75, 90: dense where the textured twist peaks, since an optimiser seeks out the
+    /// angles between the measured ones where the interpolated law is kindest (with 0, 30, 45,
+    /// 60, 90 the twist sample's texture kept 89-92 % of its design, with these 95-98 %).
     pub angles_deg: Vec<f64>,
     /// Length of the calibration pillows, mm (the sheet's when that is shorter). Default 150.
     pub length_mm: f64,
@@ -69,7 +72,12 @@ pub struct CalibrationSettings {
 
 impl Default for CalibrationSettings {
     fn default() -> Self {
-        Self { angles_deg: vec![0.0, 30.0, 45.0, 60.0, 90.0], length_mm: 150.0, pressure_kpa: None, tolerance: 0.03 }
+        Self {
+            angles_deg: vec![0.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0, 75.0, 90.0],
+            length_mm: 150.0,
+            pressure_kpa: None,
+            tolerance: 0.03,
+        }
     }
 }
 
@@ -271,7 +279,7 @@ fn one_angle(
         // Illinois regula falsi in ln eta
         let mut side = 0i8;
         for _ in 0..8 {
-            if gb.abs() <= tol {
+            if gb.abs() <= tol || (gb - ga).abs() < 1e-12 * gb.abs().max(1e-12) {
                 break;
             }
             let u = b - gb * (b - a) / (gb - ga);

@@ -167,10 +167,14 @@ fn hermite(xs: &[f64], y: impl Fn(usize) -> f64, x: f64) -> (f64, f64) {
     };
     let k = xs.windows(2).position(|w| x < w[1]).unwrap_or(n - 2);
     let h = xs[k + 1] - xs[k];
-    let t = (x - xs[k]) / h;
-    let (m0, m1) = (slope(k) * h, slope(k + 1) * h);
+    cubic(y(k), y(k + 1), slope(k), slope(k + 1), (x - xs[k]) / h, h)
+}
+
+/// The cubic Hermite segment of width `h` from `y0` (slope `s0`) to `y1` (slope `s1`) at the
+/// share `t` of it: its value and its derivative.
+fn cubic(y0: f64, y1: f64, s0: f64, s1: f64, t: f64, h: f64) -> (f64, f64) {
+    let (m0, m1) = (s0 * h, s1 * h);
     let (t2, t3) = (t * t, t * t * t);
-    let (y0, y1) = (y(k), y(k + 1));
     let v = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * y1 + (t3 - t2) * m1;
     let dv = ((6.0 * t2 - 6.0 * t) * y0
         + (3.0 * t2 - 4.0 * t + 1.0) * m0
@@ -210,18 +214,7 @@ fn pchip(xs: &[f64], ys: &[f64], x: f64) -> (f64, f64) {
         }
     };
     let k = xs.windows(2).position(|w| x < w[1]).unwrap_or(n - 2);
-    let hk = h(k);
-    let t = (x - xs[k]) / hk;
-    let (m0, m1) = (slope(k) * hk, slope(k + 1) * hk);
-    let (t2, t3) = (t * t, t * t * t);
-    let (y0, y1) = (ys[k], ys[k + 1]);
-    let v = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * y1 + (t3 - t2) * m1;
-    let dv = ((6.0 * t2 - 6.0 * t) * y0
-        + (3.0 * t2 - 4.0 * t + 1.0) * m0
-        + (-6.0 * t2 + 6.0 * t) * y1
-        + (3.0 * t2 - 2.0 * t) * m1)
-        / hk;
-    (v, dv)
+    cubic(ys[k], ys[k + 1], slope(k), slope(k + 1), (x - xs[k]) / h(k), h(k))
 }
 
 impl TextureLaw {
