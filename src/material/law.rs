@@ -412,14 +412,13 @@ mod tests {
 
     #[test]
     fn the_efficiency_scales_the_fibres_excess_and_keeps_an_exact_derivative() {
-        let mut l = example();
-        l.efficiency = Some(FibreEfficiency {
+        let e = FibreEfficiency {
             cos2: vec![-1.0, -0.5, 0.0, 0.5, 1.0],
             ln_eta: vec![-3.0, -2.5, -1.5, -0.2, 0.1],
             soft_q11: 13.0,
-        });
-        l.efficiency.as_ref().unwrap().check().unwrap();
-        let e = l.efficiency.clone().unwrap();
+        };
+        assert_eq!(e.check(), Ok(()));
+        let l = TextureLaw { efficiency: Some(e.clone()), ..example() };
         // at strength 1 and a measured angle: the fibre-frame Q11 is Q22 plus eta of the excess,
         // the rest as measured
         for deg in [0.0f64, 30.0, 45.0, 60.0, 90.0] {
