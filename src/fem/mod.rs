@@ -83,6 +83,7 @@ mod hinge;
 pub mod levels;
 pub mod limits;
 pub mod measures;
+mod ordering;
 pub mod pillow;
 pub mod prolong;
 mod report;

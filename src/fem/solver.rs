@@ -11,11 +11,12 @@ use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef, Triplet};
 use faer::{Conj, Mat, MatMut, Par, Side};
 
-use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, StepReport, hinge};
+use super::{Equilibrium, Model, SolveError, SolveReport, SolverSettings, StepReport, hinge, ordering};
 use crate::progress::Progress;
 
-/// The tangent's sparse Cholesky factor: the symbolic analysis (faer's approximate minimum
-/// degree order, once per model), the factor's values and the workspace, allocated once and
+/// The tangent's sparse Cholesky factor: the symbolic analysis (once per model, in whichever
+/// of faer's approximate minimum degree order and the band of reverse Cuthill-McKee gives the
+/// smaller factor, [`ordering`]), the factor's values and the workspace, allocated once and
 /// reused by every factorisation (a fresh factor per Newton iteration spends its time faulting
 /// in and zeroing pages: BENCHMARKS.md, "Factor storage").
 pub(super) struct Factor {
@@ -27,8 +28,14 @@ pub(super) struct Factor {
 impl Factor {
     /// Analyses the pattern of `a` (the tangent's lower side and diagonal).
     fn new(a: SymbolicSparseColMatRef<'_, usize>) -> Result<Factor, String> {
-        let symbolic = factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Amd, Default::default())
+        let amd = factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Amd, Default::default())
             .map_err(|e| format!("{e:?}"))?;
+        let order = ordering::rcm(&ordering::Graph::from_lower(a.nrows(), a.col_ptr(), a.row_idx()));
+        let inverse = ordering::inverse(&order);
+        let perm = faer::perm::PermRef::new_checked(&order, &inverse, order.len());
+        let band = factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Custom(perm), Default::default())
+            .map_err(|e| format!("{e:?}"))?;
+        let symbolic = if band.len_val() < amd.len_val() { band } else { amd };
         let (values, stack) = Self::storage(&symbolic)?;
         Ok(Factor { symbolic, values, stack })
     }
