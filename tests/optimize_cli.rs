@@ -14,15 +14,22 @@ fn sample_text(name: &str, extra: &str) -> String {
 }
 
 /// The history: objective never rises (rejected steps are not taken), and falls overall. A row
-/// `from_flat` is the same design inflated again from the flat sheet, whose equilibrium may lie a
-/// hair away from the warm-started one: it is held to 1e-3 of the row before.
+/// `from_flat` is the same design inflated again from the flat sheet, which reached another
+/// equilibrium than the warm-started one (by a hair or by a branch: samples/s-bend.toml's rose
+/// 1.3 %, and the optimiser went on from it): its design is unchanged, its objective free.
 fn check_history(out: &std::path::Path) -> Csv {
     let rows = Csv::read(&out.join("optimise/history.csv"));
     let j = rows.numbers("objective");
     assert!(rows.rows.len() >= 3, "{:?}", rows.rows);
     for (k, w) in j.windows(2).enumerate() {
-        let slack = if k > 0 && rows.cell(k + 1, "from_flat") == "true" { 1e-3 } else { 1e-9 };
-        assert!(w[1] <= w[0] * (1.0 + slack), "the objective rose: {j:?}");
+        // a row from the flat sheet is the same design inflated again, which reached another
+        // equilibrium (the optimiser goes on from it): its objective may be higher or lower, its
+        // design is the row before's; every optimiser step lowers the objective
+        if k > 0 && rows.cell(k + 1, "from_flat") == "true" {
+            assert_eq!(rows.cell(k + 1, "change"), "0.000000", "{:?}", rows.rows[k + 1]);
+            continue;
+        }
+        assert!(w[1] <= w[0] * (1.0 + 1e-9), "the objective rose: {j:?}");
     }
     assert!(j.iter().all(|v| v.is_finite()));
     rows

@@ -272,9 +272,9 @@ impl Model {
         };
         let free = &self.free;
         let mut k = bending::Kinematics::default();
-        let (mut gb, mut cols, mut row, mut hw) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut gb, mut cols, mut row) = (Vec::new(), Vec::new(), Vec::new());
         for (p, (dc, _)) in self.patches[range.clone()].iter().zip(&self.bend[range]) {
-            bending::kinematics_into(p, x, false, &mut k);
+            bending::kinematics_into(p, x, hessian, &mut k);
             let m: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| dc[i][j] * k.kappa[j]).sum());
             out.energy.push(0.5 * p.area * (0..3).map(|i| m[i] * k.kappa[i]).sum::<f64>());
             for (j, &node) in p.nodes.iter().enumerate() {
@@ -284,11 +284,7 @@ impl Model {
                     }
                 }
             }
-            if !hessian {
-                continue;
-            }
-            // the curvatures' second derivatives weighted by the moments: all the tangent needs
-            k.weighted_hessian(p, m, &mut hw);
+            let Some(hs) = k.hess.as_ref().filter(|_| hessian) else { continue };
             let n = p.nodes.len();
             // the stencil's free dofs in the tangent's order (position in the block, free
             // index), and the curvature gradients by component over them: the lower side of a
@@ -324,9 +320,13 @@ impl Model {
                 for (v, &(d, _)) in row.iter_mut().zip(&cols) {
                     let (l, c2) = (d / 3, d % 3);
                     if j < 3 {
-                        *v += hw[j * n + l].as_slice()[3 * c2 + c];
+                        for (mi, hi) in m.iter().zip(hs) {
+                            *v += mi * hi[j * n + l].as_slice()[3 * c2 + c];
+                        }
                     } else if l < 3 {
-                        *v += hw[l * n + j].as_slice()[3 * c + c2];
+                        for (mi, hi) in m.iter().zip(hs) {
+                            *v += mi * hi[l * n + j].as_slice()[3 * c + c2];
+                        }
                     }
                 }
                 out.hess.extend(row.iter().map(|v| p.area * v));

@@ -324,9 +324,6 @@ pub struct Kinematics {
     pub hess: Option<[Vec<Matrix3<f64>>; 3]>,
     /// The stencil nodes' positions.
     xs: Vec<[f64; 3]>,
-    /// `v_i = sum_k w_ki x_k` of the last call, and the triangle's geometry.
-    v: [Vector3<f64>; 3],
-    geometry: Geometry,
 }
 
 impl Kinematics {
@@ -371,6 +368,16 @@ pub fn kinematics_into(patch: &Patch, x: &[[f64; 3]], hessian: bool, out: &mut K
     let grad = &mut out.grad;
     grad.clear();
     grad.resize(m, [[0.0; 3]; 3]);
+    let mut hess = if hessian {
+        let h = out.hess.get_or_insert_with(Default::default);
+        for hi in h.iter_mut() {
+            hi.clear();
+            hi.resize(3 * m, Matrix3::zeros());
+        }
+        Some(h)
+    } else {
+        None
+    };
     for i in 0..3 {
         let mut v = [0.0; 3];
         for (xk, wk) in xs.iter().zip(&patch.w) {
@@ -387,74 +394,37 @@ pub fn kinematics_into(patch: &Patch, x: &[[f64; 3]], hessian: bool, out: &mut K
             }
             grad[j][i] = [g[0], g[1], g[2]];
         }
-        out.v[i] = vv;
-    }
-    out.kappa = kappa;
-    out.geometry = Geometry { len, n: nv, p, e, a };
-    if hessian {
-        let mut h = out.hess.take().unwrap_or_default();
-        for (i, hi) in h.iter_mut().enumerate() {
-            let mut w = [0.0; 3];
-            w[i] = 1.0;
-            out.weighted_hessian(patch, w, hi);
-        }
-        out.hess = Some(h);
-    }
-}
-
-/// What the curvature's second derivative needs of the triangle's geometry.
-#[derive(Default, Clone, Copy)]
-struct Geometry {
-    /// `|N|`, the unnormalised normal's length.
-    len: f64,
-    n: Vector3<f64>,
-    /// `I - n n^T`.
-    p: Matrix3<f64>,
-    /// The edges opposite the triangle's nodes.
-    e: [[f64; 3]; 3],
-    /// `dn/dx_j = a_j`.
-    a: [Matrix3<f64>; 3],
-}
-
-impl Kinematics {
-    /// `sum_i w_i d^2 kappa_i / d x_j d x_l` into `out`, in the layout of [`Kinematics::hess`],
-    /// from the last [`kinematics_into`] of `patch`. The second derivative is linear in the
-    /// stencil's weights and in `v_i = sum_k w_ki x_k`, so the weighted sum is one evaluation with
-    /// the weighted `v` and weights: the bending tangent needs only `sum_i m_i d^2 kappa_i`, the
-    /// moments `m` weighting the three components.
-    pub fn weighted_hessian(&self, patch: &Patch, w: [f64; 3], out: &mut Vec<Matrix3<f64>>) {
-        let m = patch.nodes.len();
-        let Geometry { len, n: nv, p, e, a } = self.geometry;
-        out.clear();
-        out.resize(3 * m, Matrix3::zeros());
-        let vv = self.v[0] * w[0] + self.v[1] * w[1] + self.v[2] * w[2];
-        // 2 dn . dv (the rows of the own three nodes only: the rest are their transposes)
-        for (l, pw) in patch.w.iter().enumerate() {
-            let wl = pw[0] * w[0] + pw[1] * w[1] + pw[2] * w[2];
+        if let Some(h) = hess.as_mut() {
+            let h = &mut h[i];
+            // 2 dn . dv
+            // (the rows of the own three nodes only: the rest are their transposes)
             for j in 0..3 {
-                out[j * m + l] += a[j].transpose() * wl;
-                if l < 3 {
-                    out[l * m + j] += a[j] * wl;
+                for l in 0..m {
+                    let wl = patch.w[l][i];
+                    h[j * m + l] += a[j].transpose() * wl;
+                    if l < 3 {
+                        h[l * m + j] += a[j] * wl;
+                    }
                 }
             }
-        }
-        // d^2 n . v = dN^T M dN + (P v / |N|) . d^2 N
-        let pv = p * vv;
-        let mm = -(nv * pv.transpose() + pv * nv.transpose() + p * nv.dot(&vv)) / (len * len);
-        for j in 0..3 {
-            let sj = skew(e[j]).transpose() * mm;
-            for l in 0..3 {
-                out[j * m + l] += sj * skew(e[l]);
+            // d^2 n . v = dN^T M dN + (P v / |N|) . d^2 N
+            let pv = p * vv;
+            let mm = -(nv * pv.transpose() + pv * nv.transpose() + p * nv.dot(&vv)) / (len * len);
+            for j in 0..3 {
+                for l in 0..3 {
+                    h[j * m + l] += skew(e[j]).transpose() * mm * skew(e[l]);
+                }
+            }
+            let u = pv / len;
+            let su = skew([u[0], u[1], u[2]]);
+            for k in 0..3 {
+                let l = (k + 1) % 3;
+                h[k * m + l] -= su;
+                h[l * m + k] += su;
             }
         }
-        let u = pv / len;
-        let su = skew([u[0], u[1], u[2]]);
-        for k in 0..3 {
-            let l = (k + 1) % 3;
-            out[k * m + l] -= su;
-            out[l * m + k] += su;
-        }
     }
+    out.kappa = kappa;
 }
 
 #[cfg(test)]
@@ -625,27 +595,6 @@ mod tests {
                         }
                     }
                 }
-            }
-        }
-    }
-
-    /// The assembly's one weighted Hessian is the moments' sum of the three components'.
-    #[test]
-    fn the_weighted_hessian_is_the_weighted_sum_of_the_components() {
-        let mesh = graded();
-        let ps = patches(&mesh).unwrap();
-        let x: Vec<[f64; 3]> =
-            mesh.nodes.iter().map(|p| [p[0] + 0.04 * p[1], 0.97 * p[1], 0.3 * (0.4 * p[0]).cos() * p[1]]).collect();
-        let w = [0.7, -1.9, 0.35];
-        let mut out = Vec::new();
-        for pt in &ps {
-            let k = kinematics(pt, &x, true);
-            k.weighted_hessian(pt, w, &mut out);
-            let h = k.hess.as_ref().unwrap();
-            assert_eq!(out.len(), h[0].len());
-            for (b, got) in out.iter().enumerate() {
-                let want = h[0][b] * w[0] + h[1][b] * w[1] + h[2][b] * w[2];
-                assert!((got - want).norm() <= 1e-12 * (1.0 + want.norm()), "block {b}: {got} vs {want}");
             }
         }
     }

@@ -63,7 +63,9 @@
 //! and the diagonal are stored and assembled: half of every element's block is computed (a
 //! bending stencil's rows run in the order of its nodes' dofs, so each row's lower part is a
 //! prefix), the factor is the same bit for bit, and the rare LU solve of an indefinite adjoint
-//! mirrors it. faer's symbolic factorisation is computed once, and every
+//! mirrors it. faer's symbolic factorisation is computed once, in whichever of the approximate
+//! minimum degree order and the band along the strip gives the smaller factor (`ordering`:
+//! the band on the structured meshes, minimum degree on the refined textured ones), and every
 //! iteration reuses it with the factor's storage and workspace (allocating them afresh cost a
 //! sixth of a large solve's time). Converged when `|R| <= tol |f_p|` (f_p the pressure forces) or the
 //! energy norm `|R . dx|` is at round-off. Every evaluation is checked for non-finite values; a

@@ -3,13 +3,13 @@
 //! The factor's cost is set by the order of the unknowns. faer's approximate minimum degree
 //! (AMD) is the general choice, but the pillows are long strips: a tube of two faces, a few
 //! triangles round and tens to hundreds along. Its bending stencils couple every node with two
-//! rings of neighbours, so a cross-section of the strip is a separator a few rows thick. Two
-//! orders that use that structure, from the matrix's graph alone (no coordinates):
+//! rings of neighbours, so a cross-section of the strip is a separator a few rows thick. Orders
+//! that use that structure, from the matrix's graph alone (no coordinates):
 //!
 //! * reverse Cuthill-McKee ([`rcm`]): breadth-first from a pseudo-peripheral unknown (one end of
 //!   the strip), so that the factor is a band as wide as a cross-section's couplings. On the
 //!   5 mm meshes of the 300 x 40 mm samples its factor has a quarter fewer entries than AMD's
-//!   (357 615 against 471 582 on the 2448-dof helix) and factorises in 0.74 of the time.
+//!   (357 615 against 471 582 on the 2448-dof helix) and factorises in 0.8 of the time.
 //!   On the textured meshes, refined toward every patch edge, the band is wide where the mesh is
 //!   fine and AMD's factor is half as large (18.1 against 38.6 million entries at 35 523 dofs);
 //! * a nested dissection by breadth-first level separators was measured and dropped: in this
