@@ -200,4 +200,39 @@ mod tests {
         let band = (0..n).flat_map(|v| g.neighbours(v).map(move |u| (v, u))).map(|(v, u)| inv[v].abs_diff(inv[u]));
         assert!(band.max().unwrap_or(0) <= 12);
     }
+
+    /// A long pillow's tangent is a strip's: the factor is the band's, smaller than the
+    /// approximate minimum degree order's (this module).
+    #[test]
+    fn a_strip_pillows_factor_is_the_band_smaller_than_minimum_degree() -> Result<(), String> {
+        use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
+        use crate::field::{FaceField, Tensor2};
+        use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
+        let clamp = Boundary::ClampedStart { length_mm: 5.0 };
+        let sp = PillowSpec::preset(300.0, 40.0, 5.0, 5.0, clamp, crate::scene::MaterialPreset::DyneemaTpu.materials());
+        // the +-45 degree helix
+        let [top, bottom] =
+            [1.0, -1.0].map(|s| FaceField::Uniform(Tensor2::from_angle(s * std::f64::consts::FRAC_PI_4, 0.9)));
+        let (t, b) =
+            (FaceDesign::Continuous { field: &top, vf: 0.5 }, FaceDesign::Continuous { field: &bottom, vf: 0.5 });
+        let (mut m, start) = build(&sp, &t, &b).map_err(|e| e.to_string())?;
+        let amd = factorize_symbolic_cholesky(
+            m.symbolic.as_ref(),
+            faer::Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| format!("{e:?}"))?
+        .len_val();
+        let (eq, rep) = m
+            .solve(&[5.0], &crate::fem::SolverSettings::default(), &start, &crate::progress::Silent)
+            .map_err(|e| e.0.to_string())?;
+        assert!(eq[0].x.iter().flatten().all(|v| v.is_finite()));
+        assert!(
+            rep.factor_entries > 0 && (rep.factor_entries as f64) < 0.85 * amd as f64,
+            "{} against {amd}",
+            rep.factor_entries
+        );
+        Ok(())
+    }
 }

@@ -609,34 +609,6 @@ mod tests {
         );
     }
 
-    /// A long pillow's tangent is a strip's: the factor is the band's, smaller than the
-    /// approximate minimum degree order's ([`crate::fem::ordering`]).
-    #[test]
-    fn a_strip_pillows_factor_is_the_band_smaller_than_minimum_degree() -> Result<(), String> {
-        use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
-        let sp = spec(300.0, 40.0, 5.0, Boundary::ClampedStart { length_mm: 5.0 });
-        let [top, bottom] = helix();
-        let (t, b) =
-            (FaceDesign::Continuous { field: &top, vf: 0.5 }, FaceDesign::Continuous { field: &bottom, vf: 0.5 });
-        let (mut m, start) = build(&sp, &t, &b).map_err(|e| e.to_string())?;
-        let amd = factorize_symbolic_cholesky(
-            m.symbolic.as_ref(),
-            faer::Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| format!("{e:?}"))?
-        .len_val();
-        let (eq, rep) = m.solve(&[5.0], &SolverSettings::default(), &start, &Silent).map_err(|e| e.0.to_string())?;
-        assert!(eq[0].x.iter().flatten().all(|v| v.is_finite()));
-        assert!(
-            rep.factor_entries > 0 && (rep.factor_entries as f64) < 0.85 * amd as f64,
-            "{} against {amd}",
-            rep.factor_entries
-        );
-        Ok(())
-    }
-
     fn solve(
         sp: &PillowSpec,
         top: &FaceDesign,
