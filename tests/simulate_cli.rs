@@ -450,4 +450,15 @@ fn nonlinear_elimination_on_a_textured_pillow_reaches_the_plain_newtons_state() 
     }
     let (continuous, _, _) = run("continuous", "");
     assert_eq!(continuous["local_solves"].as_u64(), Some(0), "{continuous}");
+    // `solver = "twist"` takes the pillow's progressive twist beyond the clamp as a rotation
+    // (BENCHMARKS.md, "The pillow's twist as a rotation"): the same equilibria, by other steps
+    let (twist, h2, t2) = run("twist", &format!("{texture}solver = \"twist\"\n"));
+    for i in 0..2 {
+        assert!(
+            (h2[i] - h1[i]).abs() < 1e-4 * h1[i] && (t2[i] - t1[i]).abs() < 1e-3,
+            "{h2:?} {t2:?} against {h1:?} {t1:?}"
+        );
+    }
+    // measured: 52 Newton iterations against 55
+    assert_ne!(twist["newton_iterations"], elim["newton_iterations"], "{twist} against {elim}");
 }

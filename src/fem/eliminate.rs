@@ -148,6 +148,7 @@ impl Model {
             max_iterations: LOCAL_ITERATIONS,
             hinge: false,
             elimination: false,
+            twist: false,
             ..*s
         };
         let mut local = SolveReport::default();

@@ -21,6 +21,10 @@
 //! The hinge exists only where the fixed nodes next to free ones lie along a line (to within
 //! [`MAX_OFFSET`]) and every other node is entirely free; otherwise (a 3-2-1 support, a clamp
 //! edge that is not straight) there is none and the step is Newton's own.
+//!
+//! Beyond the hinge a clamped pillow also twists as a whole, each cross-section by more the
+//! farther it is from the clamp; [`Twist`] takes that part of a step as exact rotations in the
+//! same way (selectable, `SolverSettings::twist`).
 
 use super::{cross, dot};
 
@@ -151,6 +155,86 @@ impl Hinge {
             // Rodrigues: r cos + (w x r) sin + w (w . r)(1 - cos)
             let (wr, wd) = (cross(axis.w, r), dot(axis.w, r) * (1.0 - c));
             let p: [f64; 3] = std::array::from_fn(|i| axis.c[i] + r[i] * c + wr[i] * s + axis.w[i] * wd);
+            (u[i0], u[i1], u[i2]) = (p[0], p[1], p[2]);
+        }
+    }
+}
+
+/// The pillow's progressive twist beyond a clamp: each turning node turned about the line from
+/// the clamp's edge to the free end by the twist times its share of the distance from the clamp
+/// (its reference distance from the hinge's line over the farthest node's).
+///
+/// A clamped textured pillow twists, and bends sideways, as a whole: on
+/// `samples/twist-stripes.toml`'s texture at 34 kPa the slow phase of Newton's solve is 25
+/// steps in one direction, half of each step's squared length this twist (BENCHMARKS.md, "The
+/// pillow's twist as a rotation"). A straight step turns each cross-section by a tangent, not
+/// an arc, and so stretches it in proportion to the square of the turn: the line search then
+/// holds the twist to a degree or two per step. As with the hinge, each step's projection onto
+/// the twist's field `s_k w x (x_k - c)` (least squares over the turning nodes, after the
+/// hinge's turn is taken out) is taken as the exact rotations, the rest as a translation
+/// before them. Near equilibrium the projection vanishes and the step is Newton's to second
+/// order.
+#[derive(Debug, Clone)]
+pub(super) struct Twist {
+    /// Each turning node with its share of the twist, in `[0, 1]`.
+    share: Vec<(usize, f64)>,
+    /// The turning nodes farthest from the clamp (a share above [`Twist::END`]): the free end.
+    end: Vec<usize>,
+}
+
+impl Twist {
+    /// Shares above this mark the free end whose centre the twist's axis runs to.
+    const END: f64 = 0.99;
+
+    /// The twist of a model with the clamp's `hinge`, from the reference positions `nodes`.
+    pub(super) fn of(hinge: &Hinge, nodes: &[[f64; 3]]) -> Option<Twist> {
+        let axis = hinge.axis(nodes)?;
+        let dist = |k: usize| {
+            let r = cross(axis.w, sub(nodes[k], axis.c));
+            dot(r, r).sqrt()
+        };
+        let far = hinge.turning.iter().map(|&k| dist(k)).fold(0.0f64, f64::max);
+        if far.is_nan() || far <= 0.0 {
+            return None;
+        }
+        let share: Vec<(usize, f64)> = hinge.turning.iter().map(|&k| (k, dist(k) / far)).collect();
+        let end: Vec<usize> = share.iter().filter(|(_, s)| *s > Self::END).map(|&(k, _)| k).collect();
+        (!end.is_empty()).then_some(Twist { share, end })
+    }
+
+    /// The twist's axis at `x`: from the middle of the hinge's line (`hinge_axis.c`) to the centre
+    /// of the free end's nodes.
+    pub(super) fn axis(&self, hinge_axis: &Axis, x: &[[f64; 3]]) -> Option<Axis> {
+        let n = self.end.len() as f64;
+        let e: [f64; 3] = std::array::from_fn(|i| self.end.iter().map(|&k| x[k][i]).sum::<f64>() / n);
+        let d = sub(e, hinge_axis.c);
+        let l = dot(d, d).sqrt();
+        (l > 0.0 && l.is_finite()).then(|| Axis { c: hinge_axis.c, w: d.map(|v| v / l) })
+    }
+
+    /// The twist's field at `x` over the free dofs: `s_k w x (x_k - c)` at each turning node.
+    pub(super) fn field(&self, axis: &Axis, x: &[[f64; 3]], free: &[Option<usize>], nfree: usize) -> Vec<f64> {
+        let mut t = vec![0.0; nfree];
+        for &(k, s) in &self.share {
+            let v = cross(axis.w, sub(x[k], axis.c));
+            for i in 0..3 {
+                if let Some(d) = free[3 * k + i] {
+                    t[d] = s * v[i];
+                }
+            }
+        }
+        t
+    }
+
+    /// Twists the free dofs `u` by `theta` (radians at the free end, right-handed about the
+    /// axis), in place: each turning node turned by its share of it.
+    pub(super) fn turn(&self, axis: &Axis, theta: f64, u: &mut [f64], free: &[Option<usize>]) {
+        for &(k, s) in &self.share {
+            let (Some(i0), Some(i1), Some(i2)) = (free[3 * k], free[3 * k + 1], free[3 * k + 2]) else { continue };
+            let (sn, c) = (s * theta).sin_cos();
+            let r = sub([u[i0], u[i1], u[i2]], axis.c);
+            let (wr, wd) = (cross(axis.w, r), dot(axis.w, r) * (1.0 - c));
+            let p: [f64; 3] = std::array::from_fn(|i| axis.c[i] + r[i] * c + wr[i] * sn + axis.w[i] * wd);
             (u[i0], u[i1], u[i2]) = (p[0], p[1], p[2]);
         }
     }
@@ -290,5 +374,105 @@ mod tests {
             srep.newton_iterations,
             rep0.newton_iterations
         );
+    }
+
+    #[test]
+    fn the_twist_turns_each_node_by_its_share_about_the_line_to_the_free_end() -> Result<(), String> {
+        let (tris, nodes) = strip();
+        let (free, m) = free_of(nodes.len(), &[0, 1, 2, 3, 4, 5], &[]);
+        let h = Hinge::detect(&tris, &nodes, &free).ok_or("a straight clamp edge is a hinge")?;
+        let tw = Twist::of(&h, &nodes).ok_or("a twist beyond the hinge")?;
+        // shares: the reference distance from the clamp's edge (x = 1) over the farthest's
+        for &(k, s) in &tw.share {
+            assert!((s - (nodes[k][0] - 1.0) / 2.0).abs() < 1e-12, "node {k}: {s}");
+        }
+        assert_eq!(tw.end, vec![9, 10, 11]);
+        let ha = h.axis(&nodes).ok_or("collinear")?;
+        let axis = tw.axis(&ha, &nodes).ok_or("the line from the clamp to the free end")?;
+        assert!((axis.w[0] - 1.0).abs() < 1e-12 && (axis.c[1] - 1.0).abs() < 1e-12, "{axis:?}");
+        let mut u: Vec<f64> = (0..nodes.len() * 3).filter_map(|d| free[d].map(|_| nodes[d / 3][d % 3])).collect();
+        let u0 = u.clone();
+        let theta = 1.1;
+        tw.turn(&axis, theta, &mut u, &free);
+        let x = |u: &[f64], k: usize| -> [f64; 3] {
+            std::array::from_fn(|i| free[3 * k + i].map(|d| u[d]).unwrap_or(nodes[k][i]))
+        };
+        // each node keeps its place along the axis and its distance from it, and turns about it
+        // by its share of theta (the nodes on the axis, y = 1, stay)
+        for (k, node) in nodes.iter().enumerate().skip(6) {
+            let (a, b) = (x(&u0, k), x(&u, k));
+            assert!((a[0] - b[0]).abs() < 1e-12);
+            let (ra, rb) = ([a[1] - 1.0, a[2]], [b[1] - 1.0, b[2]]);
+            assert!((ra[0].hypot(ra[1]) - rb[0].hypot(rb[1])).abs() < 1e-12, "node {k}");
+            if ra[0].abs() > 0.0 {
+                let turned = rb[1].atan2(rb[0]) - ra[1].atan2(ra[0]);
+                let turned =
+                    (turned + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+                let share = (node[0] - 1.0) / 2.0;
+                assert!((turned - share * theta).abs() < 1e-12, "node {k}: {turned}");
+            }
+        }
+        // the field is the derivative of the twist at zero
+        let t = tw.field(&axis, &nodes, &free, m);
+        let mut v = u0.clone();
+        tw.turn(&axis, 1e-6, &mut v, &free);
+        for d in 0..m {
+            assert!(((v[d] - u0[d]) / 1e-6 - t[d]).abs() < 1e-5, "dof {d}");
+        }
+        Ok(())
+    }
+
+    /// A clamped helix (+-45 degree fibres) twists far: with its progressive twist taken as a
+    /// rotation (`SolverSettings::twist`) the solve reaches the same equilibrium as the straight
+    /// steps.
+    #[test]
+    fn the_twisted_step_reaches_the_straight_steps_equilibrium() -> Result<(), String> {
+        use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
+        use crate::fem::{SolverSettings, measures::measure};
+        use crate::field::{FaceField, Tensor2};
+        use crate::progress::Silent;
+        let sp = PillowSpec::preset(
+            120.0,
+            24.0,
+            4.0,
+            4.0,
+            Boundary::ClampedStart { length_mm: 4.0 },
+            crate::scene::MaterialPreset::DyneemaTpu.materials(),
+        );
+        let (f1, f2) = (
+            FaceField::Uniform(Tensor2::from_angle(0.25 * std::f64::consts::PI, 0.9)),
+            FaceField::Uniform(Tensor2::from_angle(-0.25 * std::f64::consts::PI, 0.9)),
+        );
+        let (top, bottom) =
+            (FaceDesign::Continuous { field: &f1, vf: 0.5 }, FaceDesign::Continuous { field: &f2, vf: 0.5 });
+        let p = 30.0;
+        let run = |twist: bool| -> Result<_, String> {
+            let (mut m, start) = build(&sp, &top, &bottom).map_err(|e| e.to_string())?;
+            if m.twist.is_none() {
+                return Err("a clamped pillow has a twist beyond its hinge".into());
+            }
+            let s = SolverSettings { twist, ..Default::default() };
+            let (eq, rep) = m.solve(&[p], &s, &start, &Silent).map_err(|e| e.0.to_string())?;
+            Ok((measure(&m.mesh, &eq[0].x, p, eq[0].volume), rep))
+        };
+        let (twisted, trep) = run(true)?;
+        let (straight, srep) = run(false)?;
+        // measured: 26 Newton iterations against 34, the twists 5e-11 degrees apart
+        if trep.newton_iterations > srep.newton_iterations {
+            return Err(format!("{} Newton iterations against {}", trep.newton_iterations, srep.newton_iterations));
+        }
+        if straight.twist_deg.abs() < 5.0 {
+            return Err(format!("the helix twists: {} deg", straight.twist_deg));
+        }
+        for (a, b) in [
+            (twisted.twist_deg, straight.twist_deg),
+            (twisted.inflation_height_mm, straight.inflation_height_mm),
+            (twisted.end_distance_mm, straight.end_distance_mm),
+        ] {
+            if (a - b).abs() > 1e-6 * b.abs().max(1.0) {
+                return Err(format!("{twisted:?} against {straight:?}"));
+            }
+        }
+        Ok(())
     }
 }

@@ -48,7 +48,9 @@
 //! clamp's edge is taken as the exact rotation (at most [`hinge::MAX_TURN`] per step) and the rest
 //! as a straight move ([`hinge`]): only the faces' bending resists that turn, and straight steps
 //! along it stretch the sheet, so they were cut to a tenth by the line search and crept about the
-//! hinge for thousands of iterations on textured pillows.
+//! hinge for thousands of iterations on textured pillows. With `SolverSettings::twist` (the
+//! scene's `solver = "twist"`, on textured pillows) the part left after that turn which twists
+//! the pillow progressively beyond the clamp is taken as exact rotations too ([`hinge::Twist`]).
 //! On textured pillows a full step that raises `Pi` is not cut back at once: the nodes it moves
 //! most (at most a tenth of them, with two rings of neighbours) are first relaxed on their own at
 //! the trial point, the rest held, by the same Newton on the sub-model of the elements around
@@ -231,6 +233,8 @@ pub struct Model {
     residual: f64,
     /// The clamp's hinge, where the supports make one ([`hinge`]).
     hinge: Option<hinge::Hinge>,
+    /// The pillow's progressive twist beyond the hinge ([`hinge::Twist`]).
+    twist: Option<hinge::Twist>,
     /// Per free dof, a sixth of the reference perimeters of the pressurised triangles around its
     /// node (mm): times the pressure, the scale of the pressure's load stiffness at that dof, the
     /// damping's floor there ([`Model::damped_solve`]).
@@ -485,6 +489,7 @@ impl Model {
     /// tension-field membrane.
     fn from_parts(p: Parts) -> Result<Model, SolveError> {
         let (symbolic, slot, diag_slot) = pattern(&p.mesh, &p.patches, &p.fibres, &p.free, p.nfree)?;
+        let twist = p.hinge.as_ref().and_then(|h| hinge::Twist::of(h, &p.mesh.nodes));
         Ok(Model {
             mesh: p.mesh,
             tris: p.tris,
@@ -502,6 +507,7 @@ impl Model {
             reuse_factor: true,
             relax: true,
             residual: tension::RESIDUAL,
+            twist,
             hinge: p.hinge,
             reach: p.reach,
         })

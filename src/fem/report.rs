@@ -68,6 +68,10 @@ pub struct SolverSettings {
     /// ([`super::eliminate`]); off (the default here): backtracking only. The pipeline turns it
     /// on for textured pillows.
     pub elimination: bool,
+    /// Take the part of each Newton step (after the hinge's turn) that twists the pillow
+    /// progressively beyond a clamp as the exact rotations ([`super::hinge::Twist`]); off (the
+    /// default here): a straight move. The pipeline turns it on for textured pillows.
+    pub twist: bool,
 }
 
 impl Default for SolverSettings {
@@ -93,6 +97,7 @@ impl Default for SolverSettings {
             hinge: true,
             pressure_damping: true,
             elimination: false,
+            twist: false,
         }
     }
 }
@@ -112,6 +117,7 @@ impl SolverSettings {
             hinge: false,
             pressure_damping: false,
             elimination: false,
+            twist: false,
             ..self
         }
     }
@@ -119,6 +125,11 @@ impl SolverSettings {
     /// With nonlinear elimination.
     pub fn with_elimination(self) -> Self {
         Self { elimination: true, ..self }
+    }
+
+    /// With the pillow's progressive twist taken as a rotation.
+    pub fn with_twist(self) -> Self {
+        Self { twist: true, ..self }
     }
 
     /// The load path of fixed small increments (`initial_step_kpa`, grown to at most

@@ -257,6 +257,8 @@ impl Model {
         // the clamp's hinge: its axis stays where the fixed nodes hold it
         let hinge = if s.hinge { self.hinge.clone() } else { None };
         let axis = hinge.as_ref().and_then(|h| h.axis(x0));
+        // the pillow's progressive twist beyond it: its axis moves with the free end
+        let twist = if s.hinge && s.twist { self.twist.clone() } else { None };
         while it < s.max_iterations {
             let res = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
             last_res = res;
@@ -303,6 +305,16 @@ impl Model {
                 let theta = t.iter().zip(&dx).map(|(a, b)| a * b).sum::<f64>() / tt;
                 (tt > 0.0 && theta.is_finite() && theta != 0.0).then_some((h, a, t, theta))
             });
+            // the step's progressive twist (after the hinge's turn), `phi s`, taken as the exact
+            // rotations by phi at the free end ([`hinge::Twist`])
+            let twisting =
+                twist.as_ref().zip(axis.as_ref()).zip(turn.as_ref()).and_then(|((tw, ha), (_, _, t, theta))| {
+                    let ta = tw.axis(ha, &x)?;
+                    let f = tw.field(&ta, &x, &self.free, self.nfree);
+                    let ff: f64 = f.iter().map(|v| v * v).sum();
+                    let phi = f.iter().zip(dx.iter().zip(t)).map(|(f, (d, t))| f * (d - theta * t)).sum::<f64>() / ff;
+                    (ff > 0.0 && phi.is_finite() && phi != 0.0).then_some((tw, ta, f, phi))
+                });
             let slope = match &turn {
                 Some((_, _, t, theta)) => {
                     let cut = theta - theta.clamp(-hinge::MAX_TURN, hinge::MAX_TURN);
@@ -320,6 +332,10 @@ impl Model {
                     Some((h, a, t, theta)) => {
                         let mut un: Vec<f64> =
                             u.iter().zip(&dx).zip(t).map(|((u, d), t)| u + alpha * (d - theta * t)).collect();
+                        if let Some((tw, ta, f, phi)) = &twisting {
+                            un.iter_mut().zip(f).for_each(|(u, f)| *u -= alpha * phi * f);
+                            tw.turn(ta, alpha * phi, &mut un, &self.free);
+                        }
                         h.turn(a, alpha * theta.clamp(-hinge::MAX_TURN, hinge::MAX_TURN), &mut un, &self.free);
                         un
                     }

@@ -133,7 +133,7 @@ pub fn run_optimisation(
         "pattern": (settings.space_mapping_rounds > 0).then_some(&s.pattern),
     }));
     // the optimiser's solves (its space mapping's textured ones too) keep the plain Newton
-    let solver = crate::fem::SolverSettings { elimination: false, ..solver_settings(&sim) };
+    let solver = crate::fem::SolverSettings { elimination: false, twist: false, ..solver_settings(&sim) };
     let problem = OptimisationProblem {
         pillow: pillow.clone(),
         solver,

@@ -56,12 +56,17 @@ pub fn solver_settings(sim: &crate::scene::SimulationSettings) -> crate::fem::So
         ..Default::default()
     };
     // nonlinear elimination on textured pillows: their thin soft flaps stall Newton's line
-    // search; continuous designs keep the plain Newton (BENCHMARKS.md, "Nonlinear elimination")
+    // search; continuous designs keep the plain Newton (BENCHMARKS.md, "Nonlinear elimination");
+    // `twist` takes their progressive twist as a rotation too (BENCHMARKS.md, "The pillow's
+    // twist as a rotation")
     let textured = sim.design == crate::scene::SimDesign::Texture;
     match sim.solver {
         crate::scene::SolverStrategy::Default if textured => s.with_elimination(),
+        crate::scene::SolverStrategy::Twist if textured => s.with_elimination().with_twist(),
         crate::scene::SolverStrategy::Stepped if textured => s.stepped().with_elimination(),
-        crate::scene::SolverStrategy::Default | crate::scene::SolverStrategy::NoElimination => s,
+        crate::scene::SolverStrategy::Default
+        | crate::scene::SolverStrategy::NoElimination
+        | crate::scene::SolverStrategy::Twist => s,
         crate::scene::SolverStrategy::Stepped => s.stepped(),
         crate::scene::SolverStrategy::Previous => s.previous(),
     }

@@ -402,7 +402,9 @@ fn run_case(
     progress: &dyn Progress,
 ) -> Result<(Case, Solved)> {
     let t0 = Instant::now();
-    let solver = &SolverSettings { elimination: solver.elimination && c.kind != CaseKind::Continuous, ..*solver };
+    let textured = c.kind != CaseKind::Continuous;
+    let solver =
+        &SolverSettings { elimination: solver.elimination && textured, twist: solver.twist && textured, ..*solver };
     let spec = PillowSpec { mesh_size_mm: c.mesh_mm, texture_edge_mm: c.edge_mm, ..spec.clone() };
     let (mut model, start) = build(&spec, &c.designs[0], &c.designs[1]).map_err(crate::error::Error::Simulation)?;
     let dofs = model.dofs();

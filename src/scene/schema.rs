@@ -346,6 +346,10 @@ pub enum SolverStrategy {
     /// The default without nonlinear elimination (a full step that raises the energy is only
     /// cut back), for comparison (BENCHMARKS.md).
     NoElimination,
+    /// The default with, on a clamped textured pillow, the part of each step that twists the
+    /// pillow progressively beyond the clamp taken as the exact rotations (BENCHMARKS.md, "The
+    /// pillow's twist as a rotation").
+    Twist,
 }
 
 /// Where the inflation's Newton solves start.
@@ -416,7 +420,8 @@ pub struct SimulationSettings {
     pub max_step_kpa: f64,
     /// Newton iterations per increment before it is cut back. Default 200.
     pub max_iterations: usize,
-    /// The Newton solver's strategy: `default`, `stepped`, `previous` or `no-elimination`.
+    /// The Newton solver's strategy: `default`, `stepped`, `previous`, `no-elimination` or
+    /// `twist`.
     /// Default `default`.
     pub solver: SolverStrategy,
     /// Where the solves start: `auto`, `flat` or `coarse`. Default `auto`.
