@@ -321,6 +321,13 @@ mod tests {
         assert!(Hinge::detect(&tris, &nodes, &free).is_none());
     }
 
+    /// A 120 x 24 mm Dyneema-on-TPU pillow on a 4 mm mesh, clamped across its start (4 mm).
+    fn clamped_pillow() -> crate::fem::pillow::PillowSpec {
+        use crate::fem::pillow::{Boundary, PillowSpec};
+        let materials = crate::scene::MaterialPreset::DyneemaTpu.materials();
+        PillowSpec::preset(120.0, 24.0, 4.0, 4.0, Boundary::ClampedStart { length_mm: 4.0 }, materials)
+    }
+
     /// A pillow clamped at its start whose faces differ there (fibres along the axis on the top
     /// face, the bare base below): its faces' bending moments at the clamp balance only after it
     /// has turned about the clamp's edge (and it bends like a C). The split step reaches the
@@ -328,18 +335,11 @@ mod tests {
     /// textured twisting pillows that turn by 85 degrees: BENCHMARKS.md, "The clamp's hinge").
     #[test]
     fn the_split_step_reaches_the_straight_steps_equilibrium_in_fewer_iterations() {
-        use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
+        use crate::fem::pillow::{FaceDesign, build};
         use crate::fem::{SolverSettings, measures::measure};
         use crate::field::{FaceField, Tensor2};
         use crate::progress::Silent;
-        let sp = PillowSpec::preset(
-            120.0,
-            24.0,
-            4.0,
-            4.0,
-            Boundary::ClampedStart { length_mm: 4.0 },
-            crate::scene::MaterialPreset::DyneemaTpu.materials(),
-        );
+        let sp = clamped_pillow();
         let field = FaceField::Uniform(Tensor2::from_angle(0.0, 0.9));
         let top = FaceDesign::Continuous { field: &field, vf: 0.5 };
         let p = 40.0;
@@ -427,18 +427,11 @@ mod tests {
     /// steps.
     #[test]
     fn the_twisted_step_reaches_the_straight_steps_equilibrium() -> Result<(), String> {
-        use crate::fem::pillow::{Boundary, FaceDesign, PillowSpec, build};
+        use crate::fem::pillow::{FaceDesign, build};
         use crate::fem::{SolverSettings, measures::measure};
         use crate::field::{FaceField, Tensor2};
         use crate::progress::Silent;
-        let sp = PillowSpec::preset(
-            120.0,
-            24.0,
-            4.0,
-            4.0,
-            Boundary::ClampedStart { length_mm: 4.0 },
-            crate::scene::MaterialPreset::DyneemaTpu.materials(),
-        );
+        let sp = clamped_pillow();
         let (f1, f2) = (
             FaceField::Uniform(Tensor2::from_angle(0.25 * std::f64::consts::PI, 0.9)),
             FaceField::Uniform(Tensor2::from_angle(-0.25 * std::f64::consts::PI, 0.9)),
