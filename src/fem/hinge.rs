@@ -57,6 +57,41 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+/// The rotation field `s_k w x (x_k - c)` about `axis` at `x` over the free dofs, for each node
+/// `k` with its share `s_k` (zero elsewhere).
+fn rotation_field(
+    axis: &Axis,
+    nodes: impl Iterator<Item = (usize, f64)>,
+    x: &[[f64; 3]],
+    free: &[Option<usize>],
+    nfree: usize,
+) -> Vec<f64> {
+    let mut t = vec![0.0; nfree];
+    for (k, s) in nodes {
+        let v = cross(axis.w, sub(x[k], axis.c));
+        for i in 0..3 {
+            if let Some(d) = free[3 * k + i] {
+                t[d] = s * v[i];
+            }
+        }
+    }
+    t
+}
+
+/// Turns each node `k` (all three of its dofs free in `u`) about `axis` by `theta` times its
+/// share `s_k` (radians, right-handed), in place.
+fn rotate(axis: &Axis, theta: f64, nodes: impl Iterator<Item = (usize, f64)>, u: &mut [f64], free: &[Option<usize>]) {
+    for (k, share) in nodes {
+        let (Some(i0), Some(i1), Some(i2)) = (free[3 * k], free[3 * k + 1], free[3 * k + 2]) else { continue };
+        let (s, c) = (share * theta).sin_cos();
+        let r = sub([u[i0], u[i1], u[i2]], axis.c);
+        // Rodrigues: r cos + (w x r) sin + w (w . r)(1 - cos)
+        let (wr, wd) = (cross(axis.w, r), dot(axis.w, r) * (1.0 - c));
+        let p: [f64; 3] = std::array::from_fn(|i| axis.c[i] + r[i] * c + wr[i] * s + axis.w[i] * wd);
+        (u[i0], u[i1], u[i2]) = (p[0], p[1], p[2]);
+    }
+}
+
 impl Hinge {
     /// The hinge of a mesh with the free dofs `free` (3 per node), if its supports make one.
     pub(super) fn detect(tris: &[[usize; 3]], nodes: &[[f64; 3]], free: &[Option<usize>]) -> Option<Hinge> {
@@ -133,30 +168,13 @@ impl Hinge {
 
     /// The hinge's rotation field at `x` over the free dofs: `w x (x - c)` at each turning node.
     pub(super) fn field(&self, axis: &Axis, x: &[[f64; 3]], free: &[Option<usize>], nfree: usize) -> Vec<f64> {
-        let mut t = vec![0.0; nfree];
-        for &k in &self.turning {
-            let v = cross(axis.w, sub(x[k], axis.c));
-            for i in 0..3 {
-                if let Some(d) = free[3 * k + i] {
-                    t[d] = v[i];
-                }
-            }
-        }
-        t
+        rotation_field(axis, self.turning.iter().map(|&k| (k, 1.0)), x, free, nfree)
     }
 
     /// Turns the turning nodes of the free dofs `u` by `theta` (radians, right-handed about the
     /// axis), in place.
     pub(super) fn turn(&self, axis: &Axis, theta: f64, u: &mut [f64], free: &[Option<usize>]) {
-        let (s, c) = theta.sin_cos();
-        for &k in &self.turning {
-            let (Some(i0), Some(i1), Some(i2)) = (free[3 * k], free[3 * k + 1], free[3 * k + 2]) else { continue };
-            let r = sub([u[i0], u[i1], u[i2]], axis.c);
-            // Rodrigues: r cos + (w x r) sin + w (w . r)(1 - cos)
-            let (wr, wd) = (cross(axis.w, r), dot(axis.w, r) * (1.0 - c));
-            let p: [f64; 3] = std::array::from_fn(|i| axis.c[i] + r[i] * c + wr[i] * s + axis.w[i] * wd);
-            (u[i0], u[i1], u[i2]) = (p[0], p[1], p[2]);
-        }
+        rotate(axis, theta, self.turning.iter().map(|&k| (k, 1.0)), u, free);
     }
 }
 
@@ -214,29 +232,13 @@ impl Twist {
 
     /// The twist's field at `x` over the free dofs: `s_k w x (x_k - c)` at each turning node.
     pub(super) fn field(&self, axis: &Axis, x: &[[f64; 3]], free: &[Option<usize>], nfree: usize) -> Vec<f64> {
-        let mut t = vec![0.0; nfree];
-        for &(k, s) in &self.share {
-            let v = cross(axis.w, sub(x[k], axis.c));
-            for i in 0..3 {
-                if let Some(d) = free[3 * k + i] {
-                    t[d] = s * v[i];
-                }
-            }
-        }
-        t
+        rotation_field(axis, self.share.iter().copied(), x, free, nfree)
     }
 
     /// Twists the free dofs `u` by `theta` (radians at the free end, right-handed about the
     /// axis), in place: each turning node turned by its share of it.
     pub(super) fn turn(&self, axis: &Axis, theta: f64, u: &mut [f64], free: &[Option<usize>]) {
-        for &(k, s) in &self.share {
-            let (Some(i0), Some(i1), Some(i2)) = (free[3 * k], free[3 * k + 1], free[3 * k + 2]) else { continue };
-            let (sn, c) = (s * theta).sin_cos();
-            let r = sub([u[i0], u[i1], u[i2]], axis.c);
-            let (wr, wd) = (cross(axis.w, r), dot(axis.w, r) * (1.0 - c));
-            let p: [f64; 3] = std::array::from_fn(|i| axis.c[i] + r[i] * c + wr[i] * sn + axis.w[i] * wd);
-            (u[i0], u[i1], u[i2]) = (p[0], p[1], p[2]);
-        }
+        rotate(axis, theta, self.share.iter().copied(), u, free);
     }
 }
 

@@ -70,7 +70,8 @@ pub struct SolverSettings {
     pub elimination: bool,
     /// Take the part of each Newton step (after the hinge's turn) that twists the pillow
     /// progressively beyond a clamp as the exact rotations ([`super::hinge::Twist`]); off (the
-    /// default here): a straight move. The pipeline turns it on for textured pillows.
+    /// default): a straight move. The pipeline turns it on for textured pillows with `[simulation]
+    /// solver = "twist"`.
     pub twist: bool,
 }
 

@@ -307,14 +307,19 @@ impl Model {
             });
             // the step's progressive twist (after the hinge's turn), `phi s`, taken as the exact
             // rotations by phi at the free end ([`hinge::Twist`])
-            let twisting =
-                twist.as_ref().zip(axis.as_ref()).zip(turn.as_ref()).and_then(|((tw, ha), (_, _, t, theta))| {
-                    let ta = tw.axis(ha, &x)?;
-                    let f = tw.field(&ta, &x, &self.free, self.nfree);
-                    let ff: f64 = f.iter().map(|v| v * v).sum();
-                    let phi = f.iter().zip(dx.iter().zip(t)).map(|(f, (d, t))| f * (d - theta * t)).sum::<f64>() / ff;
-                    (ff > 0.0 && phi.is_finite() && phi != 0.0).then_some((tw, ta, f, phi))
-                });
+            let twisting = twist.as_ref().zip(axis.as_ref()).and_then(|(tw, ha)| {
+                let ta = tw.axis(ha, &x)?;
+                let f = tw.field(&ta, &x, &self.free, self.nfree);
+                let ff: f64 = f.iter().map(|v| v * v).sum();
+                let rest: f64 = match &turn {
+                    Some((_, _, t, theta)) => {
+                        f.iter().zip(dx.iter().zip(t)).map(|(f, (d, t))| f * (d - theta * t)).sum()
+                    }
+                    None => f.iter().zip(&dx).map(|(f, d)| f * d).sum(),
+                };
+                let phi = rest / ff;
+                (ff > 0.0 && phi.is_finite() && phi != 0.0).then_some((tw, ta, f, phi))
+            });
             let slope = match &turn {
                 Some((_, _, t, theta)) => {
                     let cut = theta - theta.clamp(-hinge::MAX_TURN, hinge::MAX_TURN);
@@ -328,19 +333,19 @@ impl Model {
                 None => dx.clone(),
             });
             for attempt in 0..=s.line_search {
-                let un: Vec<f64> = match &turn {
-                    Some((h, a, t, theta)) => {
-                        let mut un: Vec<f64> =
-                            u.iter().zip(&dx).zip(t).map(|((u, d), t)| u + alpha * (d - theta * t)).collect();
-                        if let Some((tw, ta, f, phi)) = &twisting {
-                            un.iter_mut().zip(f).for_each(|(u, f)| *u -= alpha * phi * f);
-                            tw.turn(ta, alpha * phi, &mut un, &self.free);
-                        }
-                        h.turn(a, alpha * theta.clamp(-hinge::MAX_TURN, hinge::MAX_TURN), &mut un, &self.free);
-                        un
+                let mut un: Vec<f64> = match &turn {
+                    Some((_, _, t, theta)) => {
+                        u.iter().zip(&dx).zip(t).map(|((u, d), t)| u + alpha * (d - theta * t)).collect()
                     }
                     None => u.iter().zip(&dx).map(|(a, b)| a + alpha * b).collect(),
                 };
+                if let Some((tw, ta, f, phi)) = &twisting {
+                    un.iter_mut().zip(f).for_each(|(u, f)| *u -= alpha * phi * f);
+                    tw.turn(ta, alpha * phi, &mut un, &self.free);
+                }
+                if let Some((h, a, _, theta)) = &turn {
+                    h.turn(a, alpha * theta.clamp(-hinge::MAX_TURN, hinge::MAX_TURN), &mut un, &self.free);
+                }
                 let xn = self.positions(&x, &un);
                 let t1 = Instant::now();
                 // the trial point's energy and residual only: the tangent is assembled once the
