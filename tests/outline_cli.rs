@@ -433,3 +433,40 @@ fn the_trefoil_is_verified_and_simulated_along_its_axis() {
     assert!((row[7] - cont["bend_angle_deg"].as_f64().unwrap()).abs() < 1e-6, "{row:?} vs {cont}");
     assert!((row[1] - cont["end_distance_mm"].as_f64().unwrap()).abs() < 1e-6, "{row:?} vs {cont}");
 }
+
+/// A reader that stops early (`fspa inspect --json | head`) ends the output: no panic, and the
+/// exit code of a good outline stays 0. The outline's 20 000 vertices make the JSON far larger
+/// than a pipe's buffer, so the writes go on after the reader has gone.
+#[test]
+fn a_closed_output_pipe_ends_the_output_not_the_program() -> Result<(), String> {
+    use std::io::Read;
+    let tmp = TempDir::new("closed-pipe");
+    let path = tmp.path().join("many.svg");
+    let points: Vec<String> = (0..20000)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / 20000.0;
+            let r = 80.0 * (1.0 + 0.1 * (7.0 * a).sin());
+            format!("{:.4},{:.4}", 100.0 + r * a.cos(), 100.0 + r * a.sin())
+        })
+        .collect();
+    let svg = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="200mm" height="200mm" viewBox="0 0 200 200"><polygon points="{}"/></svg>"#,
+        points.join(" ")
+    );
+    std::fs::write(&path, svg).map_err(|e| e.to_string())?;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fspa"))
+        .args(["-q", "inspect", path.to_str().ok_or("path")?, "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .map_err(|e| e.to_string())?;
+    let mut first = [0u8; 100];
+    child.stdout.take().ok_or("no stdout")?.read_exact(&mut first).map_err(|e| e.to_string())?;
+    // the pipe's read end is dropped here
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(first.starts_with(b"{"), "{}", String::from_utf8_lossy(&first));
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    Ok(())
+}

@@ -1,12 +1,24 @@
 //! What the command prints while it works: progress bars and messages on standard error, at the
 //! verbosity the user chose.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::sync::Mutex;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::progress::Progress;
+
+/// Writes `text` and a newline to standard output. A reader that closed the pipe early (`fspa
+/// inspect --json | head`) ends the output, not the program; any other write error is reported
+/// on standard error.
+pub fn print_out(text: impl std::fmt::Display) {
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{text}").and_then(|()| out.flush()) {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("error: cannot write to standard output: {e}");
+        }
+    }
+}
 
 /// Progress bars on standard error (hidden when quiet or not a terminal); with `-v` and no
 /// terminal (a log file), one line per progress message instead.

@@ -7,7 +7,7 @@ use crate::error::Result;
 use crate::io::IoError;
 use crate::stitchfile as stitches;
 
-use super::console::Say;
+use super::console::{Say, print_out};
 
 /// `fspa inspect`: statistics of a DST or EXP file.
 pub fn inspect(file: &Path, trim_after: usize, speed: f64, json_out: bool, say: &Say) -> Result<()> {
@@ -56,7 +56,7 @@ pub fn inspect(file: &Path, trim_after: usize, speed: f64, json_out: bool, say: 
         say.info(format!("  header mismatch: {m}"));
     }
     if json_out {
-        println!("{}", serde_json::to_string_pretty(&st).expect("serialises"));
+        print_out(serde_json::to_string_pretty(&st).expect("serialises"));
     }
     Ok(())
 }
@@ -146,7 +146,7 @@ pub fn inspect_outline(
             "principal_axis_deg": axis_deg,
             "ring_mm": o.ring.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
         });
-        println!("{v:#}");
+        print_out(format!("{v:#}"));
     }
     Ok(())
 }

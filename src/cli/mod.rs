@@ -30,7 +30,7 @@ use crate::problem::Problem;
 use crate::scene::{SceneError, SimDesign};
 
 pub use args::{Cli, Command, ExportFormat, GlobalArgs, RunArgs, TargetArg};
-use console::{Bars, Say};
+use console::{Bars, Say, print_out};
 use files::{DirCache, Writer};
 use load::{SimMode, Targets, VerifyMode, load_plan};
 
@@ -82,7 +82,7 @@ pub fn main() -> i32 {
         Err(e) => {
             eprintln!("error: {e}");
             if cli.global.json {
-                println!("{}", json!({"error": e.to_string(), "exit_code": exit_code(&e)}));
+                print_out(json!({"error": e.to_string(), "exit_code": exit_code(&e)}));
             }
             exit_code(&e)
         }
@@ -164,7 +164,7 @@ fn check(scene: &Path, targets: &Targets, json_out: bool, say: &Say) -> Result<(
             .iter()
             .map(|f| json!({"face": f.face, "method": f.source.method(), "origin": f.origin, "key": f.key}))
             .collect();
-        println!("{}", json!({"scene": plan.name, "valid": true, "faces": faces, "warnings": plan.warnings}));
+        print_out(json!({"scene": plan.name, "valid": true, "faces": faces, "warnings": plan.warnings}));
     }
     Ok(())
 }
@@ -294,7 +294,7 @@ fn run_stages(args: &RunArgs, global: &GlobalArgs, say: &Say, command: &str, tar
         out.join("report.json").display()
     ));
     if global.json {
-        println!("{text}");
+        print_out(&text);
     }
     Ok(())
 }
@@ -378,7 +378,7 @@ fn export_inp(
         sim.pressures_kpa
     ));
     if global.json {
-        println!("{}", json!({"file": out.join(&rel).display().to_string()}));
+        print_out(json!({"file": out.join(&rel).display().to_string()}));
     }
     Ok(())
 }

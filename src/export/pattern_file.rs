@@ -104,7 +104,7 @@ pub fn decode(bytes: &[u8]) -> Result<FacePattern, String> {
     }
     let arr = |name: &str, size: usize| -> Result<&[u8], String> {
         let e = header.arrays.iter().find(|a| a.name == name).ok_or(format!("array `{name}` is missing"))?;
-        if e.bytes != n * size || e.offset.checked_add(e.bytes).is_none_or(|end| end > data.len()) {
+        if n.checked_mul(size) != Some(e.bytes) || e.offset.checked_add(e.bytes).is_none_or(|end| end > data.len()) {
             return Err(format!("array `{name}` does not fit the file"));
         }
         Ok(&data[e.offset..e.offset + e.bytes])

@@ -121,6 +121,10 @@ pub enum OptimiseError {
         "the optimisation produced a value that is not a finite number at iteration {0}. Fix: lower optimisation.move_limit"
     )]
     NonFinite(usize),
+    #[error(
+        "the design pressures {0:?} kPa are not usable: the optimiser needs at least one, each finite and above 0. Fix: set optimisation.pressures_kpa, e.g. [41]"
+    )]
+    NoPressures(Vec<f64>),
 }
 
 /// One design iteration's record.
@@ -353,6 +357,9 @@ impl Evaluator {
         }
         let objective = Objective::of(&problem.settings, &model.mesh, problem.pillow.actuator_length_mm());
         let mut pressures = problem.settings.pressures_kpa.clone();
+        if pressures.is_empty() || pressures.iter().any(|p| !(p.is_finite() && *p > 0.0)) {
+            return Err(OptimiseError::NoPressures(pressures));
+        }
         pressures.sort_by(f64::total_cmp);
         pressures.dedup();
         Ok(Self {
@@ -597,7 +604,7 @@ pub fn optimise(problem: &OptimisationProblem, progress: &dyn Progress) -> Resul
         cold: SolveReport::default(),
         earlier_starts: 0,
     };
-    let pmax = *ev.pressures().last().expect("validated: at least one pressure");
+    let pmax = *ev.pressures().last().ok_or_else(|| OptimiseError::NoPressures(Vec::new()))?;
     let npress = ev.pressures().len();
     let tally = |r: &mut OptimisationReport, e: &Evaluated| {
         r.forward_solves += npress;

@@ -241,3 +241,18 @@ fn a_warm_start_takes_the_design_before_the_last_where_that_is_the_nearer_equili
         first.objective
     );
 }
+
+#[test]
+fn an_optimisation_without_usable_pressures_is_refused_by_name() -> Result<(), String> {
+    for bad in [vec![], vec![41.0, f64::NAN], vec![0.0]] {
+        let mut p = problem(ObjectiveKind::CBend, Boundary::Free, false);
+        p.settings.pressures_kpa = bad.clone();
+        let e = match super::optimise(&p, &crate::progress::Silent) {
+            Err(e) => e,
+            Ok(_) => return Err(format!("{bad:?} was accepted")),
+        };
+        assert!(matches!(e, OptimiseError::NoPressures(_)), "{bad:?}: {e}");
+        assert!(e.to_string().contains("optimisation.pressures_kpa"), "{e}");
+    }
+    Ok(())
+}
