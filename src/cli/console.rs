@@ -1,5 +1,6 @@
 //! What the command prints while it works: progress bars and messages on standard error, at the
-//! verbosity the user chose.
+//! verbosity the user chose; and the one channel to standard output (`--json` summaries,
+//! `inspect`'s records), which a reader may close early.
 
 use std::io::{IsTerminal, Write};
 use std::sync::Mutex;
@@ -13,10 +14,10 @@ use crate::progress::Progress;
 /// on standard error.
 pub fn print_out(text: impl std::fmt::Display) {
     let mut out = std::io::stdout().lock();
-    if let Err(e) = writeln!(out, "{text}").and_then(|()| out.flush()) {
-        if e.kind() != std::io::ErrorKind::BrokenPipe {
-            eprintln!("error: cannot write to standard output: {e}");
-        }
+    if let Err(e) = writeln!(out, "{text}").and_then(|()| out.flush())
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        eprintln!("error: cannot write to standard output: {e}");
     }
 }
 
