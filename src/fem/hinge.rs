@@ -256,6 +256,16 @@ mod tests {
         (tris, nodes)
     }
 
+    /// The free dofs' values at the positions `nodes`.
+    fn unknowns(nodes: &[[f64; 3]], free: &[Option<usize>]) -> Vec<f64> {
+        (0..nodes.len() * 3).filter_map(|d| free[d].map(|_| nodes[d / 3][d % 3])).collect()
+    }
+
+    /// Node `k`'s position with the free dofs `u`, the rest where `nodes` holds them.
+    fn position(nodes: &[[f64; 3]], free: &[Option<usize>], u: &[f64], k: usize) -> [f64; 3] {
+        std::array::from_fn(|i| free[3 * k + i].map(|d| u[d]).unwrap_or(nodes[k][i]))
+    }
+
     fn free_of(n: usize, fixed: &[usize], partial: &[(usize, usize)]) -> (Vec<Option<usize>>, usize) {
         let mut free = vec![Some(0); 3 * n];
         for &k in fixed {
@@ -281,13 +291,11 @@ mod tests {
         let h = Hinge::detect(&tris, &nodes, &free).expect("a straight clamp edge is a hinge");
         assert_eq!(h.line, vec![3, 4, 5]);
         let axis = h.axis(&nodes).expect("collinear");
-        let mut u: Vec<f64> = (0..nodes.len() * 3).filter_map(|d| free[d].map(|_| nodes[d / 3][d % 3])).collect();
+        let mut u = unknowns(&nodes, &free);
         let u0 = u.clone();
         let theta = 0.7;
         h.turn(&axis, theta, &mut u, &free);
-        let x = |u: &[f64], k: usize| -> [f64; 3] {
-            std::array::from_fn(|i| free[3 * k + i].map(|d| u[d]).unwrap_or(nodes[k][i]))
-        };
+        let x = |u: &[f64], k: usize| position(&nodes, &free, u, k);
         // every distance between the line's and the free nodes is kept, and the far end has
         // turned by theta about the y axis
         for a in 3..nodes.len() {
@@ -392,13 +400,11 @@ mod tests {
         let ha = h.axis(&nodes).ok_or("collinear")?;
         let axis = tw.axis(&ha, &nodes).ok_or("the line from the clamp to the free end")?;
         assert!((axis.w[0] - 1.0).abs() < 1e-12 && (axis.c[1] - 1.0).abs() < 1e-12, "{axis:?}");
-        let mut u: Vec<f64> = (0..nodes.len() * 3).filter_map(|d| free[d].map(|_| nodes[d / 3][d % 3])).collect();
+        let mut u = unknowns(&nodes, &free);
         let u0 = u.clone();
         let theta = 1.1;
         tw.turn(&axis, theta, &mut u, &free);
-        let x = |u: &[f64], k: usize| -> [f64; 3] {
-            std::array::from_fn(|i| free[3 * k + i].map(|d| u[d]).unwrap_or(nodes[k][i]))
-        };
+        let x = |u: &[f64], k: usize| position(&nodes, &free, u, k);
         // each node keeps its place along the axis and its distance from it, and turns about it
         // by its share of theta (the nodes on the axis, y = 1, stay)
         for (k, node) in nodes.iter().enumerate().skip(6) {
