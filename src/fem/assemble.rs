@@ -128,6 +128,23 @@ impl Model {
                 ]
             };
             let bs = [b(0), b(1), b(2)];
+            // the area's collapse resisted ([`tension::collapse`]): dJ/dx_a = g_a1 F2 x n + g_a2 n x F1
+            // for the area ratio J = |F1 x F2| and the normal n, and the barrier's dB/dJ, d2B/dJ2
+            let mut dj = [[0.0f64; 3]; 3];
+            let mut bar = (0.0f64, 0.0f64);
+            let m = cross(f1, f2);
+            let ratio = dot(m, m).sqrt();
+            if let Some((energy, d1, d2)) = tension::collapse(ratio, w * t.qm[0][0].abs().max(t.qm[1][1].abs())) {
+                let n = [m[0] / ratio, m[1] / ratio, m[2] / ratio];
+                let (a2, b2) = (cross(f2, n), cross(n, f1));
+                for (a, row) in dj.iter_mut().enumerate() {
+                    for (i, v) in row.iter_mut().enumerate() {
+                        *v = t.g[a][0] * a2[i] + t.g[a][1] * b2[i];
+                    }
+                }
+                out.energy.push(energy);
+                bar = (d1, d2);
+            }
             // pressure: V_t = 1/6 x1 . (x2 x x3), on the closed surface only
             let p = if t.pressurised { p_kpa } else { 0.0 };
             let dv = [cross(xs[1], xs[2]), cross(xs[2], xs[0]), cross(xs[0], xs[1])];
@@ -135,7 +152,7 @@ impl Model {
             for a in 0..3 {
                 for i in 0..3 {
                     if let Some(r) = free[3 * t.n[a] + i] {
-                        let fm = w * (bs[a][0][i] * s[0] + bs[a][1][i] * s[1] + bs[a][2][i] * s[2]);
+                        let fm = w * (bs[a][0][i] * s[0] + bs[a][1][i] * s[1] + bs[a][2][i] * s[2]) + bar.0 * dj[a][i];
                         let fp = p * dv[a][i] / 6.0;
                         out.grad.push((r, fm - fp));
                         out.pforce.push((r, fp));
@@ -178,6 +195,8 @@ impl Model {
                                 v += w * bs[a][r][i] * qb;
                             }
                             v -= p * ph[i][j] / 6.0;
+                            // the barrier's convex part only (see [`tension::collapse`])
+                            v += bar.1 * dj[a][i] * dj[bb][j];
                             out.hess.push(v);
                         }
                     }
@@ -370,35 +389,101 @@ mod tests {
         assert!(one.2.iter().any(|v| *v != 0.0) && one.1.iter().all(|v| v.is_finite()));
     }
 
+    /// The 24 x 16 mm pillow of the finite-difference tests.
+    fn small_spec(model: ShellModel, membrane: Membrane) -> PillowSpec {
+        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
+        PillowSpec {
+            length_mm: 24.0,
+            width_mm: 16.0,
+            mesh_size_mm: 4.0,
+            zone: RectMm { x0: 4.0, y0: 4.0, x1: 20.0, y1: 12.0 },
+            valve: None,
+            materials: MaterialPair {
+                stiff,
+                soft,
+                stiff_fraction: 0.5,
+                micromechanics: Default::default(),
+                texture_law: None,
+            },
+            boundary: Boundary::Free,
+            bending: true,
+            model,
+            membrane: Some(membrane),
+            texture_edge_mm: None,
+            outline: None,
+            diagonals: Default::default(),
+        }
+    }
+
+    /// A triangle crushed to a twentieth of its area: its collapse barrier is active, and the
+    /// gradient at its nodes still matches central differences of the energy (the tangent keeps
+    /// the barrier's convex part only, so it is not compared).
+    #[test]
+    fn a_crushed_triangle_resists_with_an_exact_gradient() -> Result<(), String> {
+        let spec = small_spec(ShellModel::Fabric, Membrane::Triangles);
+        let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
+        let (m, start) = build(&spec, &FaceDesign::Continuous { field: &field, vf: 0.5 }, &FaceDesign::Bare)
+            .map_err(|e| e.to_string())?;
+        let mut x: Vec<[f64; 3]> = start.iter().map(|p| [1.01 * p[0], 0.99 * p[1], 2.0 * p[2]]).collect();
+        // an interior triangle of the top face: its third node moved to just off its opposite edge
+        let t = m
+            .tris
+            .iter()
+            .position(|t| t.n.iter().all(|&k| (0..3).all(|c| m.free_index(k, c).is_some())))
+            .ok_or("no free triangle")?;
+        let [a, b, c] = m.tris[t].n;
+        let mid: [f64; 3] = std::array::from_fn(|i| 0.5 * (x[a][i] + x[b][i]));
+        x[c] = std::array::from_fn(|i| mid[i] + 0.05 * (x[c][i] - mid[i]));
+        let (f1, f2) = m.tris[t].columns(|k, i| x[k][i]);
+        let area = super::dot(super::cross(f1, f2), super::cross(f1, f2)).sqrt();
+        if !(area > 0.0 && area < super::tension::COLLAPSE_RATIO) {
+            return Err(format!("area ratio {area} not in the barrier's range"));
+        }
+        let p_kpa = 5.0;
+        let (_, g) = m.gradient(&x, p_kpa);
+        let u = m.unknowns_of(&x);
+        let h = 1e-6;
+        let model = &m;
+        let dofs: Vec<usize> =
+            [a, b, c].iter().flat_map(|&k| (0..3).filter_map(move |i| model.free_index(k, i))).collect();
+        let gmax = dofs.iter().fold(0.0f64, |acc, &k| acc.max(g[k].abs()));
+        for &k in &dofs {
+            let (mut up, mut dn) = (u.clone(), u.clone());
+            up[k] += h;
+            dn[k] -= h;
+            let fd = (m.gradient(&m.with_unknowns(&x, &up), p_kpa).0 - m.gradient(&m.with_unknowns(&x, &dn), p_kpa).0)
+                / (2.0 * h);
+            if (fd - g[k]).abs() > 1e-5 * gmax.max(1e-6) {
+                return Err(format!("grad {k}: {fd} vs {}", g[k]));
+            }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn the_collapse_barrier_is_twice_continuous_at_its_ratio_and_absent_above() {
+        use super::tension::{COLLAPSE_RATIO, collapse};
+        assert!(collapse(COLLAPSE_RATIO + 1e-9, 1.0).is_none() && collapse(0.5, 1.0).is_none());
+        assert!(collapse(0.0, 1.0).is_none(), "an exactly vanished area has no normal");
+        let (e, d1, d2) = collapse(COLLAPSE_RATIO - 1e-3, 2.0).unwrap_or((1.0, 1.0, 1.0));
+        assert!(e > 0.0 && e < 1e-8 && d1 < 0.0 && d1 > -1e-5 && d2 > 0.0 && d2 < 1.3e-2);
+        // derivatives against differences of the energy
+        let (j, s) = (0.07, 3.0);
+        let f = |r: f64| collapse(r, s).map_or(f64::NAN, |v| v.0);
+        let df = |r: f64| collapse(r, s).map_or(f64::NAN, |v| v.1);
+        let (_, d1, d2) = collapse(j, s).unwrap_or((0.0, 0.0, 0.0));
+        assert!(((f(j + 1e-6) - f(j - 1e-6)) / 2e-6 - d1).abs() < 1e-6);
+        assert!(((df(j + 1e-6) - df(j - 1e-6)) / 2e-6 - d2).abs() < 1e-6);
+    }
+
     /// The whole pillow's gradient and tangent (membrane, patch bending with hinged seams, the
     /// welded seal band, pressure) against central differences of the energy, in both models.
     #[test]
     fn the_pillows_gradient_and_tangent_match_finite_differences() {
-        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
         let models = [ShellModel::Fabric, ShellModel::Shell];
         for (model, membrane) in models.into_iter().flat_map(|m| [(m, Membrane::Triangles), (m, Membrane::NodalFibres)])
         {
-            let spec = PillowSpec {
-                length_mm: 24.0,
-                width_mm: 16.0,
-                mesh_size_mm: 4.0,
-                zone: RectMm { x0: 4.0, y0: 4.0, x1: 20.0, y1: 12.0 },
-                valve: None,
-                materials: MaterialPair {
-                    stiff: stiff.clone(),
-                    soft: soft.clone(),
-                    stiff_fraction: 0.5,
-                    micromechanics: Default::default(),
-                    texture_law: None,
-                },
-                boundary: Boundary::Free,
-                bending: true,
-                model,
-                membrane: Some(membrane),
-                texture_edge_mm: None,
-                outline: None,
-                diagonals: Default::default(),
-            };
+            let spec = small_spec(model, membrane);
             let field = FaceField::Uniform(Tensor2::from_angle(0.4, 0.8));
             let (m, start) =
                 build(&spec, &FaceDesign::Continuous { field: &field, vf: 0.5 }, &FaceDesign::Bare).unwrap();

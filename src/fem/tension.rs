@@ -21,10 +21,40 @@
 //! model adds `residual` times the full energy: the small compressive stiffness a wrinkled sheet
 //! keeps through its bending (1e-3 by default, [`RESIDUAL`]).
 
+//!
+//! # The collapse of an element's area
+//!
+//! Neither the relaxed energy (zero when slack) nor the residual share of St. Venant-Kirchhoff's
+//! (finite at zero area) resists a triangle's area shrinking to nothing, and on verify's finest
+//! textured meshes a crushed seal-band triangle did: samples/c-bend.toml's texture at 2.5 / 0.625
+//! mm stopped with a band triangle pressed to 1 % of its area, its three nodes carrying all but
+//! 0.02 % of the residual (the rotation-free bending divides by the area). A real sheet wrinkles
+//! at a scale finer than the mesh long before that. So every triangle whose area ratio
+//! `J = |F1 x F2|` (deformed over reference area) falls below [`COLLAPSE_RATIO`] adds the barrier
+//! `B(J) = k (J_c - J)^3` per reference volume ([`collapse`]), with `k` the larger of the
+//! membrane's two axial stiffnesses: zero with its first two derivatives at `J_c`, so the energy
+//! stays C^2, and never active in the wrinkling range above it. Its tangent keeps the convex part
+//! `B'' dJ dJ^T` only: the area's own second derivative, times `B' < 0`, is singular as the area
+//! vanishes. The gradient is exact, so Newton converges to the same equilibrium (BENCHMARKS.md,
+//! "The samples' finest textured meshes").
+
 use crate::material::Q3;
 
 /// Share of the full (unrelaxed) energy kept in compression.
 pub const RESIDUAL: f64 = 1e-3;
+
+/// The area ratio below which a triangle's membrane resists the collapse of its area.
+pub const COLLAPSE_RATIO: f64 = 0.2;
+
+/// The collapse barrier of a triangle whose area ratio is `ratio`, `scale` its stiffness times its
+/// reference volume (N mm): the energy and its first and second derivatives in the ratio, or None
+/// above [`COLLAPSE_RATIO`] (and at an exactly vanished area, whose normal is undefined).
+pub fn collapse(ratio: f64, scale: f64) -> Option<(f64, f64, f64)> {
+    (ratio < COLLAPSE_RATIO && ratio > 0.0).then(|| {
+        let d = COLLAPSE_RATIO - ratio;
+        (scale * d * d * d, -3.0 * scale * d * d, 6.0 * scale * d)
+    })
+}
 
 /// Membrane state of one element.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
