@@ -359,8 +359,6 @@ impl Model {
 mod tests {
     use crate::fem::pillow::{Boundary, FaceDesign, Membrane, PillowSpec, ShellModel, build};
     use crate::field::{FaceField, Tensor2};
-    use crate::geom::RectMm;
-    use crate::material::MaterialPair;
     use crate::mesh::Zone;
     use crate::scene::MaterialPreset;
 
@@ -391,28 +389,8 @@ mod tests {
 
     /// The 24 x 16 mm pillow of the finite-difference tests.
     fn small_spec(model: ShellModel, membrane: Membrane) -> PillowSpec {
-        let (stiff, soft) = MaterialPreset::DyneemaTpu.materials();
-        PillowSpec {
-            length_mm: 24.0,
-            width_mm: 16.0,
-            mesh_size_mm: 4.0,
-            zone: RectMm { x0: 4.0, y0: 4.0, x1: 20.0, y1: 12.0 },
-            valve: None,
-            materials: MaterialPair {
-                stiff,
-                soft,
-                stiff_fraction: 0.5,
-                micromechanics: Default::default(),
-                texture_law: None,
-            },
-            boundary: Boundary::Free,
-            bending: true,
-            model,
-            membrane: Some(membrane),
-            texture_edge_mm: None,
-            outline: None,
-            diagonals: Default::default(),
-        }
+        let preset = PillowSpec::preset(24.0, 16.0, 4.0, 4.0, Boundary::Free, MaterialPreset::DyneemaTpu.materials());
+        PillowSpec { model, membrane: Some(membrane), ..preset }
     }
 
     /// A triangle crushed to a twentieth of its area: its collapse barrier is active, and the
