@@ -425,6 +425,18 @@ mod tests {
         let dofs: Vec<usize> =
             [a, b, c].iter().flat_map(|&k| (0..3).filter_map(move |i| model.free_index(k, i))).collect();
         let gmax = dofs.iter().fold(0.0f64, |acc, &k| acc.max(g[k].abs()));
+        // the barrier's own force on the crushed node is far above the comparison's tolerance,
+        // so an error in it would show
+        let tr = &m.tris[t];
+        let scale = tr.area * tr.section.thickness * tr.qm[0][0].abs().max(tr.qm[1][1].abs());
+        let (_, d1, _) = super::tension::collapse(area, scale).ok_or("the barrier is not active")?;
+        let mv = super::cross(f1, f2);
+        let n = mv.map(|v| v / area);
+        let (a2, b2) = (super::cross(f2, n), super::cross(n, f1));
+        let push = (0..3).map(|i| (d1 * (tr.g[2][0] * a2[i] + tr.g[2][1] * b2[i])).powi(2)).sum::<f64>().sqrt();
+        if push < 1e-2 * gmax {
+            return Err(format!("the barrier's force {push} is lost in the gradient ({gmax})"));
+        }
         for &k in &dofs {
             let (mut up, mut dn) = (u.clone(), u.clone());
             up[k] += h;
