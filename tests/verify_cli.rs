@@ -130,7 +130,8 @@ fn verify_reports_every_case_and_the_shares_it_claims() {
     // with min_retention = 0 only a texture that works against its design (negative share) warns
     let v = json(&out.join("verify/verification.json"));
     let worst = v["retention"].as_array().unwrap().iter().map(f).fold(f64::INFINITY, f64::min);
-    assert_eq!(stderr(&o).contains("the texture keeps only"), worst < 0.0, "{worst}: {}", stderr(&o));
+    assert_eq!(stderr(&o).contains("the texture works against its design"), worst < 0.0, "{worst}: {}", stderr(&o));
+    assert!(!stderr(&o).contains("the texture keeps only"), "{}", stderr(&o));
 
     // identical inputs, byte-identical outputs (wall times live in report.json only), also with
     // one thread, where the cases are solved one after the other instead of two at a time

@@ -54,8 +54,9 @@ use crate::progress::Progress;
 use crate::scene::{Baseline, ObjectiveKind, SimDesign, SimulationSettings, VerifyStart};
 
 /// Version of the verification; part of its cache key (8: a mesh-error warning names a branch
-/// jump between the meshes).
-pub const VERIFY_ALGORITHM: u32 = 8;
+/// jump between the meshes; 9: a texture whose measure has the other sign from its design's is
+/// said to work against it).
+pub const VERIFY_ALGORITHM: u32 = 9;
 
 /// The quantity a design is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -486,6 +487,43 @@ fn ratios(a: &Case, b: &Case, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
     a.measures.iter().zip(&a.performance).filter_map(|(m, pa)| Some(f(*pa, b.performance_at(m.p_kpa)?))).collect()
 }
 
+/// The warning when the texture keeps less of its design's performance than `min_retention`
+/// at some pressure, or None. A texture whose measure has the other sign from its design's works
+/// against it, which is not a matter of degree: the message says so, with both figures at that
+/// pressure, and the remedy points at the shapes and at the design's start rather than at the
+/// homogenised model's overstatement.
+fn retention_warning(tex: &Case, cont: &Case, min_retention: f64, name: &str) -> Option<Warning> {
+    let worst = tex
+        .measures
+        .iter()
+        .zip(&tex.performance)
+        .filter_map(|(m, &t)| Some((m.p_kpa, t, cont.performance_at(m.p_kpa)?)))
+        .map(|(p, t, c)| (share(t, c), p, t, c))
+        .min_by(|a, b| a.0.total_cmp(&b.0))?;
+    let (kept, p, t, c) = worst;
+    if !kept.is_finite() || kept >= min_retention {
+        return None;
+    }
+    let limit = format!("verify.min_retention = {:.0} %", 100.0 * min_retention);
+    if kept < 0.0 {
+        return Some(Warning {
+            message: format!(
+                "the texture works against its design: at {p} kPa its {name} is {t:+.2} where the continuous design's is {c:+.2}, so it keeps {:.0} % ({limit})",
+                100.0 * kept
+            ),
+            remedy: "the texture as cut reaches another mechanism or another equilibrium than its homogenised design: compare their shapes (verify/verification.json, simulate/), start the textures from the design's shape (verify.start = \"design\") to see whether the texture holds it, and compare designs by their textured figures".into(),
+        });
+    }
+    Some(Warning {
+        message: format!("the texture keeps only {:.0} % of the continuous design's {name} ({limit})", 100.0 * kept),
+        // measured on the samples (BENCHMARKS.md, "The twist against the fibre angle" and
+        // "The samples with this version's model"): halving the pitch or tripling the filter
+        // radius moved the textured figures by under 7 %, while the homogenised models
+        // overstated them by up to several times
+        remedy: "expect the texture's figures rather than the continuous design's: the homogenised model overstates what the texture does, and a wider optimisation.filter_radius_mm or a finer pattern.pitch_mm moved the measured textured figures by under 7 % (BENCHMARKS.md, \"The twist against the fibre angle\"); compare designs by their textured figures and the stripes baseline, and check the texture's defects in pattern/".into(),
+    })
+}
+
 /// [`mesh_estimate`] at every pressure the three cases reached, relative to the reference case
 /// where it reached the pressure too.
 fn mesh_estimates(fine: &Case, medium: &Case, coarse: &Case, reference: &Case) -> Vec<MeshEstimate> {
@@ -670,22 +708,7 @@ pub fn verify(
             });
         }
     }
-    let worst = retention.iter().copied().fold(f64::INFINITY, f64::min);
-    if worst.is_finite() && worst < s.verify_settings().min_retention {
-        warnings.push(Warning {
-            message: format!(
-                "the texture keeps only {:.0} % of the continuous design's {} (verify.min_retention = {:.0} %)",
-                100.0 * worst,
-                performance.name(),
-                100.0 * s.verify_settings().min_retention
-            ),
-            // measured on the samples (BENCHMARKS.md, "The twist against the fibre angle" and
-            // "The samples with this version's model"): halving the pitch or tripling the filter
-            // radius moved the textured figures by under 7 %, while the homogenised models
-            // overstated them by up to several times
-            remedy: "expect the texture's figures rather than the continuous design's: the homogenised model overstates what the texture does, and a wider optimisation.filter_radius_mm or a finer pattern.pitch_mm moved the measured textured figures by under 7 % (BENCHMARKS.md, \"The twist against the fibre angle\"); compare designs by their textured figures and the stripes baseline, and check the texture's defects in pattern/".into(),
-        });
-    }
+    warnings.extend(retention_warning(tex, cont, s.verify_settings().min_retention, performance.name()));
     let worst_error = mesh_error.iter().map(|e| e.relative_error).fold(0.0, f64::max);
     if worst_error > s.verify_settings().max_mesh_error {
         let orders: Vec<String> =
@@ -778,6 +801,28 @@ mod tests {
         // relative to the larger of the result and the reference (the continuous design)
         let e = mesh_estimate(10.0, 0.5, 0.7, 0.3, 5.0);
         assert!((e.error - 0.6).abs() < 1e-12 && (e.relative_error - 0.12).abs() < 1e-12, "{e:?}");
+    }
+
+    #[test]
+    fn a_texture_below_its_retention_warns_and_one_against_its_design_says_so() -> Result<(), String> {
+        let design = case(CaseKind::Continuous, &[27.0, 41.0], &[90.0, 80.0]);
+        let low = case(CaseKind::Texture, &[27.0, 41.0], &[30.0, 60.0]);
+        let w = retention_warning(&low, &design, 0.8, "bending angle").ok_or("no warning")?;
+        assert!(
+            w.message.starts_with("the texture keeps only 33 % of the continuous design's bending angle"),
+            "{}",
+            w.message
+        );
+        assert!(w.remedy.contains("pattern.pitch_mm"), "{}", w.remedy);
+        assert!(retention_warning(&low, &design, 0.3, "bending angle").is_none());
+        // samples/trefoil.toml: the texture curls the other way from its design
+        let against = case(CaseKind::Texture, &[27.0, 41.0], &[-8.18, -6.5]);
+        let w = retention_warning(&against, &design, 0.0, "bending angle").ok_or("no warning")?;
+        assert!(w.message.starts_with("the texture works against its design: at 27 kPa its bending angle is -8.18 where the continuous design's is +90.00, so it keeps -9 %"), "{}", w.message);
+        assert!(w.remedy.contains("verify.start = \"design\""), "{}", w.remedy);
+        // a texture that reached no pressure of the design's warns of nothing here
+        assert!(retention_warning(&case(CaseKind::Texture, &[10.0], &[1.0]), &design, 0.8, "bending angle").is_none());
+        Ok(())
     }
 
     #[test]
