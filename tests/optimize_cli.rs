@@ -13,6 +13,29 @@ fn sample_text(name: &str, extra: &str) -> String {
     format!("{}\n{extra}", kept.join("\n"))
 }
 
+/// The C-bend sample's scene with its two optimised faces (and its `[optimisation]` table)
+/// replaced by `faces`: the same sheet, materials, texture law, pattern and simulation.
+fn c_bend_with(faces: &str) -> String {
+    let text = sample_text("c-bend.toml", "");
+    let (Some(a), Some(b)) = (text.find("[orientation.top]"), text.find("[pattern]")) else {
+        panic!("samples/c-bend.toml has no [orientation.top] before [pattern]")
+    };
+    format!("{}{faces}\n{}", &text[..a], &text[b..])
+}
+
+/// A copy of the directory tree `from` at `to`.
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            copy_dir(&p, &to.join(e.file_name()));
+        } else {
+            std::fs::copy(&p, to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
 /// The history: objective never rises (rejected steps are not taken), and falls overall. A row
 /// `from_flat` is the same design inflated again from the flat sheet, which reached another
 /// equilibrium than the warm-started one (by a hair or by a branch: samples/s-bend.toml's rose
@@ -50,8 +73,11 @@ fn the_c_bend_sample_runs_from_targets_to_machine_files_and_beats_the_stripes() 
     let rows = check_history(&out);
     let bend = rows.numbers("bend_angle_deg");
     let (b0, b1) = (bend[0], *bend.last().unwrap());
-    // the sample asks for 90 degrees toward the top face at 41 kPa
-    assert!(b1 > b0 + 20.0 && b1 > 30.0, "bend {b0} -> {b1} deg");
+    // the sample asks for 90 degrees toward the top face at 41 kPa; with the texture law
+    // calibrated on its chamber the run goes from the best simple start's 4.6 degrees to about 21
+    assert!(b1 > 3.0 * b0 && b1 > 15.0, "bend {b0} -> {b1} deg");
+    let cal = Csv::read(&out.join("homogenise/calibration.csv"));
+    assert_eq!(cal.numbers("angle_deg").len(), 9, "{:?}", cal.rows);
     // every fabrication target ran on the optimised texture
     for f in ["laser/c-bend-cut.dxf", "heatpress/c-bend-layout.dxf", "pattern/top.fspat", "pattern/bottom.fspat"] {
         assert!(out.join(f).exists(), "{f}");
@@ -65,19 +91,25 @@ fn the_c_bend_sample_runs_from_targets_to_machine_files_and_beats_the_stripes() 
     assert!((sim_b - b1).abs() < 1e-3, "simulated {sim_b} vs optimised {b1}");
     // it bends more than the classical design (transverse stripes on the top face, bare bottom,
     // same materials) and the simple one (fibres along the axis on one face, across it on the
-    // other, fully aligned) at each of the paper's pressures, in the same continuous model
-    let base = tmp.path().join("stripes");
-    ok(fspa(&["-q", "simulate", "samples/c-bend-stripes.toml", "--out", base.to_str().unwrap()]));
-    let simple_text = sample_text("c-bend-stripes.toml", "")
-        .replace("kind = \"stripes\"\nangle_deg = 90      # transverse: the stripes run across the width\npitch_mm = 10\nduty = 0.5", "kind = \"uniform\"\nangle_deg = 0")
-        .replace("[orientation.bottom]\nkind = \"bare\"", "[orientation.bottom]\nkind = \"uniform\"\nangle_deg = 90");
-    assert!(simple_text.contains("angle_deg = 0") && simple_text.contains("angle_deg = 90"), "{simple_text}");
-    let simple_scene = write_scene(tmp.path(), "simple.toml", &simple_text);
-    let simple = tmp.path().join("simple");
-    ok(fspa(&["-q", "simulate", simple_scene.to_str().unwrap(), "--out", simple.to_str().unwrap()]));
+    // other, fully aligned) at each of the paper's pressures, in the same continuous model: the
+    // sample's scene with its faces replaced, whose texture law is the sample's, reused
+    let mut others = Vec::new();
+    for (name, faces) in [
+        ("stripes", "[orientation.top]\nkind = \"stripes\"\nangle_deg = 90\npitch_mm = 10\nduty = 0.5\n\n[orientation.bottom]\nkind = \"bare\"\n"),
+        ("simple", "[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = 90\n"),
+    ] {
+        let scene = write_scene(tmp.path(), &format!("{name}.toml"), &c_bend_with(faces));
+        let other = tmp.path().join(name);
+        copy_dir(&out.join("homogenise"), &other.join("homogenise"));
+        ok(fspa(&["-q", "simulate", scene.to_str().unwrap(), "--out", other.to_str().unwrap()]));
+        let r = json(&other.join("report.json"));
+        assert_eq!(r["stages"]["homogenise"]["provenance"], "cached", "{name}: {r}");
+        others.push(other);
+    }
+    let [base, simple] = [&others[0], &others[1]];
     for p in ["27", "41", "55"] {
         let ours = measure_at(&out, p, "bend_angle_deg");
-        for other in [&base, &simple] {
+        for other in [base, simple] {
             let theirs = measure_at(other, p, "bend_angle_deg");
             assert!(
                 ours > 1.5 * theirs.abs(),
