@@ -3,6 +3,7 @@ rigidity (issue 11, item 4), in the default fabric model.
 
 usage: python3 benches/rigidity.py [--rigidities 15,1.5,0.113,0.0113] [--cases twist,c-bend]
                                    [--edge 1] [--keep DIR] [--json FILE]
+                                   [--verify [--texture-mesh MM --texture-edge MM]]
 
 Two small pillows, 120 x 24 mm, seal band 4 mm, Dyneema patches on TPU (the preset), mesh 4 mm:
   - twist: +45 / -45 degree stripes (pitch 8 mm) on the two faces, start clamped, 20 and 30 kPa
@@ -16,6 +17,10 @@ laminate of patch and base follows by the parallel-axis rule, simulation.json re
 continuous (homogenised) design and the texture as cut (refined to `--edge` mm at every
 stiff/soft interface) are simulated with `fspa simulate`; the retention is texture / continuous,
 as `fspa verify` reports it, but from this one textured mesh rather than verify's three.
+With `--verify` each case is run through `fspa verify` instead (its three nested texture meshes,
+by default verify's own, 2.5 / 0.625, 5 / 1.25 and 10 / 2.5 mm, or `--texture-mesh` /
+`--texture-edge` for the finest; pressures 20 and 30 kPa): verify's retention (texture on the
+finest mesh / continuous) with its estimated mesh error.
 Needs `cargo build --release` first.
 """
 import argparse
@@ -92,6 +97,50 @@ def run(case, d_s, design, edge, work):
     return out
 
 
+def run_verify(case, d_s, work, mesh, edge):
+    d = work / f"{case}-verify-{d_s}"
+    d.mkdir(parents=True, exist_ok=True)
+    s = d / "scene.toml"
+    extra = "[verify]\npressures_kpa = [20, 30]\n"
+    if mesh:
+        extra += f"texture_mesh_mm = {mesh}\n"
+    if edge:
+        extra += f"texture_edge_mm = {edge}\n"
+    s.write_text(scene(case, d_s, "continuous", 1.0) + extra)
+    t0 = time.time()
+    r = subprocess.run([str(FSPA), "-q", "verify", str(s), "--out", str(d / "out")], capture_output=True, text=True)
+    secs = time.time() - t0
+    if r.returncode != 0:
+        return {"error": r.stderr.strip()[-300:], "seconds": secs}
+    v = json.loads((d / "out" / "verify" / "verification.json").read_text())
+    return {"seconds": secs, "verification": v}
+
+
+def verify_table(a, work):
+    results = []
+    print("| case | D patch, N mm | measure | continuous 20 / 30 kPa | texture, finest mesh | check meshes | "
+          "texture keeps | mesh error | dofs, finest | s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for case in a.cases.split(","):
+        for d_s in [float(v) for v in a.rigidities.split(",")]:
+            r = run_verify(case, d_s, work, a.texture_mesh, a.texture_edge)
+            results.append({"case": case, "d_patch": d_s, **r})
+            if "error" in r:
+                print(f"| {case} | {d_s:g} | | failed: {r['error']} | | | | | | {r['seconds']:.0f} |")
+                sys.stdout.flush()
+                continue
+            v = r["verification"]
+            cs = v["cases"]
+            two = lambda c: " / ".join(f"{x:+.2f}" for x in c["performance"]) if c.get("performance") else "failed"
+            pct = lambda xs: " / ".join(f"{100 * x:.0f}" for x in xs) + " %"
+            print(f"| {case} | {d_s:g} | {v['performance']} | {two(cs[0])} | {two(cs[1])} | {two(cs[2])} and {two(cs[3])} | "
+                  f"{pct(v['retention'])} | {pct([e['relative_error'] for e in v['mesh_error']])} | {cs[1]['dofs']} | "
+                  f"{r['seconds']:.0f} |")
+            sys.stdout.flush()
+    if a.json:
+        pathlib.Path(a.json).write_text(json.dumps(results, indent=1))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--rigidities", default="15,1.5,0.113,0.0113")
@@ -99,8 +148,17 @@ def main():
     ap.add_argument("--edge", type=float, default=1.0)
     ap.add_argument("--keep")
     ap.add_argument("--json")
+    ap.add_argument("--fspa", default=str(FSPA), help="the fspa binary (default: target/release/fspa)")
+    ap.add_argument("--verify", action="store_true")
+    ap.add_argument("--texture-mesh", type=float)
+    ap.add_argument("--texture-edge", type=float)
     a = ap.parse_args()
+    global FSPA
+    FSPA = pathlib.Path(a.fspa).resolve()
     work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-rigidity-"))
+    if a.verify:
+        verify_table(a, work)
+        return
     results = []
     print("| case | D patch, N mm | D laminate, N mm | p, kPa | measure | continuous | texture | retention | height cont. / tex., mm | dofs tex. | s cont. / tex. |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")

@@ -95,8 +95,14 @@ fn the_c_bend_sample_runs_from_targets_to_machine_files_and_beats_the_stripes() 
     // sample's scene with its faces replaced, whose texture law is the sample's, reused
     let mut others = Vec::new();
     for (name, faces) in [
-        ("stripes", "[orientation.top]\nkind = \"stripes\"\nangle_deg = 90\npitch_mm = 10\nduty = 0.5\n\n[orientation.bottom]\nkind = \"bare\"\n"),
-        ("simple", "[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = 90\n"),
+        (
+            "stripes",
+            "[orientation.top]\nkind = \"stripes\"\nangle_deg = 90\npitch_mm = 10\nduty = 0.5\n\n[orientation.bottom]\nkind = \"bare\"\n",
+        ),
+        (
+            "simple",
+            "[orientation.top]\nkind = \"uniform\"\nangle_deg = 0\n\n[orientation.bottom]\nkind = \"uniform\"\nangle_deg = 90\n",
+        ),
     ] {
         let scene = write_scene(tmp.path(), &format!("{name}.toml"), &c_bend_with(faces));
         let other = tmp.path().join(name);

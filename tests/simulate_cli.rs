@@ -295,6 +295,20 @@ fn bending_rigidities_are_checked_and_a_missing_one_is_reported() {
     );
     let report = json(&out.join("report.json"));
     assert!(report.to_string().contains("has no bending_rigidity_nmm"), "{report}");
+    // a face limper than any fabric (1e-6 N mm) still inflates to finite numbers (a solve that
+    // fails names such a face: fem::tests), and nothing NaN reaches a file
+    let text = format!("{base}bending_rigidity_nmm = 0.1\n{soft}[orientation.bottom]\nkind = \"bare\"\n")
+        .replace("bending_rigidity_nmm = 0.03", "bending_rigidity_nmm = 1e-6")
+        .replace("pressures_kpa = [2]", "pressures_kpa = [40]");
+    let scene = write_scene(tmp.path(), "limp.toml", &text);
+    let out = tmp.path().join("limp-out");
+    let o = fspa(&["simulate", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("simulate/measures.csv")).unwrap();
+    let data: String = csv.lines().skip(1).collect::<Vec<_>>().join("\n").to_lowercase();
+    assert!(!data.contains("nan") && !data.contains("inf"), "{csv}");
+    let height = Csv::read(&out.join("simulate/measures.csv")).at("p_kpa", "40", "inflation_height_mm");
+    assert!(height > 5.0 && height < 20.0, "height {height} mm");
 }
 
 #[test]

@@ -211,6 +211,15 @@ fn a_classical_scene_is_its_own_baseline() {
     assert_eq!(cases[4]["measures"], cases[1]["measures"]);
     assert!(cases[4]["label"].as_str().unwrap().contains("the scene's texture"));
     assert!((f(&v["baseline_ratio"][0]) - f(&v["retention"][0])).abs() < 1e-15);
+    // the classical C-bend bends into a C, the striped face outside (its gaps stretch along the
+    // axis while the bare face's hoop tension cancels its axial strain: BENCHMARKS.md, "The
+    // classical C-bend's mechanism"), continuous and as cut on the finest mesh and the first
+    // check mesh (measured -3.74, -1.80 and -2.53 degrees); the coarsest, 8 mm, is the pitch
+    // itself, one triangle across a stripe, and does not bend (+0.07)
+    for c in &cases[..3] {
+        let bend = f(&c["performance"][0]);
+        assert!(bend < -1.0, "{}: bend angle {bend} deg", c["label"]);
+    }
 
     // `fspa run` verifies a scene with a [verify] section (reusing this result), and not one without
     let run_out = tmp.path().join("run");

@@ -517,6 +517,15 @@ impl Model {
         self.nfree
     }
 
+    /// The smallest bending rigidity of any triangle (N mm: the smaller diagonal entry of its
+    /// `D`), or None where the model has no bending.
+    pub fn softest_bending(&self) -> Option<f64> {
+        if self.patches.is_empty() {
+            return None;
+        }
+        self.tris.iter().map(|t| t.section.d[0][0].min(t.section.d[1][1])).reduce(f64::min)
+    }
+
     /// Keeps the Cholesky factor's storage between factorisations (true, the default) or
     /// allocates a fresh one for each (the previous behaviour, for the benchmark).
     pub fn set_factor_reuse(&mut self, reuse: bool) {

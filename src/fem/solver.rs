@@ -115,8 +115,28 @@ const ELIMINATE_SHARE: f64 = 0.3;
 const ELIMINATE_NODES: f64 = 0.1;
 const ELIMINATE_RINGS: usize = 2;
 
-/// The load path's failure at `p_kpa` with the last attempt's residual.
-fn no_convergence(p_kpa: f64, step_kpa: f64, report: &SolveReport, step: &StepReport, why: String) -> SolveError {
+/// Below this bending rigidity (N mm) a face is limper than any woven fabric: cantilever
+/// (ASTM D1388) and KES-FB2 tests give 1e-3 to 1e-1 N mm (docs/scene.md).
+pub const LIMP_RIGIDITY_NMM: f64 = 1e-3;
+
+/// The load path's failure at `p_kpa` with the last attempt's residual, naming a face's bending
+/// rigidity where it is below [`LIMP_RIGIDITY_NMM`]: with next to nothing resisting its
+/// out-of-plane modes, its wrinkles have no scale the mesh can resolve.
+fn no_convergence(
+    model: &Model,
+    p_kpa: f64,
+    step_kpa: f64,
+    report: &SolveReport,
+    step: &StepReport,
+    mut why: String,
+) -> SolveError {
+    if let Some(d) = model.softest_bending().filter(|d| *d < LIMP_RIGIDITY_NMM) {
+        why.push_str(&format!(
+            "; the limpest face bends with a rigidity of {d:.2e} N mm, below the {LIMP_RIGIDITY_NMM:.0e} N mm of \
+             the limpest woven fabrics, so almost nothing holds its wrinkles at the mesh's scale: give its \
+             material a measured bending_rigidity_nmm"
+        ));
+    }
     SolveError::NoConvergence {
         p_kpa,
         step_kpa,
@@ -595,7 +615,7 @@ impl Model {
                             "the load path reached a limit point (a snap-through) and Newton's descent did not settle in {} iterations",
                             snap.max_iterations
                         );
-                        return Err(no_convergence(next, path.dp, report, &step, why));
+                        return Err(no_convergence(self, next, path.dp, report, &step, why));
                     };
                     report.snaps.push(next);
                     path.prev = None;
@@ -623,7 +643,7 @@ impl Model {
                         } else {
                             format!("Newton did not reach the tolerance in {} iterations", s.max_iterations)
                         };
-                        return Err(no_convergence(next, path.dp, report, &step, why));
+                        return Err(no_convergence(self, next, path.dp, report, &step, why));
                     }
                 }
             }
@@ -664,7 +684,7 @@ impl Model {
                         let why = format!(
                             "relaxing the compression-stiffened path's state to the tension-field membrane failed at a residual share of {next:.1e}"
                         );
-                        return Err(no_convergence(p_kpa, 0.0, report, &step, why));
+                        return Err(no_convergence(self, p_kpa, 0.0, report, &step, why));
                     }
                 }
             }

@@ -233,3 +233,43 @@ fn the_tangents_pattern_from_the_node_couplings_is_every_assembled_entry_once() 
         assert!(cp[d] <= s && s < cp[d + 1] && ri[s] == d);
     }
 }
+
+#[test]
+fn a_failed_solve_names_a_face_limper_than_any_fabric_and_only_such_a_face() -> Result<(), String> {
+    use super::pillow::{Boundary, FaceDesign, PillowSpec, build};
+    use crate::material::Material;
+    let layer = |name: &str, e: f64, t: f64, d: f64| Material {
+        name: name.into(),
+        youngs_modulus_mpa: e,
+        poisson_ratio: 0.49,
+        thickness_mm: t,
+        bending_rigidity_nmm: Some(d),
+    };
+    for (d, limp) in [(1e-6, true), (0.03, false)] {
+        let sp = PillowSpec::preset(
+            60.0,
+            20.0,
+            4.0,
+            3.0,
+            Boundary::Free,
+            (layer("patch", 8000.0, 0.25, 0.1), layer("film", 10.0, 0.3, d)),
+        );
+        let (mut m, start) = build(&sp, &FaceDesign::Bare, &FaceDesign::Bare).map_err(|e| e.to_string())?;
+        // bare faces bend with the film's rigidity; the welded band (two plies) is far stiffer
+        if m.softest_bending().is_none_or(|s| (s / d - 1.0).abs() > 1e-9) {
+            return Err(format!("softest {:?} against the film's {d}", m.softest_bending()));
+        }
+        // one Newton iteration and no cut-back: the first increment fails, whatever the rigidity
+        let st = SolverSettings { max_iterations: 1, min_step_kpa: 40.0, ..SolverSettings::default() };
+        let msg = match m.solve(&[40.0], &st, &start, &Silent) {
+            Ok(_) => return Err(format!("D = {d}: converged in one iteration")),
+            Err((e, _)) => e.to_string(),
+        };
+        let named =
+            msg.contains("limpest face bends with a rigidity of 1.00e-6 N mm") && msg.contains("bending_rigidity_nmm");
+        if named != limp || !msg.contains("did not converge") || msg.contains("NaN") {
+            return Err(format!("D = {d}: {msg}"));
+        }
+    }
+    Ok(())
+}

@@ -100,3 +100,59 @@ impl Materials {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::laminate_rigidity;
+
+    fn close(got: f64, want: f64, rel: f64) -> bool {
+        (got / want - 1.0).abs() <= rel
+    }
+
+    #[test]
+    fn the_presets_bend_with_the_rigidities_docs_scene_md_gives() -> Result<(), String> {
+        let (dyneema, tpu) = MaterialPreset::DyneemaTpu.materials();
+        let (kevlar, spandex) = MaterialPreset::KevlarSpandex.materials();
+        // docs/scene.md, "Bending rigidities", to the digits it prints
+        for (name, m, want) in [
+            ("Dyneema", &dyneema, 0.113),
+            ("TPU", &tpu, 0.0296),
+            ("Kevlar", &kevlar, 0.0176),
+            ("spandex", &spandex, 0.00196),
+        ] {
+            let got = m.rigidity();
+            if !close(got, want, 5e-3) {
+                return Err(format!("{name}: {got} N mm, documented {want}"));
+            }
+        }
+        // the patch on its base (0.369 N mm) and the welded seal band, two plies of the base
+        // (0.194 N mm, 6.6 times the film)
+        let (patch, seal) = (laminate_rigidity(&dyneema, &tpu), laminate_rigidity(&tpu, &tpu));
+        if !close(patch, 0.3691, 1e-3) || !close(seal, 0.1942, 1e-3) || !close(seal / tpu.rigidity(), 6.56, 5e-3) {
+            return Err(format!("laminate {patch}, seal band {seal} N mm"));
+        }
+        // the previous model's plate-like patch: 15 N mm on the base gives 15.26
+        let plate = Material { bending_rigidity_nmm: Some(15.0), ..dyneema };
+        let got = laminate_rigidity(&plate, &tpu);
+        if !close(got, 15.256, 1e-3) {
+            return Err(format!("plate patch laminate {got} N mm"));
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn two_bonded_plates_bend_as_one_plate_of_their_joint_thickness() -> Result<(), String> {
+        // without Poisson's ratio the parallel-axis rule is exact: two layers of t bend as 2t
+        let ply = Material {
+            name: "ply".into(),
+            youngs_modulus_mpa: 1000.0,
+            poisson_ratio: 0.0,
+            thickness_mm: 0.2,
+            bending_rigidity_nmm: None,
+        };
+        let joint = Material { thickness_mm: 0.4, ..ply.clone() };
+        let (got, want) = (laminate_rigidity(&ply, &ply), joint.plate_rigidity());
+        if close(got, want, 1e-12) { Ok(()) } else { Err(format!("{got} against {want} N mm")) }
+    }
+}
