@@ -148,13 +148,14 @@ def main():
     ap.add_argument("--edge", type=float, default=1.0)
     ap.add_argument("--keep")
     ap.add_argument("--json")
-    ap.add_argument("--fspa", default=str(FSPA), help="the fspa binary (default: target/release/fspa)")
+    ap.add_argument("--fspa", help="the fspa binary (default: target/release/fspa)")
     ap.add_argument("--verify", action="store_true")
     ap.add_argument("--texture-mesh", type=float)
     ap.add_argument("--texture-edge", type=float)
     a = ap.parse_args()
     global FSPA
-    FSPA = pathlib.Path(a.fspa).resolve()
+    if a.fspa:
+        FSPA = pathlib.Path(a.fspa).resolve()
     work = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="fspa-rigidity-"))
     if a.verify:
         verify_table(a, work)
