@@ -97,6 +97,12 @@ def run(case, d_s, design, edge, work):
     return out
 
 
+def save(path, results):
+    """Every run's figures as JSON, where asked for."""
+    if path:
+        pathlib.Path(path).write_text(json.dumps(results, indent=1))
+
+
 def run_verify(case, d_s, work, mesh, edge):
     d = work / f"{case}-verify-{d_s}"
     d.mkdir(parents=True, exist_ok=True)
@@ -137,8 +143,7 @@ def verify_table(a, work):
                   f"{pct(v['retention'])} | {pct([e['relative_error'] for e in v['mesh_error']])} | {cs[1]['dofs']} | "
                   f"{r['seconds']:.0f} |")
             sys.stdout.flush()
-    if a.json:
-        pathlib.Path(a.json).write_text(json.dumps(results, indent=1))
+    save(a.json, results)
 
 
 def main():
@@ -181,8 +186,7 @@ def main():
                           f"{cv:+.2f} | {tv:+.2f} | {ret:.2f} | {c[p]['height']:.2f} / {t[p]['height']:.2f} | "
                           f"{t['dofs']} | {c['seconds']:.1f} / {t['seconds']:.1f} |")
             sys.stdout.flush()
-    if a.json:
-        pathlib.Path(a.json).write_text(json.dumps(results, indent=1))
+    save(a.json, results)
 
 
 if __name__ == "__main__":
