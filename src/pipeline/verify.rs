@@ -475,7 +475,6 @@ fn stripe_design(p: &FacePattern) -> FaceDesign<'_> {
     if p.stiff.iter().any(|&v| v != 0) { FaceDesign::Texture(p) } else { FaceDesign::Bare }
 }
 
-/// Ratios `a / b` at the pressures both cases reached (NaN-free: a zero denominator gives 0).
 impl Case {
     /// The performance at pressure `p` (kPa), if the case reached it.
     fn performance_at(&self, p: f64) -> Option<f64> {
@@ -483,8 +482,16 @@ impl Case {
     }
 }
 
+/// `(p, a's performance, b's performance)` at each pressure `p` (kPa) both cases reached, in
+/// `a`'s order.
+fn paired<'a>(a: &'a Case, b: &'a Case) -> impl Iterator<Item = (f64, f64, f64)> + 'a {
+    a.measures.iter().zip(&a.performance).filter_map(|(m, &pa)| Some((m.p_kpa, pa, b.performance_at(m.p_kpa)?)))
+}
+
+/// `f(a, b)` of the two cases' performances at the pressures both reached (with [`share`] the
+/// ratio `a / b`, NaN-free: a zero denominator gives 0).
 fn ratios(a: &Case, b: &Case, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
-    a.measures.iter().zip(&a.performance).filter_map(|(m, pa)| Some(f(*pa, b.performance_at(m.p_kpa)?))).collect()
+    paired(a, b).map(|(_, pa, pb)| f(pa, pb)).collect()
 }
 
 /// The warning when the texture keeps less of its design's performance than `min_retention`
@@ -493,13 +500,7 @@ fn ratios(a: &Case, b: &Case, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
 /// pressure, and the remedy points at the shapes and at the design's start rather than at the
 /// homogenised model's overstatement.
 fn retention_warning(tex: &Case, cont: &Case, min_retention: f64, name: &str) -> Option<Warning> {
-    let worst = tex
-        .measures
-        .iter()
-        .zip(&tex.performance)
-        .filter_map(|(m, &t)| Some((m.p_kpa, t, cont.performance_at(m.p_kpa)?)))
-        .map(|(p, t, c)| (share(t, c), p, t, c))
-        .min_by(|a, b| a.0.total_cmp(&b.0))?;
+    let worst = paired(tex, cont).map(|(p, t, c)| (share(t, c), p, t, c)).min_by(|a, b| a.0.total_cmp(&b.0))?;
     let (kept, p, t, c) = worst;
     if !kept.is_finite() || kept >= min_retention {
         return None;
