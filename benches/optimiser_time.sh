@@ -1,8 +1,10 @@
 #!/bin/sh
 # The optimiser's time per sample with several builds, one after the other per sample and round
 # (BENCHMARKS.md, "The optimiser's forward solves"). Prints one line per run: sample, build, wall
-# and CPU seconds (GNU time), peak resident set, the Newton iterations of the accepted designs'
-# forward solves (optimise/history.csv), the final objective and the measure the sample designs.
+# seconds, the optimisation stage's own seconds (report.json: the wall also holds the texture
+# law and its calibration where the scene asks for them), CPU seconds (GNU time), peak resident
+# set, the Newton iterations of the accepted designs' forward solves (optimise/history.csv), the
+# final objective and the measure the sample designs.
 # SAMPLES and ROUNDS choose the cases (default: the five optimised samples, one round).
 #
 #   sh benches/optimiser_time.sh OLD_FSPA NEW_FSPA [MORE_FSPA...]
@@ -28,10 +30,13 @@ wall, user, sys_, rss = open(out + ".time").read().split()
 o = json.load(open(out + "/optimise/optimisation.json"))
 its = sum(int(h["newton_iterations"]) for h in csv.DictReader(open(out + "/optimise/history.csv")))
 m = o["measures"][-1]
+# the optimisation's own seconds (the wall also holds the texture law and its calibration)
+stage = json.load(open(out + "/report.json"))["stages"]["optimise"]["provenance"]
+secs = stage.get("computed", {}).get("seconds", float("nan"))
 measure = {"twist": "twist_deg"}.get(o["objective"], "bend_angle_deg")
 if sample == "s-bend":
     measure = "inflection_angle_deg"
-print(f"round {rnd} {sample} {tag}: wall {float(wall):.2f} s, CPU {float(user) + float(sys_):.2f} s, peak {int(rss) / 1024:.0f} MB, "
+print(f"round {rnd} {sample} {tag}: wall {float(wall):.2f} s, optimiser {secs:.2f} s, CPU {float(user) + float(sys_):.2f} s, peak {int(rss) / 1024:.0f} MB, "
       f"accepted designs' Newton its {its}, iterations {o['report']['iterations']}, J {o['report']['final_objective']:.6e}, "
       f"{measure} {m[measure]:.3f}", flush=True)
 PY

@@ -395,7 +395,8 @@ mod tests {
 
     /// A triangle crushed to a twentieth of its area: its collapse barrier is active, and the
     /// gradient at its nodes still matches central differences of the energy (the tangent keeps
-    /// the barrier's convex part only, so it is not compared).
+    /// the barrier's convex part only, so it is not compared); crushed further, the energy grows
+    /// without bound.
     #[test]
     fn a_crushed_triangle_resists_with_an_exact_gradient() -> Result<(), String> {
         let spec = small_spec(ShellModel::Fabric, Membrane::Triangles);
@@ -447,6 +448,17 @@ mod tests {
                 return Err(format!("grad {k}: {fd} vs {}", g[k]));
             }
         }
+        // crushed further, the pillow's energy grows without bound: as 1 / J once the barrier
+        // dominates (the cubic it replaced stayed below k J_c^3)
+        let crushed = |share: f64| {
+            let mut y = x.clone();
+            y[c] = std::array::from_fn(|i| mid[i] + share * (x[c][i] - mid[i]));
+            m.gradient(&y, p_kpa).0
+        };
+        let (e3, e5, e7) = (crushed(1e-3), crushed(1e-5), crushed(1e-7));
+        if !(e5 > 50.0 * e3.abs() && e7 > 90.0 * e5) {
+            return Err(format!("energies {e3} / {e5} / {e7} at 1e-3 / 1e-5 / 1e-7 of the height"));
+        }
         Ok(())
     }
 
@@ -455,8 +467,15 @@ mod tests {
         use super::tension::{COLLAPSE_RATIO, collapse};
         assert!(collapse(COLLAPSE_RATIO + 1e-9, 1.0).is_none() && collapse(0.5, 1.0).is_none());
         assert!(collapse(0.0, 1.0).is_none(), "an exactly vanished area has no normal");
+        // the energy and its first two derivatives vanish at the ratio as d^3, d^2 and d
         let (e, d1, d2) = collapse(COLLAPSE_RATIO - 1e-3, 2.0).unwrap_or((1.0, 1.0, 1.0));
-        assert!(e > 0.0 && e < 1e-8 && d1 < 0.0 && d1 > -1e-5 && d2 > 0.0 && d2 < 1.3e-2);
+        assert!(e > 0.0 && e < 1.1e-8 && d1 < 0.0 && d1 > -3.1e-5 && d2 > 0.0 && d2 < 6.1e-2);
+        let (e4, d14, d24) = collapse(COLLAPSE_RATIO - 1e-4, 2.0).unwrap_or((1.0, 1.0, 1.0));
+        assert!(e / e4 > 990.0 && d1 / d14 > 99.0 && d2 / d24 > 9.9);
+        // and it grows without bound as the area vanishes: the force as 1 / J^2
+        let (e6, d16, _) = collapse(1e-6, 1.0).unwrap_or((0.0, 0.0, 0.0));
+        let (_, d17, _) = collapse(1e-7, 1.0).unwrap_or((0.0, 0.0, 0.0));
+        assert!(e6 > 7e3 && d17 / d16 > 99.0 && d17 < -7e11);
         // derivatives against differences of the energy
         let (j, s) = (0.07, 3.0);
         let f = |r: f64| collapse(r, s).map_or(f64::NAN, |v| v.0);

@@ -31,9 +31,13 @@
 //! 0.02 % of the residual (the rotation-free bending divides by the area). A real sheet wrinkles
 //! at a scale finer than the mesh long before that. So every triangle whose area ratio
 //! `J = |F1 x F2|` (deformed over reference area) falls below [`COLLAPSE_RATIO`] adds the barrier
-//! `B(J) = k (J_c - J)^3` per reference volume ([`collapse`]), with `k` the larger of the
+//! `B(J) = k (J_c - J)^3 / J` per reference volume ([`collapse`]), with `k` the larger of the
 //! membrane's two axial stiffnesses: zero with its first two derivatives at `J_c`, so the energy
-//! stays C^2, and never active in the wrinkling range above it. Its tangent keeps the convex part
+//! stays C^2, and never active in the wrinkling range above it. It grows without bound as the
+//! area vanishes: the cubic `k (J_c - J)^3` it replaced resists with a force that stays finite at
+//! `J = 0`, and on samples/finger.toml's default mesh the faces' bending crushed a triangle
+//! through it to `J = 1.6e-4`, where its normal turns with every move of its nodes and Newton
+//! stalls (BENCHMARKS.md, "The finger, end to end"). Its tangent keeps the convex part
 //! `B'' dJ dJ^T` only: the area's own second derivative, times `B' < 0`, is singular as the area
 //! vanishes. The gradient is exact, so Newton converges to the same equilibrium (BENCHMARKS.md,
 //! "The samples' finest textured meshes").
@@ -51,8 +55,13 @@ pub const COLLAPSE_RATIO: f64 = 0.2;
 /// above [`COLLAPSE_RATIO`] (and at an exactly vanished area, whose normal is undefined).
 pub fn collapse(ratio: f64, scale: f64) -> Option<(f64, f64, f64)> {
     (ratio < COLLAPSE_RATIO && ratio > 0.0).then(|| {
-        let d = COLLAPSE_RATIO - ratio;
-        (scale * d * d * d, -3.0 * scale * d * d, 6.0 * scale * d)
+        let (d, j) = (COLLAPSE_RATIO - ratio, ratio);
+        let (d2, d3) = (d * d, d * d * d);
+        (
+            scale * d3 / j,
+            -scale * (3.0 * d2 / j + d3 / (j * j)),
+            scale * (6.0 * d / j + 6.0 * d2 / (j * j) + 2.0 * d3 / (j * j * j)),
+        )
     })
 }
 

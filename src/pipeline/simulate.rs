@@ -17,8 +17,9 @@ use super::{Cache, FaceOutcome, Plan, Provenance, Warning, key_of};
 /// 8: the union jack's diagonals run away from the sheet's centre; 9: the bending curvature in
 /// divergence form; 10: the shell model's fibres averaged at the nodes; 11: nonlinear elimination
 /// on textured pillows; 12: the texture law's invariants interpolated as measured (its shear
-/// between the measured strengths); 13: a triangle's membrane resists the collapse of its area.
-pub const SIMULATION_ALGORITHM: u32 = 13;
+/// between the measured strengths); 13: a triangle's membrane resists the collapse of its area;
+/// 14: that barrier grows without bound as the area vanishes.
+pub const SIMULATION_ALGORITHM: u32 = 14;
 /// Version of the textured pillow's model (level set, laminate edge triangles, edge
 /// refinement); part of the simulation's and the verification's cache keys.
 pub const TEXTURE_MODEL: u32 = 2;
