@@ -3,7 +3,7 @@ rigidity (issue 11, item 4), in the default fabric model.
 
 usage: python3 benches/rigidity.py [--rigidities 15,1.5,0.113,0.0113] [--cases twist,c-bend]
                                    [--edge 1] [--keep DIR] [--json FILE]
-                                   [--verify [--texture-mesh MM --texture-edge MM]]
+                                   [--verify [--texture-mesh MM --texture-edge MM]] [--fspa BINARY]
 
 Two small pillows, 120 x 24 mm, seal band 4 mm, Dyneema patches on TPU (the preset), mesh 4 mm:
   - twist: +45 / -45 degree stripes (pitch 8 mm) on the two faces, start clamped, 20 and 30 kPa
@@ -18,10 +18,10 @@ continuous (homogenised) design and the texture as cut (refined to `--edge` mm a
 stiff/soft interface) are simulated with `fspa simulate`; the retention is texture / continuous,
 as `fspa verify` reports it, but from this one textured mesh rather than verify's three.
 With `--verify` each case is run through `fspa verify` instead (its three nested texture meshes,
-by default verify's own, 2.5 / 0.625, 5 / 1.25 and 10 / 2.5 mm, or `--texture-mesh` /
+by default verify's own for the 8 mm pitch, 2 / 0.5, 4 / 1 and 8 / 2 mm, or `--texture-mesh` /
 `--texture-edge` for the finest; pressures 20 and 30 kPa): verify's retention (texture on the
 finest mesh / continuous) with its estimated mesh error.
-Needs `cargo build --release` first.
+Needs `cargo build --release` first (or `--fspa` naming another build).
 """
 import argparse
 import json
